@@ -1,0 +1,160 @@
+r"""Block interconnection of a vehicle with :func:`control.interconnect`.
+
+Blocks (all proper, so no algebraic loop reaches ``interconnect``):
+
+``masses``
+    The rigid bodies (body and wheels). Mass matrix :math:`M_0 + \sum_a b_{\infty,a}
+    d_a d_a^T` (parallel inerters of the struts couple the body point and the wheel).
+    Inputs: strut forces ``F_<a>`` (tension positive), tire forces ``Ft_<a>``, the
+    loads, actuator forces ``Fa_<a>`` and the road inputs (through tire damping).
+    Outputs: rigid coordinates, their accelerations, each axle's deflection
+    :math:`x_a = d_a^T q` and its rate, wheel displacement and velocity.
+``strut_<a>``
+    The strut's proper block from :func:`halfcar_isd.realize.strut_block`.
+``tire_<a>``
+    Static block :math:`F_t = k_t (z_r - z_u) - c_t \dot z_u`; the road-velocity
+    part :math:`c_t \dot z_r` enters ``masses`` through a shifted velocity state.
+
+The result is returned as a plain :class:`control.StateSpace` with the vehicle's
+signal names.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .realize import strut_block
+
+__all__ = ["interconnect_plant"]
+
+
+def _masses_block(plant, b_infs):
+    import control as ct
+
+    n = plant.n_rigid
+    M = np.array(plant.mass, dtype=float)
+    ds = [a.d_rigid(n) for a in plant.axles]
+    for d, b in zip(ds, b_infs, strict=True):
+        M = M + b * np.outer(d, d)
+    Minv = np.linalg.inv(M)
+    na = len(plant.axles)
+    # generalized force per block input
+    cols, names = [], []
+    for a, d in zip(plant.axles, ds, strict=True):
+        cols.append(-d)
+        names.append(f"F{a.sfx}")
+    for a in plant.axles:
+        e = np.zeros(n)
+        e[a.wheel] = 1.0
+        cols.append(e)
+        names.append(f"Ft{a.sfx}")
+    for lname, gen in plant.loads:
+        cols.append(np.asarray(gen, float))
+        names.append(lname)
+    for a, d in zip(plant.axles, ds, strict=True):
+        cols.append(d)
+        names.append(f"Fa{a.sfx}")
+    G = np.column_stack(cols)
+    Bc = np.zeros((n, na))
+    for i, a in enumerate(plant.axles):
+        Bc[a.wheel, i] = a.ct
+    names += [f"zr{a.sfx}" for a in plant.axles]
+    MiBc = Minv @ Bc
+    nf = G.shape[1]
+    # states x = [w; q], w = qdot - Minv Bc zr:  q' = w + MiBc zr,  w' = Minv G f
+    A = np.block([[np.zeros((n, n)), np.zeros((n, n))], [np.eye(n), np.zeros((n, n))]])
+    B = np.block([[Minv @ G, np.zeros((n, na))], [np.zeros((n, nf)), MiBc]])
+    rows_C, rows_D, outs = [], [], []
+
+    def add(name, cz, cw, dzr=None, df=None):
+        outs.append(name)
+        rows_C.append(np.concatenate([cw, cz]))
+        rows_D.append(np.concatenate([np.zeros(nf) if df is None else df,
+                                      np.zeros(na) if dzr is None else dzr]))
+
+    eye = np.eye(n)
+    for name, dof in plant.disp_outputs:
+        add(name, eye[dof], np.zeros(n))
+    for name, dof in plant.acc_outputs:
+        add(name, np.zeros(n), np.zeros(n), df=(Minv @ G)[dof])
+    improper = [name for name, dof in plant.acc_outputs if np.any(MiBc[dof])]
+    for a, d in zip(plant.axles, ds, strict=True):
+        add(f"x{a.sfx}", d, np.zeros(n))
+        add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
+        add(f"zw{a.sfx}", eye[a.wheel], np.zeros(n))
+        add(f"vw{a.sfx}", np.zeros(n), eye[a.wheel], dzr=MiBc[a.wheel])
+    states = [f"{q}_dot" for q in plant.dofs] + list(plant.dofs)
+    sys = ct.ss(A, B, np.array(rows_C), np.array(rows_D), inputs=names, outputs=outs,
+                states=states, name="masses")
+    return sys, improper
+
+
+def _tire_block(axle):
+    import control as ct
+
+    D = np.array([[-axle.kt, -axle.ct, axle.kt]])
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((1, 0)), D,
+                 inputs=["zu", "vu", "zr"], outputs=["Ft"], name=f"tire{axle.sfx}")
+
+
+def interconnect_plant(plant, name=None):
+    """Assemble a :class:`~halfcar_isd.plant.Plant` with :func:`control.interconnect`.
+
+    Parameters
+    ----------
+    plant : Plant
+        Scalar-valued description.
+    name : str, optional
+        Name of the returned system.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``plant.inputs``, outputs ``plant.outputs``; states named
+        ``<dof>_dot``, ``<dof>`` for the masses and ``strut_<a>_x<i>`` for struts.
+    """
+    import control as ct
+
+    blocks, b_infs = [], []
+    for a in plant.axles:
+        blk, b_inf = strut_block(a.strut, f"strut{a.sfx}")
+        blocks.append(blk)
+        b_infs.append(b_inf)
+    masses, improper = _masses_block(plant, b_infs)
+    tires = [_tire_block(a) for a in plant.axles]
+    conns = []
+    for a in plant.axles:
+        s, t = a.sfx, f"tire{a.sfx}"
+        conns += [
+            [f"strut{s}.x", f"masses.x{s}"], [f"strut{s}.v", f"masses.v{s}"],
+            [f"masses.F{s}", f"strut{s}.F"],
+            [f"{t}.zu", f"masses.zw{s}"], [f"{t}.vu", f"masses.vw{s}"],
+            [f"masses.Ft{s}", f"{t}.Ft"],
+        ]
+    inplist, inputs = [], list(plant.inputs)
+    for a in plant.axles:
+        inplist.append([f"masses.zr{a.sfx}", f"tire{a.sfx}.zr"])
+    inplist += [[f"masses.{n}"] for n, _ in plant.loads]
+    inplist += [[f"masses.Fa{a.sfx}"] for a in plant.axles]
+    outlist = ([f"masses.{n}" for n, _ in plant.disp_outputs]
+               + [f"masses.{n}" for n, _ in plant.acc_outputs]
+               + [f"masses.x{a.sfx}" for a in plant.axles]
+               + [f"tire{a.sfx}.Ft" for a in plant.axles])
+    damped = [f"tire{a.sfx}" for a in plant.axles if a.ct != 0]
+    if damped or improper:
+        warnings.warn(
+            "tire damping makes the road velocity feed through to "
+            f"{', '.join(damped + improper)}; that improper term has no state-space form "
+            "and is omitted from those outputs",
+            stacklevel=3,
+        )
+    sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,
+                          outlist=outlist, inputs=inputs, outputs=list(plant.outputs),
+                          name=name)
+    states = list(masses.state_labels)
+    for blk in blocks:
+        states += [f"{blk.name}_{x}" for x in blk.state_labels]
+    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=list(plant.outputs),
+                 states=states, name=name)

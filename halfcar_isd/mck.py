@@ -1,0 +1,344 @@
+r"""Direct assembly of the equations of motion :math:`M\ddot z + C\dot z + K z = F`.
+
+This is the paper's form (eq. 2-7), built element by element from the strut
+networks, independent of the block interconnection in :mod:`halfcar_isd.assembly`.
+Each series junction inside a strut becomes an extra coordinate (the paper's
+inerter nodes ``z_bf``, ``z_br``). An element of value :math:`v` between two nodes
+with displacement vectors :math:`g_1, g_2` (node displacement :math:`g^T z`) adds
+
+.. math:: v\,(g_1 - g_2)(g_1 - g_2)^T
+
+to :math:`K` (spring), :math:`C` (damper) or :math:`M` (inerter). Inputs enter as
+
+.. math:: F = B_k u + B_c \dot u,
+
+(tire damping makes the road velocity appear) and outputs are
+
+.. math:: y = C_d z + C_v \dot z + C_a \ddot z + D_d u + D_v \dot u .
+
+All parameters may be numpy arrays: the matrices then have shape
+``(*grid, n, n)`` and every method is batched over the grid.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .elements import Element
+from .network import Parallel, Series
+
+__all__ = ["MCK", "assemble"]
+
+
+def _expand(net, top, bottom, new_node, edges):
+    """Append ``(element, node_a, node_b)`` for every primitive of ``net``."""
+    if isinstance(net, Element):
+        edges.append((net, top, bottom))
+    elif isinstance(net, Parallel):
+        for child in net.children:
+            _expand(child, top, bottom, new_node, edges)
+    elif isinstance(net, Series):
+        nodes = [top] + [new_node() for _ in net.children[:-1]] + [bottom]
+        for child, a, b in zip(net.children, nodes[:-1], nodes[1:], strict=True):
+            _expand(child, a, b, new_node, edges)
+    else:  # pragma: no cover - every OnePort is one of the above
+        raise TypeError(f"cannot expand {net!r}")
+
+
+def _pad(v, n):
+    v = np.asarray(v, dtype=float)
+    out = np.zeros(v.shape[:-1] + (n,))
+    out[..., : v.shape[-1]] = v
+    return out
+
+
+def _outer(value, d):
+    value = np.asarray(value, dtype=float)
+    return value[..., None, None] * (d[..., :, None] * d[..., None, :])
+
+
+@dataclass(frozen=True)
+class MCK:
+    r"""Second-order model :math:`M\ddot z + C\dot z + K z = B_k u + B_c \dot u`.
+
+    Attributes
+    ----------
+    M, C, K : ndarray, shape (..., n, n)
+        Mass (kg), damping (N s/m) and stiffness (N/m) matrices (rotational rows in
+        kg m^2, N m s/rad, N m/rad).
+    Bk, Bc : ndarray, shape (..., n, m)
+        Generalized force per unit input and per unit input rate.
+    Cd, Cv, Ca : ndarray, shape (..., p, n)
+        Output rows on displacement, velocity and acceleration.
+    Dd, Dv : ndarray, shape (..., p, m)
+        Feedthrough of the input and of its rate.
+    dofs, inputs, outputs : tuple of str
+        Labels.
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    Bk: np.ndarray
+    Bc: np.ndarray
+    Cd: np.ndarray
+    Cv: np.ndarray
+    Ca: np.ndarray
+    Dd: np.ndarray
+    Dv: np.ndarray
+    dofs: tuple
+    inputs: tuple
+    outputs: tuple
+
+    @property
+    def shape(self):
+        """Grid shape (``()`` for a single model)."""
+        return np.broadcast_shapes(self.M.shape, self.C.shape, self.K.shape,
+                                   self.Bk.shape[:-2] + (1, 1))[:-2]
+
+    @property
+    def ndof(self):
+        return len(self.dofs)
+
+    def _index(self, names, kind):
+        pool = self.inputs if kind == "input" else self.outputs
+        if names is None:
+            return list(range(len(pool)))
+        if isinstance(names, str):
+            names = [names]
+        idx = []
+        for name in names:
+            if name not in pool:
+                raise ValueError(f"unknown {kind} {name!r}; available: {', '.join(pool)}")
+            idx.append(pool.index(name))
+        return idx
+
+    def impedance(self, omega):
+        r"""Dynamic stiffness :math:`Z(\omega) = -\omega^2 M + i\omega C + K` (eq. 8).
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies, rad/s.
+
+        Returns
+        -------
+        ndarray, shape (..., len(omega), n, n), complex
+        """
+        w = np.asarray(omega, dtype=float).reshape(-1)[:, None, None]
+        M, C, K = (x[..., None, :, :] for x in (self.M, self.C, self.K))
+        return -(w**2) * M + 1j * w * C + K
+
+    def admittance(self, omega):
+        r"""Receptance (the paper's admittance matrix) :math:`Z(\omega)^{-1}` (eq. 9).
+
+        Returns
+        -------
+        ndarray, shape (..., len(omega), n, n), complex
+            Displacement of each coordinate per unit generalized force (m/N, rad/(N m)).
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> mck = paper_model().matrices()
+        >>> Zi = mck.admittance([0.0])
+        >>> bool(np.allclose(Zi[0], np.linalg.inv(mck.K)))
+        True
+        """
+        return np.linalg.inv(self.impedance(omega))
+
+    def frf(self, omega, inputs=None, outputs=None):
+        r"""Frequency responses :math:`H(i\omega)` of the selected outputs to the inputs.
+
+        .. math::
+            H = (C_d + i\omega C_v - \omega^2 C_a)\,Z(\omega)^{-1}(B_k + i\omega B_c)
+                + D_d + i\omega D_v
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies, rad/s.
+        inputs, outputs : str or list of str, optional
+            Signal names (default: all).
+
+        Returns
+        -------
+        ndarray, shape (..., len(omega), p, m), complex
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> H = paper_model().matrices().frf([0.0, 10.0], inputs='zr_f', outputs='defl_f')
+        >>> H.shape
+        (2, 1, 1)
+        """
+        ii, oo = self._index(inputs, "input"), self._index(outputs, "output")
+        w = np.asarray(omega, dtype=float).reshape(-1)
+        jw = 1j * w[:, None, None]
+        Bk, Bc = self.Bk[..., ii][..., None, :, :], self.Bc[..., ii][..., None, :, :]
+        Cd, Cv, Ca = (x[..., oo, :][..., None, :, :] for x in (self.Cd, self.Cv, self.Ca))
+        Dd, Dv = (x[..., oo, :][..., ii][..., None, :, :] for x in (self.Dd, self.Dv))
+        X = np.linalg.solve(self.impedance(w), Bk + jw * Bc)
+        return (Cd + jw * Cv + jw**2 * Ca) @ X + Dd + jw * Dv
+
+    # -- first-order form ---------------------------------------------------------------------
+    def state_matrices(self, warn=True):
+        r"""State-space matrices in the paper's state order (eq. 10), batched.
+
+        With :math:`x = [\dot z - M^{-1}B_c u;\ z]` (the shift removes the input rate
+        that tire damping brings in),
+
+        .. math::
+            A = \begin{bmatrix} -M^{-1}C & -M^{-1}K \\ I & 0 \end{bmatrix},\quad
+            B = \begin{bmatrix} M^{-1}(B_k - C M^{-1} B_c) \\ M^{-1} B_c \end{bmatrix}.
+
+        Output terms in :math:`\dot u` that remain (the road-velocity part
+        :math:`c_t \dot z_r` of a damped tire's force) have no proper state-space
+        form; they are dropped with a warning.
+
+        Requires a non-singular mass matrix (every internal strut node must carry an
+        inerter); raises ``ValueError`` otherwise.
+
+        Returns
+        -------
+        A, B, C, D : ndarray
+            Shapes ``(..., 2n, 2n)``, ``(..., 2n, m)``, ``(..., p, 2n)``, ``(..., p, m)``.
+        """
+        n = self.ndof
+        try:
+            Minv = np.linalg.inv(self.M)
+        except np.linalg.LinAlgError:
+            raise ValueError(
+                "the mass matrix is singular (a strut has an internal node without an "
+                "inerter); use the interconnected system instead"
+            ) from None
+        if not np.all(np.isfinite(Minv)) or np.any(np.linalg.cond(self.M) > 1e14):
+            raise ValueError("the mass matrix is singular or ill-conditioned")
+        MiC, MiK, MiBc = Minv @ self.C, Minv @ self.K, Minv @ self.Bc
+        eye = np.broadcast_to(np.eye(n), MiC.shape)
+        zero = np.zeros_like(MiC)
+        A = np.concatenate([np.concatenate([-MiC, -MiK], -1),
+                            np.concatenate([eye, zero], -1)], -2)
+        B = np.concatenate([Minv @ (self.Bk - self.C @ MiBc), MiBc], -2)
+        # y = Cd z + Cv (v + MiBc u) + Ca zdd + Dd u + Dv udot,
+        # zdd = Minv (Bk u + Bc udot - C (v + MiBc u) - K z)
+        Cv_ = self.Cv - self.Ca @ MiC
+        Cz = self.Cd - self.Ca @ MiK
+        Cmat = np.concatenate([np.broadcast_to(Cv_, np.broadcast_shapes(Cv_.shape, Cz.shape)),
+                               np.broadcast_to(Cz, np.broadcast_shapes(Cv_.shape, Cz.shape))],
+                              -1)
+        D = self.Dd + self.Cv @ MiBc + self.Ca @ (Minv @ self.Bk - MiC @ MiBc)
+        improper = self.Dv + self.Ca @ MiBc
+        if warn and np.any(improper):
+            bad = [self.outputs[i] for i in np.flatnonzero(np.any(improper != 0, axis=-1).reshape(
+                -1, len(self.outputs)).any(0))]
+            warnings.warn(
+                "tire damping makes the road velocity feed through to "
+                f"{', '.join(bad)}; that improper term has no state-space form and is omitted",
+                stacklevel=2,
+            )
+        return A, B, Cmat, D
+
+    def state_space(self):
+        """The model as a named :class:`control.StateSpace` (scalar parameters only).
+
+        States are ``<dof>_dot`` then ``<dof>`` (eq. 10).
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> paper_model().matrices().state_space().nstates
+        12
+        """
+        import control as ct
+
+        if self.shape != ():
+            raise ValueError(f"state_space() needs a single model; this one has grid {self.shape}")
+        A, B, C, D = self.state_matrices()
+        states = [f"{d}_dot" for d in self.dofs] + list(self.dofs)
+        return ct.ss(A, B, C, D, states=states, inputs=list(self.inputs),
+                     outputs=list(self.outputs))
+
+
+def assemble(plant):
+    """Assemble the direct ``M, C, K`` model of a :class:`~halfcar_isd.plant.Plant`.
+
+    Scalar strut networks are first reduced with :meth:`OnePort.simplify`, so an open
+    branch (e.g. ``Inerter(0)``) creates no coordinate. Array-valued parameters
+    broadcast; the result then carries a grid of matrices.
+
+    Returns
+    -------
+    MCK
+    """
+    nr = plant.n_rigid
+    counter = [nr]
+
+    def new_node():
+        counter[0] += 1
+        return ("node", counter[0] - 1)
+
+    dofs = list(plant.dofs)
+    per_axle = []
+    for axle in plant.axles:
+        strut = axle.strut
+        if strut is not None and strut.is_scalar:
+            strut = strut.simplify()
+        edges = []
+        first = counter[0]
+        if strut is not None:
+            _expand(strut, ("body", axle), ("dof", axle.wheel), new_node, edges)
+        dofs += [f"zn{axle.sfx}{i + 1}" for i in range(counter[0] - first)]
+        per_axle.append(edges)
+    n = counter[0]
+
+    def vec(node):
+        kind, ref = node
+        if kind == "body":
+            return _pad(ref.g_body, n)
+        v = np.zeros(n)
+        v[ref] = 1.0
+        return v
+
+    mats = {"M": _pad(_pad(plant.mass, n).swapaxes(-1, -2), n).swapaxes(-1, -2),
+            "C": np.zeros((n, n)), "K": np.zeros((n, n))}
+    for edges in per_axle:
+        for element, a, b in edges:
+            mats[element.kind] = mats[element.kind] + _outer(element.value, vec(a) - vec(b))
+
+    inputs, outputs = plant.inputs, plant.outputs
+    na = len(plant.axles)
+    m, p = len(inputs), len(outputs)
+    grid = np.broadcast_shapes(*(np.shape(a.kt) for a in plant.axles),
+                               *(np.shape(a.ct) for a in plant.axles),
+                               *(np.shape(a.g_body)[:-1] for a in plant.axles))
+    Bk, Bc = np.zeros(grid + (n, m)), np.zeros(grid + (n, m))
+    Cd, Cv, Ca = (np.zeros(grid + (p, n)) for _ in range(3))
+    Dd, Dv = np.zeros(grid + (p, m)), np.zeros(grid + (p, m))
+    nd, nacc = len(plant.disp_outputs), len(plant.acc_outputs)
+    for i, (_, dof) in enumerate(plant.disp_outputs):
+        Cd[..., i, dof] = 1.0
+    for i, (_, dof) in enumerate(plant.acc_outputs):
+        Ca[..., nd + i, dof] = 1.0
+    for j, (_, gen) in enumerate(plant.loads):
+        Bk[..., :, na + j] = _pad(gen, n)
+    for i, axle in enumerate(plant.axles):
+        w = axle.wheel
+        kt, ct_ = np.asarray(axle.kt, float), np.asarray(axle.ct, float)
+        mats["K"] = mats["K"] + _outer(kt, _pad(np.eye(nr)[w], n))
+        mats["C"] = mats["C"] + _outer(ct_, _pad(np.eye(nr)[w], n))
+        Bk[..., w, i] = kt
+        Bc[..., w, i] = ct_
+        d = _pad(axle.d_rigid(nr), n)
+        Bk[..., :, na + len(plant.loads) + i] = d          # actuator extends the strut
+        Cd[..., nd + nacc + i, :] = d                       # deflection
+        row = nd + nacc + na + i                            # dynamic tire load kt (zr - zu) + ...
+        Cd[..., row, w] = -kt
+        Cv[..., row, w] = -ct_
+        Dd[..., row, i] = kt
+        Dv[..., row, i] = ct_
+    return MCK(M=mats["M"], C=mats["C"], K=mats["K"], Bk=Bk, Bc=Bc, Cd=Cd, Cv=Cv, Ca=Ca,
+               Dd=Dd, Dv=Dv, dofs=tuple(dofs), inputs=inputs, outputs=outputs)

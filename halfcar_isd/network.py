@@ -1,0 +1,290 @@
+r"""Mechanical one-port networks: series and parallel connections.
+
+A *one-port* is a two-terminal mechanical element or network. Its
+**admittance** is the force it transmits per unit relative velocity of its
+terminals, :math:`Y(s) = F(s) / V(s)` (force-current analogy: force ~
+current, velocity ~ voltage):
+
+=============  ==================  ==============
+element        law                 :math:`Y(s)`
+=============  ==================  ==============
+spring ``k``   :math:`F = k x`     :math:`k/s`
+damper ``c``   :math:`F = c v`     :math:`c`
+inerter ``b``  :math:`F = b a`     :math:`b s`
+=============  ==================  ==============
+
+Composition follows lcapy's one-port algebra:
+
+* ``a + b`` -- **series**: the same force flows through both, impedances
+  :math:`Z = 1/Y` add, :math:`Y = (Y_a^{-1} + Y_b^{-1})^{-1}`;
+* ``a | b`` -- **parallel**: both see the same relative velocity,
+  admittances add, :math:`Y = Y_a + Y_b`.
+
+In a series chain the first child is attached to the *upper* terminal (the
+body) and the last to the *lower* one (the wheel); each junction is an
+internal node with its own coordinate in the direct ``M, C, K`` assembly.
+
+A zero-valued element is an **open connection** (it transmits no force): a
+network containing one behaves exactly as the network without it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["OnePort", "Parallel", "Series"]
+
+
+# --- rational functions in s as (num, den) coefficient arrays, highest power first ---------
+
+
+def _trim(p):
+    p = np.atleast_1d(np.asarray(p, dtype=float))
+    nz = np.flatnonzero(p)
+    return p[nz[0]:] if nz.size else np.zeros(1)
+
+
+def _is_zero(p):
+    return not np.any(p)
+
+
+def _normalize(num, den):
+    """Cancel common powers of s exactly and make ``den`` monic."""
+    num, den = _trim(num), _trim(den)
+    if _is_zero(num):
+        return np.zeros(1), np.ones(1)
+    while num.size > 1 and den.size > 1 and num[-1] == 0 and den[-1] == 0:
+        num, den = num[:-1], den[:-1]
+    lead = den[0]
+    return num / lead, den / lead
+
+
+def _rat_parallel(parts):
+    num, den = np.zeros(1), np.ones(1)
+    for n, d in parts:
+        num = np.polyadd(np.polymul(num, d), np.polymul(n, den))
+        den = np.polymul(den, d)
+        num, den = _normalize(num, den)
+    return num, den
+
+
+def _rat_series(parts):
+    # Y = 1 / sum(D_i / N_i); an open (N_i = 0) child opens the chain.
+    if any(_is_zero(n) for n, _ in parts):
+        return np.zeros(1), np.ones(1)
+    znum, zden = np.zeros(1), np.ones(1)  # impedance accumulator Z = znum / zden
+    for n, d in parts:
+        znum = np.polyadd(np.polymul(znum, n), np.polymul(d, zden))
+        zden = np.polymul(zden, n)
+        zden, znum = _normalize(zden, znum)  # normalise the admittance zden / znum
+    return _normalize(zden, znum)
+
+
+class OnePort:
+    """Base class of every two-terminal mechanical element and network.
+
+    Subclasses are :class:`~halfcar_isd.Spring`, :class:`~halfcar_isd.Damper`,
+    :class:`~halfcar_isd.Inerter`, :class:`~halfcar_isd.Tire`,
+    :class:`Series` and :class:`Parallel`.
+    """
+
+    __slots__ = ()
+
+    # -- algebra -----------------------------------------------------------------------------
+    def __add__(self, other):
+        if not isinstance(other, OnePort):
+            return NotImplemented
+        return Series(self, other)
+
+    def __or__(self, other):
+        if not isinstance(other, OnePort):
+            return NotImplemented
+        return Parallel(self, other)
+
+    # -- structure ---------------------------------------------------------------------------
+    def leaves(self):
+        """Iterate over the primitive elements (springs, dampers, inerters)."""
+        raise NotImplementedError
+
+    @property
+    def is_scalar(self):
+        """True when every element value is a scalar (needed for state-space systems)."""
+        return all(np.ndim(e.value) == 0 for e in self.leaves())
+
+    def simplify(self):
+        """Return an equivalent, reduced network, or ``None`` for an open connection.
+
+        Zero-valued elements are removed (an open element opens its series chain and
+        vanishes from a parallel group); springs, dampers and inerters of one kind that
+        sit directly in parallel are summed, those directly in series are combined
+        harmonically (:math:`1/k = 1/k_1 + 1/k_2`). Requires scalar values.
+
+        Examples
+        --------
+        >>> from halfcar_isd import Spring, Damper, Inerter
+        >>> (Spring(1e3) | Spring(2e3) | Damper(0)).simplify()
+        Spring(k=3000)
+        >>> print(((Spring(10e3) | Damper(1100)) + Inerter(0)).simplify())
+        None
+        """
+        raise NotImplementedError
+
+    def _rational(self):
+        raise NotImplementedError
+
+    def admittance(self):
+        r"""Admittance :math:`Y(s) = F(s)/V(s)` as a :class:`control.TransferFunction`.
+
+        Force transmitted per unit relative velocity of the terminals (N s/m). The
+        result may be improper (a parallel inerter gives a pole at infinity,
+        :math:`Y \to b_\infty s`). Exact common factors of :math:`s` are cancelled;
+        other pole/zero cancellations are removed with ``minreal``.
+
+        Examples
+        --------
+        >>> from halfcar_isd import Spring, Damper, Inerter
+        >>> Y = (Spring(2e4) | Damper(1e3)).admittance()
+        >>> Y.num_array[0, 0], Y.den_array[0, 0]
+        (array([ 1000., 20000.]), array([1., 0.]))
+        """
+        import control as ct
+
+        self._require_scalar("admittance()")
+        reduced = self.simplify()
+        if reduced is None:
+            return ct.tf([0.0], [1.0])
+        num, den = reduced._rational()
+        tf = ct.tf(num, den)
+        if len(den) > 2:
+            tf = tf.minreal()
+        return tf
+
+    def _require_scalar(self, what):
+        if not self.is_scalar:
+            raise ValueError(
+                f"{what} needs scalar element values; this network holds arrays "
+                "(use the direct M, C, K path for grids)"
+            )
+
+    # -- presentation ------------------------------------------------------------------------
+    def _repr_child(self, child):
+        text = repr(child)
+        return f"({text})" if isinstance(child, (Series, Parallel)) and not _is_atomic(
+            child) else text
+
+    def __str__(self):
+        return repr(self)
+
+
+def _is_atomic(obj):
+    from .elements import Tire
+
+    return isinstance(obj, Tire)
+
+
+class _Connection(OnePort):
+    __slots__ = ("children",)
+    _symbol = "?"
+
+    def __init__(self, *children):
+        if len(children) < 2:
+            raise TypeError(f"{type(self).__name__} needs at least two one-ports")
+        flat = []
+        for child in children:
+            if not isinstance(child, OnePort):
+                raise TypeError(
+                    f"{type(self).__name__} connects OnePort objects; got {child!r}"
+                )
+            if type(child) is type(self):
+                flat.extend(child.children)
+            else:
+                flat.append(child)
+        self.children = tuple(flat)
+
+    def leaves(self):
+        for child in self.children:
+            yield from child.leaves()
+
+    def __repr__(self):
+        return f" {self._symbol} ".join(self._repr_child(c) for c in self.children)
+
+    def __eq__(self, other):
+        return type(self) is type(other) and self.children == other.children
+
+    def __hash__(self):
+        return hash((type(self).__name__, self.children))
+
+    def _simplified_children(self):
+        self._require_scalar("simplify()")
+        return [c.simplify() for c in self.children]
+
+
+class Series(_Connection):
+    """Series connection: the same force through every child, impedances add.
+
+    ``Series(a, b)`` is ``a + b``. The first child touches the upper terminal.
+
+    Examples
+    --------
+    >>> from halfcar_isd import Spring, Inerter
+    >>> Spring(1e4) + Inerter(100)
+    Spring(k=10000) + Inerter(b=100)
+    """
+
+    __slots__ = ()
+    _symbol = "+"
+
+    def simplify(self):
+        from .elements import Element
+
+        kids = self._simplified_children()
+        if any(k is None for k in kids):
+            return None
+        merged = []
+        for k in kids:
+            prev = merged[-1] if merged else None
+            if (isinstance(k, Element) and isinstance(prev, Element)
+                    and type(k) is type(prev)):
+                merged[-1] = type(k)(prev.value * k.value / (prev.value + k.value))
+            else:
+                merged.append(k)
+        return merged[0] if len(merged) == 1 else Series(*merged)
+
+    def _rational(self):
+        return _rat_series([c._rational() for c in self.children])
+
+
+class Parallel(_Connection):
+    """Parallel connection: the same relative velocity across every child, admittances add.
+
+    ``Parallel(a, b)`` is ``a | b``.
+
+    Examples
+    --------
+    >>> from halfcar_isd import Spring, Damper
+    >>> Spring(2.2e4) | Damper(1100)
+    Spring(k=22000) | Damper(c=1100)
+    """
+
+    __slots__ = ()
+    _symbol = "|"
+
+    def simplify(self):
+        from .elements import Element
+
+        kids = [k for k in self._simplified_children() if k is not None]
+        sums, others = {}, []
+        for k in kids:
+            if type(k) in (Parallel,):
+                others.extend(k.children)
+            elif isinstance(k, Element):
+                sums[type(k)] = sums.get(type(k), 0.0) + k.value
+            else:
+                others.append(k)
+        merged = [cls(v) for cls, v in sums.items()] + others
+        if not merged:
+            return None
+        return merged[0] if len(merged) == 1 else Parallel(*merged)
+
+    def _rational(self):
+        return _rat_parallel([c._rational() for c in self.children])

@@ -23,7 +23,7 @@ All parameters may be numpy arrays: the matrices then have shape
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -93,11 +93,33 @@ class MCK:
     inputs: tuple
     outputs: tuple
 
+    _FIELDS = ("M", "C", "K", "Bk", "Bc", "Cd", "Cv", "Ca", "Dd", "Dv")
+
     @property
     def shape(self):
         """Grid shape (``()`` for a single model)."""
-        return np.broadcast_shapes(self.M.shape, self.C.shape, self.K.shape,
-                                   self.Bk.shape[:-2] + (1, 1))[:-2]
+        return self.M.shape[:-2]
+
+    @property
+    def size(self):
+        """Number of grid points (1 for a single model)."""
+        return int(np.prod(self.shape))
+
+    def take(self, flat_index):
+        """Sub-model at flat grid indices (grid shape ``(len(flat_index),)``).
+
+        The arrays of :func:`assemble` are broadcast views, so this copies only the
+        selected points: the way to process a large grid in chunks of bounded memory.
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> mck = paper_model(k1=np.array([2e4, 3e4, 4e4])).matrices()
+        >>> mck.take([0, 2]).K.shape
+        (2, 6, 6)
+        """
+        idx = np.unravel_index(np.asarray(flat_index), self.shape)
+        return replace(self, **{f: getattr(self, f)[idx] for f in self._FIELDS})
 
     @property
     def ndof(self):
@@ -340,5 +362,8 @@ def assemble(plant):
         Cv[..., row, w] = -ct_
         Dd[..., row, i] = kt
         Dv[..., row, i] = ct_
-    return MCK(M=mats["M"], C=mats["C"], K=mats["K"], Bk=Bk, Bc=Bc, Cd=Cd, Cv=Cv, Ca=Ca,
-               Dd=Dd, Dv=Dv, dofs=tuple(dofs), inputs=inputs, outputs=outputs)
+    arrays = {"M": mats["M"], "C": mats["C"], "K": mats["K"], "Bk": Bk, "Bc": Bc, "Cd": Cd,
+              "Cv": Cv, "Ca": Ca, "Dd": Dd, "Dv": Dv}
+    grid = np.broadcast_shapes(*(a.shape[:-2] for a in arrays.values()))
+    arrays = {k: np.broadcast_to(a, grid + a.shape[-2:]) for k, a in arrays.items()}
+    return MCK(**arrays, dofs=tuple(dofs), inputs=inputs, outputs=outputs)

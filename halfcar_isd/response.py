@@ -1,0 +1,289 @@
+r"""Road responses with :func:`control.forced_response`, and RMS metrics.
+
+The vehicle at speed :math:`v` sees the front road input :math:`z(v t)` and the rear
+input :math:`z(v t - L)` (:math:`L = l_f + l_r`, a delay :math:`\tau = L/v`), both
+evaluated exactly on the spatial profile (:mod:`halfcar_isd.road`). All other inputs
+(loads, actuator forces) are zero.
+
+Time step
+    By default :math:`\Delta t = 1/(20 f_{max})` rounded down to 1, 2 or 5 times a power
+    of ten, with :math:`f_{max} = \max_i |p_i| / 2\pi` the fastest mode (largest pole
+    magnitude) of the system: 20 samples per period of the fastest mode.
+    A user's ``dt`` larger than :math:`1/(10 f_{max})` triggers a warning.
+    For a :class:`~halfcar_isd.road.WhiteNoiseRoad` the default step divides the road's
+    sample time, so that the front road samples fall on the time grid.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import check_value
+from .road import Profile, Road, WhiteNoiseRoad
+
+__all__ = ["default_dt", "rms", "road_response"]
+
+
+@dataclass(frozen=True)
+class _RoadPlant:
+    """A state-space system with its road inputs identified."""
+
+    sys: object          # control.StateSpace
+    front: int           # index of the front (or only) road input
+    rear: int | None     # index of the rear road input (None: quarter car)
+    wheelbase: float     # L = lf + lr, m (0 for a quarter car)
+
+    def delay(self, speed):
+        return self.wheelbase / speed
+
+
+def _road_plant(model, wheelbase=None):
+    """Identify the road inputs (names starting with ``zr``) of a model or system."""
+    import control as ct
+
+    sys = model.system() if callable(getattr(model, "system", None)) else model
+    if not isinstance(sys, ct.StateSpace):
+        raise TypeError(
+            f"model must be a vehicle model with .system() or a control.StateSpace; "
+            f"got {type(model).__name__}"
+        )
+    names = list(sys.input_labels)
+    road = [i for i, n in enumerate(names) if n.startswith("zr")]
+    if len(road) == 1:
+        return _RoadPlant(sys, road[0], None, 0.0)
+    if len(road) == 2:
+        try:
+            front, rear = names.index("zr_f"), names.index("zr_r")
+        except ValueError:
+            raise ValueError(
+                f"a system with two road inputs must name them 'zr_f' and 'zr_r'; got "
+                f"{[names[i] for i in road]}"
+            ) from None
+        if wheelbase is None:
+            params = getattr(model, "params", None)
+            if params is None or not hasattr(params, "lf"):
+                raise TypeError(
+                    "a bare StateSpace with inputs zr_f, zr_r needs wheelbase=lf+lr (m)"
+                )
+            wheelbase = float(params.lf) + float(params.lr)
+        wheelbase = check_value("wheelbase lf+lr", wheelbase, "m", positive=True)
+        return _RoadPlant(sys, front, rear, wheelbase)
+    raise ValueError(
+        f"the system must have one road input 'zr' or two 'zr_f', 'zr_r'; inputs: {names}"
+    )
+
+
+def _fastest_mode_hz(sys):
+    poles = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
+    return float(np.max(np.abs(poles))) / (2 * np.pi) if poles.size else 0.0
+
+
+def default_dt(model):
+    r"""Default time step (s): :math:`1/(20 f_{max})` rounded down to 1, 2 or 5 x 10^k.
+
+    :math:`f_{max} = \max_i |p_i|/2\pi` (Hz) over the poles :math:`p_i` of
+    ``model.system()``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> sys = ct.ss([[0, 1], [-(2 * 3.14159 * 10) ** 2, -1]], [[0], [1]], [[1, 0]], 0,
+    ...             inputs=['zr'], outputs=['y'])
+    >>> default_dt(sys)
+    0.005
+    """
+    plant = _road_plant(model) if not hasattr(model, "A") else None
+    sys = plant.sys if plant is not None else model
+    fmax = _fastest_mode_hz(sys)
+    if fmax == 0:
+        return 0.01
+    raw = 1.0 / (20.0 * fmax)
+    e = math.floor(math.log10(raw))
+    for m in (5, 2, 1):
+        if m * 10.0**e <= raw * (1 + 1e-12):
+            return m * 10.0**e
+    return 10.0**e  # pragma: no cover
+
+
+def _check_dt(dt, sys):
+    fmax = _fastest_mode_hz(sys)
+    if fmax > 0 and dt > 1.0 / (10.0 * fmax):
+        warnings.warn(
+            f"time step dt = {dt:g} s does not resolve the fastest mode ({fmax:.3g} Hz): "
+            f"use dt <= {1 / (10 * fmax):.3g} s (1/(10 f_max)) for accurate responses",
+            stacklevel=3,
+        )
+
+
+def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase=None,
+                  initial_state="static", warn=True):
+    r"""Time response of a vehicle driving over a road, by :func:`control.forced_response`.
+
+    The road profile is sampled at :math:`x = v t` (front) and :math:`x = v t - L`
+    (rear, :math:`L = l_f + l_r`), so the wheelbase delay :math:`\tau = L/v` is exact at
+    any speed. ``forced_response`` treats the inputs as piecewise linear between the
+    time points (first-order hold, exact matrix exponential).
+
+    Parameters
+    ----------
+    model : vehicle model or control.StateSpace
+        Anything with a ``.system()`` method (``hc.paper_model(...)``, ``HalfCar``,
+        ``QuarterCar``) or the system itself. Road inputs are those whose names start
+        with ``zr`` (``zr`` for a quarter car, ``zr_f``/``zr_r`` for a half car).
+    road : Road or Profile
+        A road description (realised over ``[-L, v T]`` with ``seed``) or a
+        ready-made :class:`~halfcar_isd.road.Profile` (e.g. measured data), which must
+        cover that interval.
+    speed : float
+        Vehicle speed :math:`v`, m/s (> 0).
+    duration : float
+        Simulated time :math:`T`, s (> 0).
+    seed : int, optional
+        Seed of the random road realisation.
+    dt : float, optional
+        Time step, s. Default :func:`default_dt` (20 samples per period of the fastest
+        mode); for a white-noise road the largest divisor ``road.dt/m`` not above it.
+        Warns if ``dt > 1/(10 f_max)``.
+    wheelbase : float, optional
+        :math:`L` in m, only for a bare ``StateSpace`` with inputs ``zr_f``, ``zr_r``
+        (models provide ``params.lf + params.lr``).
+    initial_state : {'static', 'zero'} or array_like
+        ``'static'`` (default): the static equilibrium on the initial road heights,
+        :math:`x_0 = -A^{-1} B u(0)`, which removes most of the start transient;
+        ``'zero'``: all states zero.
+    warn : bool
+        Emit the white-noise-road warning (tire-load RMS depends on the sample rate).
+
+    Returns
+    -------
+    control.TimeResponseData
+        python-control's own response object with the system's signal names
+        (``resp.outputs``, ``resp.output_labels``, ``resp.plot()``, ``resp.to_pandas()``).
+
+    Raises
+    ------
+    ValueError
+        Non-positive speed or duration, or a profile shorter than the run.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from halfcar_isd.road import Bump
+    >>> qc = ct.ss([[0, 1], [-400, -4]], [[0], [400]], [[1, 0]], 0,
+    ...            inputs=['zr'], outputs=['z'])
+    >>> resp = road_response(qc, Bump(0.05, 0.5), speed=5.0, duration=2.0)
+    >>> resp.output_labels
+    ['z']
+    >>> bool(abs(resp.outputs).max() > 0.01)
+    True
+    """
+    import control as ct
+
+    plant = _road_plant(model, wheelbase)
+    sys = plant.sys
+    v = check_value("speed", speed, "m/s", positive=True)
+    T = check_value("duration", duration, "s", positive=True)
+    if not isinstance(road, (Road, Profile)):
+        raise TypeError(f"road must be a Road or a Profile; got {type(road).__name__}")
+    if dt is None:
+        dt = default_dt(sys)
+        if isinstance(road, WhiteNoiseRoad):
+            dt = road.dt / max(1, math.ceil(road.dt / dt - 1e-9))
+    else:
+        dt = check_value("time step dt", dt, "s", positive=True)
+        _check_dt(dt, sys)
+    if isinstance(road, WhiteNoiseRoad) and warn:
+        warnings.warn(
+            "white-noise displacement road: its spectrum decays only as f^-4 and reaches the "
+            "tire load directly, so the tire-load RMS depends on the road sample time "
+            f"(dt = {road.dt:g} s); body responses depend on std^2*dt",
+            stacklevel=2,
+        )
+    n = math.ceil(T / dt - 1e-9) + 1
+    dt = T / (n - 1)
+    t = np.linspace(0.0, T, n)
+    L = plant.wheelbase
+    if isinstance(road, Road):
+        profile = road.profile(v * T + L + 2 * v * dt, seed=seed, start=-L - v * dt, speed=v)
+    else:
+        profile = road
+    U = np.zeros((sys.ninputs, n))
+    U[plant.front] = profile.sample(0.0, v * dt, n)
+    if plant.rear is not None:
+        U[plant.rear] = profile.sample(-L, v * dt, n)
+    if isinstance(initial_state, str):
+        if initial_state == "static":
+            x0 = -np.linalg.solve(np.asarray(sys.A, dtype=float), sys.B @ U[:, 0])
+        elif initial_state == "zero":
+            x0 = np.zeros(sys.nstates)
+        else:
+            raise ValueError(
+                f"initial_state must be 'static', 'zero' or an array; got {initial_state!r}"
+            )
+    else:
+        x0 = np.asarray(initial_state, dtype=float)
+    resp = ct.forced_response(sys, t, U, x0)
+    resp.title = f"{road!r} at {v:g} m/s"
+    return resp
+
+
+def rms(resp, skip=0.0, method="linear"):
+    r"""RMS of every output of a time response.
+
+    .. math:: y_{rms} = \sqrt{\frac{1}{T - t_s}\int_{t_s}^{T} y(t)^2\,dt}
+
+    Parameters
+    ----------
+    resp : control.TimeResponseData
+        E.g. from :func:`road_response`.
+    skip : float
+        Start transient to drop, s (>= 0): only samples with ``t >= skip`` count.
+    method : {'linear', 'samples'}
+        ``'linear'`` (default): exact time average of the piecewise-linear
+        interpolation of the samples, :math:`\frac{1}{T}\sum \Delta t\,
+        (y_k^2 + y_k y_{k+1} + y_{k+1}^2)/3` -- the same interpretation
+        ``forced_response`` gives its inputs, and the quantity
+        :func:`~halfcar_isd.stochastic.stochastic_rms` predicts; ``'samples'``: the plain
+        mean of the squared samples. They differ by :math:`O(\Delta t^2)` for smooth
+        signals, but not for signals with kinks at the samples (the tire load on a
+        white-noise road).
+
+    Returns
+    -------
+    dict
+        Output name -> RMS in the output's unit.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct
+    >>> t = np.linspace(0, 10, 10001)
+    >>> resp = ct.TimeResponseData(t, np.sin(2 * np.pi * t)[None], output_labels=['y'],
+    ...                            issiso=False)
+    >>> round(rms(resp)['y'], 4)
+    0.7071
+    """
+    skip = check_value("skip", skip, "s")
+    t = np.asarray(resp.time, dtype=float)
+    y = np.asarray(resp.outputs, dtype=float)
+    if y.ndim == 1:
+        y = y[None, :]
+    if y.ndim != 2:
+        raise ValueError("rms() needs a single-trace response (outputs x time)")
+    keep = t >= skip - 1e-12 * max(1.0, abs(skip))
+    if np.count_nonzero(keep) < 2:
+        raise ValueError(f"skip = {skip:g} s leaves fewer than 2 samples (run ends at {t[-1]:g} s)")
+    t, y = t[keep], y[:, keep]
+    if method == "linear":
+        h = np.diff(t)
+        a, b = y[:, :-1], y[:, 1:]
+        ms = np.sum(h * (a * a + a * b + b * b), axis=1) / (3.0 * (t[-1] - t[0]))
+    elif method == "samples":
+        ms = np.mean(y * y, axis=1)
+    else:
+        raise ValueError(f"method must be 'linear' or 'samples'; got {method!r}")
+    labels = resp.output_labels or [f"y[{i}]" for i in range(y.shape[0])]
+    return {name: float(np.sqrt(m)) for name, m in zip(labels, ms, strict=True)}

@@ -50,14 +50,13 @@ def check_value(label, value, unit, *, positive=False, finite=True):
     ...
     ValueError: damping c must be >= 0 N s/m; got -1
     """
-    if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)):
-        raise TypeError(f"{label} must be a real number in {unit}; got {value!r}")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{label} must be a real number in {unit}; got {value!r}") from None
-    if np.iscomplexobj(np.asarray(value)):
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # ragged sequences
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf" or isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{label} must be a real number in {unit}; got {value!r}")
+    arr = raw.astype(float)
     if arr.size == 0:
         raise ValueError(f"{label} must not be empty ({unit}); got {_fmt(value)}")
     if np.any(np.isnan(arr)) or (finite and np.any(np.isinf(arr))):

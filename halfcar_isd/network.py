@@ -59,9 +59,34 @@ def _normalize(num, den):
     return num / lead, den / lead
 
 
+def _same(p, q):
+    return p.shape == q.shape and np.allclose(p, q, rtol=1e-13, atol=0.0)
+
+
+def _group(parts, key):
+    """Merge parts whose ``key`` polynomial (0: num, 1: den) is identical.
+
+    Identical denominators in parallel (identical numerators in series) would
+    otherwise create an exact pole/zero cancellation, i.e. a non-minimal state.
+    """
+    groups = []
+    for n, d in parts:
+        n, d = _trim(n), _trim(d)
+        for g in groups:
+            if key == 1 and _same(g[1], d):
+                g[0] = np.polyadd(g[0], n)
+                break
+            if key == 0 and _same(g[0], n):
+                g[1] = np.polyadd(g[1], d)
+                break
+        else:
+            groups.append([n, d])
+    return groups
+
+
 def _rat_parallel(parts):
     num, den = np.zeros(1), np.ones(1)
-    for n, d in parts:
+    for n, d in _group(parts, key=1):
         num = np.polyadd(np.polymul(num, d), np.polymul(n, den))
         den = np.polymul(den, d)
         num, den = _normalize(num, den)
@@ -73,11 +98,35 @@ def _rat_series(parts):
     if any(_is_zero(n) for n, _ in parts):
         return np.zeros(1), np.ones(1)
     znum, zden = np.zeros(1), np.ones(1)  # impedance accumulator Z = znum / zden
-    for n, d in parts:
+    for n, d in _group(parts, key=0):
         znum = np.polyadd(np.polymul(znum, n), np.polymul(d, zden))
         zden = np.polymul(zden, n)
         zden, znum = _normalize(zden, znum)  # normalise the admittance zden / znum
     return _normalize(zden, znum)
+
+
+def _cancel(num, den, rtol=1e-9):
+    """Cancel pole/zero pairs that coincide to ``rtol`` (relative to their modulus).
+
+    The tolerance is tight on purpose: distinct but close pairs are physical (a
+    lightly coupled resonance) and must be kept; exact coincidences are already
+    avoided structurally by :func:`_group`.
+    """
+    zeros, poles = list(np.roots(num)), list(np.roots(den))
+    if not zeros or not poles:
+        return num, den
+    kept = []
+    for z in zeros:
+        dist = [abs(z - p) for p in poles]
+        i = int(np.argmin(dist))
+        if dist[i] <= rtol * max(abs(z), 1.0):
+            poles.pop(i)
+        else:
+            kept.append(z)
+    if len(kept) == len(zeros):
+        return num, den
+    gain = num[0] / den[0]
+    return gain * np.real(np.poly(kept)), np.real(np.poly(poles))
 
 
 class OnePort:
@@ -137,8 +186,9 @@ class OnePort:
 
         Force transmitted per unit relative velocity of the terminals (N s/m). The
         result may be improper (a parallel inerter gives a pole at infinity,
-        :math:`Y \to b_\infty s`). Exact common factors of :math:`s` are cancelled;
-        other pole/zero cancellations are removed with ``minreal``.
+        :math:`Y \to b_\infty s`). Exact common factors of :math:`s` are cancelled,
+        identical sub-denominators are merged, and pole/zero pairs that coincide to
+        1e-9 are cancelled, so that the realisation is minimal.
 
         Examples
         --------
@@ -153,11 +203,8 @@ class OnePort:
         reduced = self.simplify()
         if reduced is None:
             return ct.tf([0.0], [1.0])
-        num, den = reduced._rational()
-        tf = ct.tf(num, den)
-        if len(den) > 2:
-            tf = tf.minreal()
-        return tf
+        num, den = _cancel(*reduced._rational())
+        return ct.tf(num, den)
 
     def _require_scalar(self, what):
         if not self.is_scalar:

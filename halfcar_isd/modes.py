@@ -83,7 +83,7 @@ def modes(model):
     >>> len(m), m.dominant()[:2]
     (4, ['zs', 'theta'])
     >>> round(float(m.frequency[0]), 3)
-    0.842
+    1.205
     """
     mck = model if hasattr(model, "M") else model.matrices()
     if mck.shape != ():

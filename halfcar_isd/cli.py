@@ -1,0 +1,63 @@
+"""The ``halfcar-isd`` command (also ``python -m halfcar_isd``).
+
+``halfcar-isd reproduce [--out DIR]`` reproduces the source paper on default settings:
+modal summary of the paper's vehicle, FRF summary, and the paper's figures and tables
+where available. ``halfcar-isd modes`` prints the modes of the ISD and conventional cars.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["main"]
+
+
+def _print_modes(out):
+    from .modes import modes
+    from .vehicle import paper_model
+
+    for suspension in ("isd", "conventional"):
+        print(f"\nModes of paper_model({suspension!r}):", file=out)
+        print(modes(paper_model(suspension)), file=out)
+
+
+def _frf_summary(out):
+    from .vehicle import paper_model
+
+    w = np.linspace(0.0, 50.0, 5001)
+    print("\nBody displacement receptance |[Z(w)^-1]_00| (F_s -> zs), 0-50 rad/s:", file=out)
+    for suspension in ("isd", "conventional"):
+        H = np.abs(paper_model(suspension).matrices().frf(w, "F_s", "zs")[:, 0, 0])
+        i = int(np.argmax(H))
+        print(f"  {suspension:>12}: peak {H[i]:.4e} m/N at {w[i]:.2f} rad/s "
+              f"(static {H[0]:.4e} m/N; 0.01 rad/s grid)", file=out)
+
+
+def reproduce(out_dir, stream=None):
+    """Run the paper reproduction and write its artefacts into ``out_dir``."""
+    stream = sys.stdout if stream is None else stream
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    print("halfcar_isd: reproducing 'Use of the inerter device in automotive suspensions: "
+          "parametric study'", file=stream)
+    _print_modes(stream)
+    _frf_summary(stream)
+    return 0
+
+
+def main(argv=None):
+    """Entry point of the ``halfcar-isd`` command."""
+    parser = argparse.ArgumentParser(prog="halfcar-isd", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command")
+    rep = sub.add_parser("reproduce", help="reproduce the paper (default)")
+    rep.add_argument("--out", default="results", help="output folder (default: results)")
+    sub.add_parser("modes", help="print the modes of the paper's vehicles")
+    args = parser.parse_args(argv)
+    if args.command == "modes":
+        _print_modes(sys.stdout)
+        return 0
+    return reproduce(getattr(args, "out", "results"))

@@ -10,8 +10,10 @@ Time step
     of ten, with :math:`f_{max} = \max_i |p_i| / 2\pi` the fastest mode (largest pole
     magnitude) of the system: 20 samples per period of the fastest mode.
     A user's ``dt`` larger than :math:`1/(10 f_{max})` triggers a warning.
-    For a :class:`~halfcar_isd.road.WhiteNoiseRoad` the default step divides the road's
-    sample time, so that the front road samples fall on the time grid.
+    For a :class:`~halfcar_isd.road.WhiteNoiseRoad` the default step is the road's
+    sample time divided by :math:`m = \max(10, \lceil \Delta t_{road} / \Delta t \rceil)`,
+    so that the front road samples fall on the time grid and each linear segment of
+    the road is resolved by at least 10 steps.
 """
 
 from __future__ import annotations
@@ -146,7 +148,7 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
         Seed of the random road realisation.
     dt : float, optional
         Time step, s. Default :func:`default_dt` (20 samples per period of the fastest
-        mode); for a white-noise road the largest divisor ``road.dt/m`` not above it.
+        mode); for a white-noise road ``road.dt/m`` with ``m >= 10`` (module docstring).
         Warns if ``dt > 1/(10 f_max)``.
     wheelbase : float, optional
         :math:`L` in m, only for a bare ``StateSpace`` with inputs ``zr_f``, ``zr_r``
@@ -192,7 +194,7 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     if dt is None:
         dt = default_dt(sys)
         if isinstance(road, WhiteNoiseRoad):
-            dt = road.dt / max(1, math.ceil(road.dt / dt - 1e-9))
+            dt = road.dt / max(10, math.ceil(road.dt / dt - 1e-9))
     else:
         dt = check_value("time step dt", dt, "s", positive=True)
         _check_dt(dt, sys)
@@ -231,7 +233,7 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     return resp
 
 
-def rms(resp, skip=0.0, method="linear"):
+def rms(resp, skip=0.0, method="samples"):
     r"""RMS of every output of a time response.
 
     .. math:: y_{rms} = \sqrt{\frac{1}{T - t_s}\int_{t_s}^{T} y(t)^2\,dt}
@@ -242,15 +244,16 @@ def rms(resp, skip=0.0, method="linear"):
         E.g. from :func:`road_response`.
     skip : float
         Start transient to drop, s (>= 0): only samples with ``t >= skip`` count.
-    method : {'linear', 'samples'}
-        ``'linear'`` (default): exact time average of the piecewise-linear
-        interpolation of the samples, :math:`\frac{1}{T}\sum \Delta t\,
-        (y_k^2 + y_k y_{k+1} + y_{k+1}^2)/3` -- the same interpretation
-        ``forced_response`` gives its inputs, and the quantity
-        :func:`~halfcar_isd.stochastic.stochastic_rms` predicts; ``'samples'``: the plain
-        mean of the squared samples. They differ by :math:`O(\Delta t^2)` for smooth
-        signals, but not for signals with kinks at the samples (the tire load on a
-        white-noise road).
+    method : {'samples', 'linear'}
+        ``'samples'`` (default): the mean of the squared samples, unbiased for any
+        signal content below the Nyquist frequency. ``'linear'``: exact time average
+        of the piecewise-linear interpolation of the samples,
+        :math:`\frac{1}{T}\sum \Delta t\,(y_k^2 + y_k y_{k+1} + y_{k+1}^2)/3`, exact
+        for signals that are linear between samples (the tire load on a white-noise
+        road when its samples fall on the grid) but biased low for content with few
+        samples per period. On a white-noise road sampled with ``m`` steps per road
+        sample, ``'samples'`` overestimates the tire-load mean square by about
+        :math:`1/(2m^2)`.
 
     Returns
     -------

@@ -10,7 +10,9 @@ problem
     \qquad x = [\phi;\ \lambda\phi],
 
 which also works when massless strut nodes make :math:`M` singular (their
-infinite eigenvalues are dropped). For :math:`\lambda = -\zeta\omega_n \pm
+infinite eigenvalues are dropped). Zero eigenvalues of strut nodes without
+stiffness (their position drifts without force) are dropped too.
+For :math:`\lambda = -\zeta\omega_n \pm
 i\omega_n\sqrt{1-\zeta^2}`: natural frequency :math:`f_n = |\lambda|/2\pi` (Hz),
 damping ratio :math:`\zeta = -\mathrm{Re}\,\lambda / |\lambda|`.
 """
@@ -94,6 +96,10 @@ def modes(model):
     lam, vec = scipy.linalg.eig(A, E)
     finite = np.isfinite(lam) & (np.abs(lam) < 1e12)
     lam, vec = lam[finite], vec[:n, finite]
+    # a strut node joined only through dampers/inerters has no stiffness: its position
+    # drifts freely (lambda = 0) without any force; that is no vibration mode
+    drift = np.abs(lam) < 1e-9 * max(np.abs(lam).max(initial=1.0), 1.0)
+    lam, vec = lam[~drift], vec[:, ~drift]
     scale = np.maximum(np.abs(lam), 1.0)
     keep = lam.imag > 1e-9 * scale
     real = np.abs(lam.imag) <= 1e-9 * scale

@@ -196,3 +196,15 @@ def test_modes_of_single_dof_and_half_car():
     lam = hc.modes(hc.paper_model("isd")).eigenvalues
     lam = np.sort_complex(np.concatenate([lam, lam.conj()]))
     np.testing.assert_allclose(lam, poles, rtol=1e-9)
+
+
+def test_modes_skip_free_node_drift():
+    # the node between c and b has no stiffness: a zero eigenvalue, not a mode
+    strut = hc.Spring(22e3) | (hc.Damper(1100) + hc.Inerter(220))
+    model = hc.HalfCar(front=strut, rear=strut)
+    md = hc.modes(model)
+    assert np.all(md.frequency > 0.1)
+    poles = ct.poles(model.system())
+    assert model.system().nstates == 10
+    lam = np.concatenate([md.eigenvalues, md.eigenvalues[md.eigenvalues.imag > 0].conj()])
+    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(poles), rtol=1e-8)

@@ -1,0 +1,29 @@
+"""The examples and the command line run end to end."""
+
+import pathlib
+import runpy
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("script", sorted((ROOT / "examples").glob("*.py")), ids=lambda p: p.name)
+def test_example_runs(script, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    runpy.run_path(str(script), run_name="__main__")
+    assert capsys.readouterr().out.strip()
+
+
+def test_cli_modes():
+    out = subprocess.run([sys.executable, "-m", "halfcar_isd", "modes"], capture_output=True,
+                         text=True, check=True).stdout
+    assert "Modes of paper_model('isd')" in out and "f_n [Hz]" in out
+
+
+def test_cli_help():
+    out = subprocess.run([sys.executable, "-m", "halfcar_isd", "--help"], capture_output=True,
+                         text=True, check=True).stdout
+    assert "reproduce" in out

@@ -27,7 +27,12 @@ def _fmt(v):
 
 
 class Element(OnePort):
-    """A primitive element with one non-negative value (base class)."""
+    """A primitive element with one non-negative value (base class).
+
+    Subclasses set :attr:`kind` (the matrix the element enters in the direct
+    ``M, C, K`` assembly), :attr:`symbol`, :attr:`label` and :attr:`unit`, which
+    the validation messages use.
+    """
 
     __slots__ = ("value",)
     kind = "?"          #: matrix the element enters: 'K', 'C' or 'M'

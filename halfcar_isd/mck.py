@@ -77,6 +77,16 @@ class MCK:
         Feedthrough of the input and of its rate.
     dofs, inputs, outputs : tuple of str
         Labels.
+
+    Examples
+    --------
+    >>> from halfcar_isd import paper_model
+    >>> mck = paper_model().matrices()
+    >>> mck.ndof, mck.road_inputs
+    (6, ('zr_f', 'zr_r'))
+    >>> print(mck)                                   # doctest: +ELLIPSIS
+    M =
+    ...
     """
 
     M: np.ndarray
@@ -123,7 +133,37 @@ class MCK:
 
     @property
     def ndof(self):
+        """Number of coordinates (rigid ones plus internal strut nodes)."""
         return len(self.dofs)
+
+    @property
+    def road_inputs(self):
+        """Names of the road-displacement inputs (``zr_f``, ``zr_r``; ``zr``)."""
+        return tuple(n for n in self.inputs if n.startswith("zr"))
+
+    @property
+    def F_road(self):
+        r"""Road-input matrix: generalized force per unit road displacement (eq. 4).
+
+        :math:`F = B_{road} [z_{rf}, z_{rr}]^T`; shape ``(..., n, n_road)``.
+        """
+        return self.Bk[..., : len(self.road_inputs)]
+
+    def __repr__(self):
+        if self.shape != ():
+            return (f"MCK(grid={self.shape}, dofs={self.dofs}, inputs={self.inputs}, "
+                    f"outputs={self.outputs})")
+        width = max(len(d) for d in self.dofs)
+
+        def table(name, mat, cols):
+            head = " " * (width + 2) + "".join(f"{c:>12}" for c in cols)
+            rows = [f"{d:>{width}}  " + "".join(f"{v:12.6g}" for v in row)
+                    for d, row in zip(self.dofs, mat, strict=True)]
+            return "\n".join([f"{name} =", head, *rows])
+
+        return "\n\n".join([table("M", self.M, self.dofs), table("C", self.C, self.dofs),
+                             table("K", self.K, self.dofs),
+                             table("F_road", self.F_road, self.road_inputs)])
 
     def _index(self, names, kind):
         pool = self.inputs if kind == "input" else self.outputs
@@ -149,6 +189,14 @@ class MCK:
         Returns
         -------
         ndarray, shape (..., len(omega), n, n), complex
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> mck = paper_model().matrices()
+        >>> Z = mck.impedance([0.0, 5.0])
+        >>> bool(np.allclose(Z[1], -25 * mck.M + 5j * mck.C + mck.K))
+        True
         """
         w = np.asarray(omega, dtype=float).reshape(-1)[:, None, None]
         M, C, K = (x[..., None, :, :] for x in (self.M, self.C, self.K))
@@ -228,6 +276,13 @@ class MCK:
         -------
         A, B, C, D : ndarray
             Shapes ``(..., 2n, 2n)``, ``(..., 2n, m)``, ``(..., p, 2n)``, ``(..., p, m)``.
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> A, B, C, D = paper_model(k1=np.array([2e4, 4e4])).matrices().state_matrices()
+        >>> A.shape, B.shape
+        ((2, 12, 12), (2, 12, 6))
         """
         n = self.ndof
         try:

@@ -43,6 +43,16 @@ class Modes:
         Mode shapes, normalised to a largest component of 1.
     dofs : tuple of str
         Labels of the rows of ``shapes``.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> print(hc.modes(hc.paper_model('conventional')))
+    mode   f_n [Hz]     zeta  dominant DOF
+       1     1.2048   0.1698  zs
+       2     1.2048   0.1698  theta
+       3    10.5422   0.1704  zu_f
+       4    10.5422   0.1704  zu_f
     """
 
     frequency: np.ndarray

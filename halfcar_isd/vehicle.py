@@ -57,11 +57,30 @@ class _Vehicle:
         r"""Direct :math:`M, C, K` model (the paper's eq. 2-7), see :class:`~halfcar_isd.mck.MCK`.
 
         Array-valued parameters give stacked matrices of shape ``(*grid, n, n)``.
+
+        Examples
+        --------
+        >>> import halfcar_isd as hc
+        >>> mck = hc.paper_model().matrices()
+        >>> mck.dofs
+        ('zs', 'theta', 'zu_f', 'zu_r', 'zn_f1', 'zn_r1')
+        >>> float(mck.M[2, 2]), float(mck.M[2, 4])      # m_uf + b_f, -b_f (eq. 5)
+        (270.0, -220.0)
         """
         return assemble(self.plant())
 
     def system(self):
-        """The vehicle as a named :class:`control.StateSpace`, by block interconnection."""
+        """The vehicle as a named :class:`control.StateSpace`, by block interconnection.
+
+        See :mod:`halfcar_isd.assembly` (Foster split of each strut, ``ct.interconnect``).
+
+        Examples
+        --------
+        >>> import halfcar_isd as hc
+        >>> sys = hc.paper_model().system()
+        >>> sys.nstates, sys.ninputs, sys.noutputs
+        (12, 6, 10)
+        """
         plant = self.plant()
         if not self.is_scalar:
             raise ValueError("system() needs scalar parameters; this model holds arrays "

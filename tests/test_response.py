@@ -1,0 +1,133 @@
+"""road_response (forced_response on spatial profiles) and rms."""
+
+import control as ct
+import numpy as np
+import pytest
+
+import halfcar_isd as hc
+from halfcar_isd.response import default_dt, rms, road_response
+from halfcar_isd.road import Bump, ISORoad, SampledProfile, WhiteNoiseRoad
+
+V = 40 / 3.6
+
+
+@pytest.fixture(scope="module")
+def isd():
+    return hc.paper_model("isd")
+
+
+def test_returns_python_control_response_with_names(isd):
+    resp = road_response(isd, ISORoad("B"), speed=V, duration=2.0, seed=1)
+    assert isinstance(resp, ct.TimeResponseData)
+    assert resp.output_labels == list(isd.system().output_labels)
+    assert resp.input_labels[:2] == ["zr_f", "zr_r"]
+    assert resp.outputs.shape == (10, resp.time.size)
+    np.testing.assert_allclose(np.diff(resp.time), default_dt(isd), rtol=1e-9)
+    out = resp.plot()
+    assert out is not None
+
+
+def test_to_pandas(isd):
+    pytest.importorskip("pandas")
+    df = road_response(isd, Bump(), speed=V, duration=0.5).to_pandas()
+    assert "body_acc" in df.columns
+
+
+def test_rear_input_is_front_profile_at_x_minus_L(isd):
+    # speed chosen so that the delay L/v is not a multiple of the time step
+    v, dt, seed = 9.3, 0.0023, 4
+    road = ISORoad("C")
+    resp = road_response(isd, road, speed=v, duration=3.0, seed=seed, dt=dt)
+    T = resp.time[-1]
+    L = 2.5
+    prof = road.profile(v * T + L + 2 * v * (T / (resp.time.size - 1)), seed=seed,
+                        start=-L - v * (T / (resp.time.size - 1)))
+    x = v * resp.time
+    np.testing.assert_allclose(resp.inputs[0], prof(x), atol=1e-10)
+    np.testing.assert_allclose(resp.inputs[1], prof(x - L), atol=1e-10)
+    assert 0.05 < (L / v) / (resp.time[1] - resp.time[0]) % 1 < 0.95  # delay is off-grid
+
+
+def test_bump_rear_wheel_delay(isd):
+    v = 5.0
+    resp = road_response(isd, Bump(0.03, 0.3, start=1.0), speed=v, duration=2.0, dt=0.001)
+    i_f, i_r = resp.output_labels.index("tire_f"), resp.output_labels.index("tire_r")
+    tf = resp.time[np.argmax(np.abs(resp.outputs[i_f]))]
+    tr = resp.time[np.argmax(np.abs(resp.outputs[i_r]))]
+    np.testing.assert_allclose(tr - tf, 2.5 / v, atol=0.003)
+
+
+def test_quasi_static_bump():
+    # very slow over a long bump: the body follows the road (DC gain 1)
+    qc = hc.quarter_car(hc.QuarterCarParams(), hc.paper_isd())
+    resp = road_response(qc, Bump(0.05, 20.0), speed=0.5, duration=40.0)
+    zs = resp.outputs[resp.output_labels.index("zs")]
+    z = Bump(0.05, 20.0)(0.5 * resp.time)
+    assert np.max(np.abs(zs - z)) < 0.002
+    assert np.max(zs) > 0.048
+
+
+def test_static_initial_state_has_no_transient():
+    qc = hc.quarter_car(hc.QuarterCarParams(), hc.paper_isd())
+    flat = SampledProfile([-10.0, 100.0], [0.05, 0.05])
+    resp = road_response(qc, flat, speed=10.0, duration=5.0)
+    zs = resp.outputs[resp.output_labels.index("zs")]
+    np.testing.assert_allclose(zs, 0.05, atol=1e-9)
+    resp0 = road_response(qc, flat, speed=10.0, duration=5.0, initial_state="zero")
+    assert np.ptp(resp0.outputs[0]) > 0.01
+
+
+def test_bad_input(isd):
+    with pytest.raises(ValueError, match="speed must be > 0 m/s; got 0"):
+        road_response(isd, Bump(), speed=0.0, duration=1.0)
+    with pytest.raises(ValueError, match="duration must be > 0 s; got -1"):
+        road_response(isd, Bump(), speed=10.0, duration=-1.0)
+    short = SampledProfile([-2.5, 50.0], [0.0, 0.0])
+    with pytest.raises(ValueError, match="profile shorter than the run"):
+        road_response(isd, short, speed=10.0, duration=10.0)
+    with pytest.raises(TypeError, match="Road or a Profile"):
+        road_response(isd, "B", speed=10.0, duration=1.0)
+    with pytest.raises(TypeError, match="wheelbase"):
+        road_response(isd.system(), Bump(), speed=10.0, duration=1.0)
+    with pytest.raises(ValueError, match="initial_state"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, initial_state="rest")
+
+
+def test_warnings(isd):
+    with pytest.warns(UserWarning, match="does not resolve the fastest mode"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, dt=0.05)
+    with pytest.warns(UserWarning, match="tire-load RMS depends on the road sample time"):
+        road_response(isd, WhiteNoiseRoad(0.01, 0.01), speed=10.0, duration=1.0)
+
+
+def test_white_noise_grid_contains_road_samples(isd):
+    road = WhiteNoiseRoad(0.01, 0.01)
+    resp = road_response(isd, road, speed=10.0, duration=1.0, seed=3, warn=False)
+    dt = resp.time[1] - resp.time[0]
+    np.testing.assert_allclose(road.dt / dt, round(road.dt / dt), rtol=1e-9)
+    assert round(road.dt / dt) >= 10
+    assert dt <= default_dt(isd) * (1 + 1e-12)
+
+
+def test_default_dt_resolves_fastest_mode(isd):
+    sys = isd.system()
+    fmax = np.max(np.abs(np.linalg.eigvals(sys.A))) / (2 * np.pi)
+    dt = default_dt(isd)
+    assert 1 / (50 * fmax) <= dt <= 1 / (20 * fmax)  # 1-2-5 rounding loses < 2.5x
+
+
+def test_rms_methods_and_skip():
+    t = np.linspace(0, 10, 2001)
+    y = np.vstack([np.sin(2 * np.pi * t), np.where(t < 1, 100.0, 1.0)])
+    resp = ct.TimeResponseData(t, y, output_labels=["s", "step"], issiso=False)
+    r = rms(resp, skip=1.0)
+    np.testing.assert_allclose(r["s"], np.sqrt(0.5), rtol=1e-3)
+    np.testing.assert_allclose(r["step"], 1.0)
+    # piecewise-linear average of a triangle wave 0,1,0,1,...: exactly sqrt(1/3)
+    tri = ct.TimeResponseData(np.arange(11.0), (np.arange(11) % 2)[None].astype(float),
+                              output_labels=["tri"], issiso=False)
+    np.testing.assert_allclose(rms(tri, method="linear")["tri"], np.sqrt(1 / 3))
+    with pytest.raises(ValueError, match="method must be"):
+        rms(resp, method="rms")
+    with pytest.raises(ValueError, match="skip = 20 s leaves fewer than 2 samples"):
+        rms(resp, skip=20.0)

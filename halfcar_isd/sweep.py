@@ -1,0 +1,378 @@
+r"""Response maps: exact FRF peaks over a grid of two parameters (the paper's Fig. 2).
+
+For every point :math:`(x_j, y_i)` of the grid the map holds
+
+.. math::
+    P_{ij} = \max_{\omega_{min} \le \omega \le \omega_{max}}
+    |H_{yu}(i\omega;\ x_j, y_i)|
+
+for one input :math:`u` and one output :math:`y` of the model; with ``F_s`` and
+``zs`` this is the peak of :math:`|[Z(\omega)^{-1}]_{00}|` (m/N) of the paper.
+
+The builder is called once with broadcast grid arrays (``x`` along the last axis,
+``y`` along the first), so that one direct assembly gives the stacked
+:math:`M, C, K` of the whole grid; the peaks are then found in chunks of bounded
+memory by :func:`halfcar_isd.frequency.frf_peak`'s batched pole-residue search.
+Builders that cannot broadcast are called once per point (slower, same result).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .frequency import CHUNK, _check_omega_range, _peaks_mck, _signal, _warn_undamped
+from .mck import MCK
+
+__all__ = ["ResponseMap", "response_map"]
+
+_CSV_VERSION = 1
+
+
+@dataclass(frozen=True, eq=False)
+class ResponseMap:
+    """FRF-peak response map over a grid of two parameters (from :func:`response_map`).
+
+    Attributes
+    ----------
+    x_name, y_name : str
+        Names of the swept parameters (builder keywords).
+    x, y : ndarray
+        Grid values, SI units of the parameters.
+    peak : ndarray, shape (len(y), len(x))
+        Peak of :math:`|H(i\\omega)|` over ``[omega_min, omega_max]`` (output units per
+        input unit, m/N for ``zs`` per ``F_s``); ``inf`` where an undamped mode lies in
+        the interval.
+    omega_peak : ndarray, shape (len(y), len(x))
+        Frequency of the peak, rad/s.
+    input, output : str
+        The channel.
+    omega_min, omega_max : float
+        The frequency interval, rad/s.
+    fixed : dict
+        Other builder keywords, held constant.
+    """
+
+    x_name: str
+    x: np.ndarray
+    y_name: str
+    y: np.ndarray
+    peak: np.ndarray
+    omega_peak: np.ndarray
+    input: str = "F_s"
+    output: str = "zs"
+    omega_min: float = 0.0
+    omega_max: float = 50.0
+    fixed: dict = field(default_factory=dict)
+
+    @property
+    def shape(self):
+        """``(len(y), len(x))``."""
+        return self.peak.shape
+
+    def argmin(self):
+        """The grid point of the smallest peak.
+
+        Returns
+        -------
+        dict
+            ``{x_name: value, y_name: value, 'peak': ..., 'omega_peak': ...}``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from halfcar_isd.vehicle import paper_model
+        >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]),
+        ...                  fixed={'c': 1100.0})
+        >>> best = m.argmin()
+        >>> best['k1'], best['b']
+        (60000.0, 220.0)
+        """
+        i, j = np.unravel_index(np.nanargmin(np.where(np.isfinite(self.peak), self.peak,
+                                                      np.nan)), self.shape)
+        return {self.x_name: float(self.x[j]), self.y_name: float(self.y[i]),
+                "peak": float(self.peak[i, j]), "omega_peak": float(self.omega_peak[i, j])}
+
+    def plot(self, kind="surface", ax=None, **kwargs):
+        """Plot the map: 3-D surface with contour projection (Fig. 2), or contours.
+
+        See :func:`halfcar_isd.plot.plot_response_map` for the options.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Examples
+        --------
+        >>> from halfcar_isd.vehicle import paper_model
+        >>> m = response_map(paper_model, x=('k1', [20e3, 60e3, 100e3]), y=('b', [20.0, 220.0]))
+        >>> ax = m.plot(kind='contour')
+        >>> ax.get_xlabel()
+        'k1 (kN/m)'
+        """
+        from .plot import plot_response_map
+
+        return plot_response_map(self, kind=kind, ax=ax, **kwargs)
+
+    # -- csv round trip -------------------------------------------------------------------
+    def to_csv(self, path):
+        """Write the map as CSV: ``#`` metadata lines, then one row per grid point.
+
+        Columns ``<x_name>, <y_name>, peak, omega_peak`` with ``x`` varying fastest;
+        values with 17 significant digits, so :meth:`from_csv` reads back the same
+        numbers.
+
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> from halfcar_isd.vehicle import paper_model
+        >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]))
+        >>> path = os.path.join(tempfile.mkdtemp(), 'map.csv')
+        >>> m.to_csv(path)
+        >>> back = ResponseMap.from_csv(path)
+        >>> bool(np.array_equal(back.peak, m.peak)), back.fixed
+        (True, {})
+        """
+        meta = {"version": _CSV_VERSION, "x_name": self.x_name, "y_name": self.y_name,
+                "nx": len(self.x), "ny": len(self.y), "input": self.input,
+                "output": self.output, "omega_min": self.omega_min,
+                "omega_max": self.omega_max, "fixed": _jsonable(self.fixed)}
+        X, Y = np.meshgrid(self.x, self.y)
+        data = np.column_stack([X.ravel(), Y.ravel(), self.peak.ravel(),
+                                self.omega_peak.ravel()])
+        header = (f"halfcar_isd response map {json.dumps(meta)}\n"
+                  f"{self.x_name},{self.y_name},peak,omega_peak")
+        np.savetxt(path, data, delimiter=",", fmt="%.17g", header=header, comments="# ")
+
+    @classmethod
+    def from_csv(cls, path):
+        """Read a map written by :meth:`to_csv`.
+
+        Returns
+        -------
+        ResponseMap
+        """
+        with open(path, encoding="utf-8") as fh:
+            first = fh.readline()
+        tag = "# halfcar_isd response map "
+        if not first.startswith(tag):
+            raise ValueError(f"{path}: not a halfcar_isd response-map CSV (first line "
+                             f"{first.strip()[:60]!r})")
+        meta = json.loads(first[len(tag):])
+        if meta.get("version") != _CSV_VERSION:
+            raise ValueError(f"{path}: unsupported response-map CSV version "
+                             f"{meta.get('version')!r}")
+        data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+        nx, ny = int(meta["nx"]), int(meta["ny"])
+        if data.shape != (nx * ny, 4):
+            raise ValueError(f"{path}: expected {nx * ny} rows of 4 values; got "
+                             f"{data.shape[0]} rows of {data.shape[1]}")
+        grid = data.reshape(ny, nx, 4)
+        return cls(x_name=meta["x_name"], x=grid[0, :, 0].copy(), y_name=meta["y_name"],
+                   y=grid[:, 0, 1].copy(), peak=grid[:, :, 2].copy(),
+                   omega_peak=grid[:, :, 3].copy(), input=meta["input"],
+                   output=meta["output"], omega_min=float(meta["omega_min"]),
+                   omega_max=float(meta["omega_max"]), fixed=dict(meta["fixed"]))
+
+    def __repr__(self):
+        fin = self.peak[np.isfinite(self.peak)]
+        rng = f"{fin.min():.4g} .. {fin.max():.4g}" if fin.size else "none finite"
+        return (f"ResponseMap(|{self.output}/{self.input}| peak over "
+                f"[{self.omega_min:g}, {self.omega_max:g}] rad/s; {self.x_name}: "
+                f"{len(self.x)} values {self.x[0]:g} .. {self.x[-1]:g}, {self.y_name}: "
+                f"{len(self.y)} values {self.y[0]:g} .. {self.y[-1]:g}; peak {rng})")
+
+
+def _jsonable(d):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, (str, bool, int, float)) or v is None:
+            out[k] = v
+        elif np.ndim(v) == 0:
+            out[k] = float(v)
+        else:
+            out[k] = repr(v)
+    return out
+
+
+def _axis(spec, which):
+    if not (isinstance(spec, (tuple, list)) and len(spec) == 2 and isinstance(spec[0], str)):
+        raise TypeError(f"{which} must be a (name, values) pair, e.g. ('k1', np.linspace(20e3, "
+                        f"100e3, 41)); got {spec!r}")
+    name, values = spec
+    v = np.asarray(values)
+    if v.dtype.kind not in "biuf":
+        raise TypeError(f"{which} values for {name!r} must be real numbers; got {values!r}")
+    v = np.asarray(v, dtype=float)
+    if v.ndim != 1:
+        raise ValueError(f"{which} values for {name!r} must be a 1-D array; got shape {v.shape}")
+    if v.size == 0:
+        raise ValueError(f"{which} grid for {name!r} is empty")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{which} grid for {name!r} must be finite; got "
+                         f"{np.array2string(v, threshold=6)}")
+    return name, v
+
+
+class _Progress:
+    """Plain-text progress bar on stderr, shown once a map is predicted to take > 2 s."""
+
+    def __init__(self, label, enabled=None, after=2.0, stream=None):
+        self.label, self.enabled, self.after = label, enabled, after
+        self.stream = sys.stderr if stream is None else stream
+        self.t0 = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, done, total):
+        if self.enabled is False:
+            return
+        el = time.perf_counter() - self.t0
+        predicted = el * total / max(done, 1)
+        if not self.shown and not (self.enabled or predicted > self.after):
+            return
+        self.shown = True
+        frac = done / total
+        bar = "#" * int(30 * frac)
+        eta = predicted - el
+        end = "\n" if done >= total else ""
+        self.stream.write(f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}% "
+                          f"{el:6.1f} s elapsed, ~{max(eta, 0):.0f} s left{end}")
+        self.stream.flush()
+
+
+def _model_mck(model, where):
+    if isinstance(model, MCK):
+        return model
+    if hasattr(model, "matrices"):
+        return model.matrices()
+    raise TypeError(f"{where}: build must return a toolbox vehicle model (HalfCar, QuarterCar) "
+                    f"or an MCK; got {type(model).__name__}")
+
+
+def _broadcast_mck(mck, shape):
+    grid = np.broadcast_shapes(mck.shape, shape)     # raises ValueError if incompatible
+    if grid != shape:
+        raise ValueError(f"model grid {mck.shape} does not match the map grid {shape}")
+    return replace(mck, **{f: np.broadcast_to(getattr(mck, f), shape + getattr(mck, f).shape[-2:])
+                           for f in MCK._FIELDS})
+
+
+def _build_grid(build, xn, x, yn, y, fixed):
+    """Stacked MCK of the grid: one broadcast call of build, else one call per point."""
+    shape = (len(y), len(x))
+    where = "response_map"
+    try:
+        first = build(**{xn: float(x[0]), yn: float(y[0])}, **fixed)
+    except TypeError as err:
+        raise TypeError(f"{where}: build rejected the keywords {sorted({xn, yn, *fixed})}: "
+                        f"{err}") from err
+    mck0 = _model_mck(first, where)
+    if mck0.shape != ():
+        raise ValueError(f"{where}: build returned a model with grid {mck0.shape} for scalar "
+                         f"parameters; the fixed values must be scalars")
+    try:
+        mck = _broadcast_mck(_model_mck(build(**{xn: x[None, :], yn: y[:, None]}, **fixed),
+                                        where), shape)
+        if mck.dofs == mck0.dofs and mck.inputs == mck0.inputs and mck.outputs == mck0.outputs:
+            return mck, True
+    except (TypeError, ValueError, AttributeError, IndexError):
+        pass
+    # the builder cannot broadcast: one model per point, stacked
+    mats = {f: np.empty(shape + getattr(mck0, f).shape) for f in MCK._FIELDS}
+    for i, yv in enumerate(y):
+        for j, xv in enumerate(x):
+            m = _model_mck(build(**{xn: float(xv), yn: float(yv)}, **fixed), where)
+            if m.dofs != mck0.dofs or m.M.shape != mck0.M.shape:
+                raise ValueError(f"{where}: the model's coordinates change over the grid "
+                                 f"({mck0.dofs} at the first point, {m.dofs} at {xn}={xv:g}, "
+                                 f"{yn}={yv:g}); map each layout separately")
+            for f in MCK._FIELDS:
+                mats[f][i, j] = getattr(m, f)
+    return replace(mck0, **mats), False
+
+
+def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50.0,
+                 omega_min=0.0, progress=None, chunk=CHUNK):
+    r"""Exact FRF-peak response map over a grid of two parameters.
+
+    .. math::
+        P_{ij} = \max_{\omega_{min} \le \omega \le \omega_{max}} |H(i\omega;\ x_j, y_i)|
+
+    Parameters
+    ----------
+    build : callable
+        Takes the swept names (and ``fixed``) as keywords and returns a toolbox
+        vehicle model, e.g. :func:`halfcar_isd.paper_model` or a user's own function
+        returning ``HalfCar(params, strut_f, strut_r)``. It is first called once with
+        scalars (to check the keywords), then once with broadcast grid arrays
+        (``x[None, :]``, ``y[:, None]``); if that fails, once per grid point.
+    x, y : (str, array_like)
+        Name and 1-D grid values (SI units) of the two parameters; ``x`` varies along
+        the columns, ``y`` along the rows of the result.
+    fixed : dict, optional
+        Other keywords of ``build``, held constant (e.g. ``{'c': 1100.0}``).
+    input, output : str
+        Channel (any signal of the model). Default ``F_s`` to ``zs``: the paper's
+        :math:`|[Z(\omega)^{-1}]_{00}|`, m/N.
+    omega_max, omega_min : float
+        Frequency interval, rad/s. Default 0 to 50.
+    progress : bool, optional
+        Progress bar on stderr: ``None`` (default) shows it when the map is predicted
+        to take more than about 2 s.
+    chunk : int
+        Grid points per batch (bounds the memory; default 2048).
+
+    Returns
+    -------
+    ResponseMap
+        ``peak`` and ``omega_peak`` of shape ``(len(y), len(x))``.
+
+    Warns
+    -----
+    RuntimeWarning
+        When undamped modes in the interval make peaks infinite (names the mode).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from halfcar_isd.vehicle import paper_model
+    >>> m = response_map(paper_model, x=('k1', np.linspace(20e3, 100e3, 5)),
+    ...                  y=('b', np.linspace(20, 220, 3)), fixed={'c': 1100.0},
+    ...                  input='F_s', output='zs', omega_max=50.0)
+    >>> m.peak.shape
+    (3, 5)
+    >>> round(float(m.peak[-1, 0]) * 1e6, 2)        # k1 = 20 kN/m, b = 220 kg: um/N
+    133.26
+    """
+    fixed = {} if fixed is None else dict(fixed)
+    xn, xv = _axis(x, "x")
+    yn, yv = _axis(y, "y")
+    if xn == yn:
+        raise ValueError(f"x and y sweep the same parameter {xn!r}")
+    clash = sorted({xn, yn} & set(fixed))
+    if clash:
+        raise ValueError(f"{', '.join(map(repr, clash))} is swept and also in fixed")
+    if not callable(build):
+        raise TypeError(f"build must be callable (e.g. halfcar_isd.paper_model); got {build!r}")
+    wmin, wmax = _check_omega_range(omega_min, omega_max)
+    if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
+        raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    mck, _ = _build_grid(build, xn, xv, yn, yv, fixed)
+    ii = _signal(input, mck.inputs, "input")
+    oo = _signal(output, mck.outputs, "output")
+    bar = _Progress(f"response map {yn} x {xn}", progress)
+    out = _peaks_mck(mck, ii, oo, wmin, wmax, chunk=int(chunk), progress=bar)
+    shape = (len(yv), len(xv))
+
+    def describe(flat):
+        i, j = np.unravel_index(flat, shape)
+        return f"{xn}={xv[j]:g}, {yn}={yv[i]:g}"
+
+    _warn_undamped(out.undamped, input, output, wmin, wmax, "response_map", describe)
+    return ResponseMap(x_name=xn, x=xv, y_name=yn, y=yv, peak=out.peak.reshape(shape),
+                       omega_peak=out.omega.reshape(shape), input=input, output=output,
+                       omega_min=wmin, omega_max=wmax, fixed=fixed)

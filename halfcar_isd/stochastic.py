@@ -114,7 +114,7 @@ def _panels(A, tau, f_lo, f_hi, extra_width=np.inf):
             geo = np.unique(np.concatenate([geo, np.arange(f_mid, f_hi, extra_width)]))
         pts.append(geo)
     if f_lo <= 0:
-        pts.append(h * 2.0 ** -np.arange(1, 60))
+        pts.append(h * 2.0 ** -np.arange(1, 50))
     for p in lam[lam.imag > 0]:
         fi, gi = p.imag / (2 * np.pi), abs(p.real) / (2 * np.pi)
         pts.append(fi + gi * np.array([-8, -4, -2, -1, -0.5, -0.25, 0, 0.25, 0.5, 1, 2, 4, 8]))
@@ -140,12 +140,24 @@ def _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=None, wk_row=N
         f_lo, f_hi = band
     f, w = _panels(A, tau, f_lo, f_hi, extra_width)
     var = np.zeros(C.shape[0] + (wk_row is not None))
+    # H(s) = H(0) + s C (sI - A)^{-1} A^{-1} B: no cancellation at low frequency, and
+    # DC gains that vanish in theory are set to exactly zero
+    Xs = np.linalg.solve(A, Bs)
+    g0 = Ds - C @ Xs
+    scale = np.abs(Ds).sum(axis=1) + np.abs(C) @ np.abs(Xs).sum(axis=1)
+    g0[np.abs(g0) <= 1e-9 * scale[:, None]] = 0.0
+    c0 = g0.sum(axis=1)
+    c0[np.abs(c0) <= 1e-9 * scale] = 0.0
     chunk = 20000
     for i in range(0, f.size, chunk):
         fs, ws = f[i:i + chunk], w[i:i + chunk]
         s = 2j * np.pi * fs
-        H = _frf(A, Bs, C, Ds, s)
-        Ht = H[:, :, 0] if rear is None else H[:, :, 0] + H[:, :, 1] * np.exp(-s * tau)[:, None]
+        Hs = s[:, None, None] * _frf(A, Xs, C, np.zeros_like(Ds), s)
+        if rear is None:
+            Ht = g0[:, 0] + Hs[:, :, 0]
+        else:
+            e = np.exp(-s * tau)[:, None]
+            Ht = c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + Hs[:, :, 0] + Hs[:, :, 1] * e
         if wk_row is not None:
             Ht = np.concatenate([Ht, (Ht[:, wk_row] * wk_response(s))[:, None]], axis=1)
         var += (np.abs(Ht) ** 2 * (psd(fs) * ws)[:, None]).sum(axis=0)

@@ -1,0 +1,209 @@
+"""Exact stochastic RMS: closed forms, two quarter cars, quadrature, simulations, Wk."""
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.integrate
+
+import halfcar_isd as hc
+from halfcar_isd.response import rms, road_response
+from halfcar_isd.road import Bump, ISORoad, Sine, WhiteNoiseRoad
+from halfcar_isd.stochastic import stochastic_rms
+from halfcar_isd.weighting import wk_filter, wk_gain
+
+V = 40 / 3.6
+METRICS = ["body_acc", "pitch_acc", "defl_f", "defl_r", "tire_f", "tire_r"]
+
+
+@pytest.fixture(scope="module")
+def models():
+    return {s: hc.paper_model(s) for s in ("isd", "conventional", "conventional_rigid")}
+
+
+def _skyhook(k=4e4, c=2e3, m=400.0):
+    """Mass on a spring from the road, damper to the ground: outputs acc and zs."""
+    return ct.ss([[0, 1], [-k / m, -c / m]], [[0], [k / m]],
+                 [[-k / m, -c / m], [1, 0]], [[k / m], [0]], inputs=["zr"],
+                 outputs=["acc", "zs"])
+
+
+def test_sdof_closed_forms():
+    k, c, m = 4e4, 2e3, 400.0
+    wn, zeta = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    road = ISORoad("C")
+    q = road.velocity_intensity(20.0)
+    np.testing.assert_allclose(q, 2 * np.pi**2 * 0.1**2 * 256e-6 * 20.0)
+    out = stochastic_rms(_skyhook(k, c, m), road, speed=20.0)
+    np.testing.assert_allclose(out["acc"] ** 2, q * wn**3 / (4 * zeta), rtol=1e-9)
+    assert out["zs"] == np.inf  # a random-walk road has no finite displacement variance
+    # relative damper, suspension deflection: the classic q / (4 zeta wn), indep. of k
+    g = ct.tf([-m, 0, 0], [m, c, k])
+    defl = ct.ss(g, inputs=["zr"], outputs=["defl"])
+    out = stochastic_rms(defl, road, speed=20.0)
+    np.testing.assert_allclose(out["defl"] ** 2, q / (4 * zeta * wn), rtol=1e-9)
+
+
+def test_white_noise_road_closed_form():
+    # dt -> 0 with std^2*dt fixed: white displacement noise of two-sided PSD std^2*dt
+    k, c, m = 4e4, 2e3, 400.0
+    wn, zeta = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    road = WhiteNoiseRoad(std=0.01, dt=1e-5)
+    out = stochastic_rms(_skyhook(k, c, m), road, speed=10.0)
+    np.testing.assert_allclose(out["zs"] ** 2, 1e-4 * 1e-5 * wn / (4 * zeta), rtol=1e-4)
+
+
+def test_delay_cross_term_closed_form():
+    # y = G z(t) - G z(t - tau), G = a s / (s + a): var = q a (1 - exp(-a tau))
+    a, L, v = 3.0, 2.5, 5.0
+    sys = ct.ss(np.diag([-a, -a]), np.eye(2), [[-a**2, a**2]], [[a, -a]],
+                inputs=["zr_f", "zr_r"], outputs=["y"])
+    road = ISORoad("D")
+    q = road.velocity_intensity(v)
+    out = stochastic_rms(sys, road, v, wheelbase=L)
+    np.testing.assert_allclose(out["y"] ** 2, q * a * (1 - np.exp(-a * L / v)), rtol=1e-9)
+    quad = stochastic_rms(sys, road, v, wheelbase=L, method="quadrature")
+    np.testing.assert_allclose(quad["y"], out["y"], rtol=1e-5)
+
+
+@pytest.mark.parametrize("layout", ["isd", "conventional", "conventional_rigid"])
+def test_lyapunov_equals_quadrature(models, layout):
+    road = ISORoad("B")
+    lyap = stochastic_rms(models[layout], road, V, method="lyapunov")
+    quad = stochastic_rms(models[layout], road, V, method="quadrature")
+    for k in METRICS:
+        np.testing.assert_allclose(lyap[k], quad[k], rtol=1e-6, err_msg=k)
+    assert np.isfinite(lyap["theta"]) and lyap["zs"] == np.inf and lyap["zu_f"] == np.inf
+
+
+def _acc_autocov_quarter(qc, road, v, tau):
+    """Variance and lag-tau autocovariance of body_acc by python-control FRF + trapezoid."""
+    f = np.concatenate([np.linspace(1e-6, 40.0, 100001), np.geomspace(40.0, 4000.0, 4001)[1:]])
+    H = ct.frequency_response(qc[qc.output_labels.index("body_acc"), 0], 2 * np.pi * f)
+    S = np.abs(H.complex.ravel()) ** 2 * road.psd_temporal(f, v)
+    return (scipy.integrate.trapezoid(S, f),
+            scipy.integrate.trapezoid(S * np.cos(2 * np.pi * f * tau), f))
+
+
+def test_half_car_splits_into_two_quarter_cars(models):
+    # Table 1 has js = ms*lf*lr: the half car is two independent quarter cars of ms/2
+    p = models["isd"].params
+    np.testing.assert_allclose(p.js, p.ms * p.lf * p.lr)
+    qc = hc.quarter_car(hc.QuarterCarParams(ms=p.ms / 2, mu=p.mu_f, kt=p.kt_f), hc.paper_isd())
+    road = ISORoad("B")
+    half = stochastic_rms(models["isd"], road, V)
+    quarter = stochastic_rms(qc, road, V)
+    for hk, qk in [("defl_f", "defl"), ("defl_r", "defl"), ("tire_f", "tire"),
+                   ("tire_r", "tire")]:
+        np.testing.assert_allclose(half[hk], quarter[qk], rtol=1e-8, err_msg=hk)
+    # body and pitch acceleration mix the two corners with the delay tau = L/v:
+    # zs = (zf + zr)/2, theta = (zf - zr)/L for lf = lr
+    L = p.lf + p.lr
+    var, cov = _acc_autocov_quarter(qc, road, V, L / V)
+    np.testing.assert_allclose(var, quarter["body_acc"] ** 2, rtol=1e-5)
+    np.testing.assert_allclose(half["body_acc"] ** 2, (var + cov) / 2, rtol=1e-5)
+    np.testing.assert_allclose(half["pitch_acc"] ** 2, 2 * (var - cov) / L**2, rtol=1e-5)
+
+
+def test_general_waviness_against_scipy_quad():
+    k, c, m = 4e4, 2e3, 400.0
+    road = ISORoad("C", waviness=2.5)
+    out = stochastic_rms(_skyhook(k, c, m), road, speed=15.0)
+
+    def integrand(f):
+        s = 2j * np.pi * f
+        return abs(s**2 * k / (m * s**2 + c * s + k)) ** 2 * road.psd_temporal(f, 15.0)
+
+    ref = sum(scipy.integrate.quad(integrand, a, b, limit=400)[0]
+              for a, b in [(0, 1), (1, 3), (3, 10), (10, 100), (100, np.inf)])
+    np.testing.assert_allclose(out["acc"] ** 2, ref, rtol=1e-6)
+
+
+def _batch_check(resp, exact, keys, skip=2.0, nbatch=12):
+    t = resp.time
+    keep = t >= skip
+    for k in keys:
+        y = resp.outputs[resp.output_labels.index(k)][keep]
+        batches = np.array([np.mean(b**2) for b in np.array_split(y, nbatch)])
+        se = np.std(batches, ddof=1) / np.sqrt(nbatch)   # sampling error of the mean square
+        ms = np.mean(y**2)
+        assert abs(ms - exact[k] ** 2) < 4 * se, (k, ms, exact[k] ** 2, se)
+        assert se < 0.1 * ms  # the check is not vacuous
+
+
+def test_agrees_with_iso_simulation(models):
+    road = ISORoad("B")
+    resp = road_response(models["isd"], road, V, 200.0, seed=5)
+    exact = stochastic_rms(models["isd"], road, V, band=(road.n_min, road.n_max))
+    _batch_check(resp, exact, METRICS + ["theta"])
+    full = stochastic_rms(models["isd"], road, V)
+    # the band [0.011, 50] cycles/m holds all but the short-wavelength tire-load tail
+    for k in METRICS:
+        assert 0 < (full[k] - exact[k]) / full[k] < 3e-3
+
+
+def test_agrees_with_white_noise_simulation(models):
+    road = WhiteNoiseRoad(std=0.01, dt=0.01)
+    resp = road_response(models["conventional"], road, V, 200.0, seed=2, warn=False)
+    exact = stochastic_rms(models["conventional"], road, V)
+    _batch_check(resp, exact, METRICS + ["zs", "theta"])
+
+
+def test_sine_road_steady_state(models):
+    road = Sine(amplitude=0.01, wavelength=4.0)  # 2.5 Hz; tau = 0.625 periods
+    exact = stochastic_rms(models["isd"], road, 10.0, weighting="Wk")
+    resp = road_response(models["isd"], road, 10.0, 40.0, dt=0.001)
+    sim = rms(resp, skip=30.0)  # 10 s = 25 whole periods
+    for k in METRICS + ["zs", "theta"]:
+        np.testing.assert_allclose(sim[k], exact[k], rtol=2e-3, err_msg=k)
+    np.testing.assert_allclose(exact["body_acc_wk"], exact["body_acc"] * wk_gain(2.5),
+                               rtol=1e-12)
+
+
+# ISO 2631-1:1997 Table 3, Wk (x 1000): the four values of the issue ...
+WK_ISSUE = {0.5: 418, 1.0: 482, 6.3: 1054, 80.0: 132}
+# ... and more points of the same table
+WK_MORE = {0.1: 31.2, 2.0: 531, 4.0: 967, 8.0: 1036, 12.5: 902, 16.0: 768, 31.5: 405,
+           100.0: 88.7}
+
+
+def _unit(x):
+    """One unit in the last (3rd significant) digit of a tabulated value."""
+    return 10.0 ** (np.floor(np.log10(x)) - 2)
+
+
+@pytest.mark.parametrize(("table", "units"), [(WK_ISSUE, 0.5), (WK_MORE, 1.0)])
+def test_wk_against_iso_table(table, units):
+    f = np.array(list(table))
+    ref = np.array(list(table.values())) / 1000
+    assert np.all(np.abs(wk_gain(f) - ref) <= units * _unit(ref)), wk_gain(f)
+    W = wk_filter()
+    resp = ct.frequency_response(W, 2 * np.pi * f)
+    np.testing.assert_allclose(np.abs(resp.complex.ravel()), wk_gain(f), rtol=1e-9)
+    assert W.input_labels == ["acc"] and W.output_labels == ["acc_wk"]
+
+
+def test_weighted_body_acc(models):
+    road = ISORoad("B")
+    lyap = stochastic_rms(models["isd"], road, V, weighting="Wk")
+    quad = stochastic_rms(models["isd"], road, V, weighting="Wk", method="quadrature")
+    np.testing.assert_allclose(lyap["body_acc_wk"], quad["body_acc_wk"], rtol=1e-6)
+    np.testing.assert_allclose(lyap["body_acc"], stochastic_rms(models["isd"], road, V)
+                               ["body_acc"], rtol=1e-12)
+    assert 0.3 * lyap["body_acc"] < lyap["body_acc_wk"] < 1.1 * lyap["body_acc"]
+
+
+def test_bad_input(models):
+    m = models["isd"]
+    with pytest.raises(TypeError, match="needs a stationary road"):
+        stochastic_rms(m, Bump(), V)
+    with pytest.raises(ValueError, match="speed must be > 0 m/s; got -1"):
+        stochastic_rms(m, ISORoad("B"), -1.0)
+    with pytest.raises(ValueError, match="weighting must be None or 'Wk'"):
+        stochastic_rms(m, ISORoad("B"), V, weighting="Wd")
+    with pytest.raises(ValueError, match="method='lyapunov' needs"):
+        stochastic_rms(m, ISORoad("B", waviness=3), V, method="lyapunov")
+    unstable = ct.ss([[0.1]], [[1]], [[1]], 0, inputs=["zr"], outputs=["y"])
+    with pytest.raises(ValueError, match="not asymptotically stable"):
+        stochastic_rms(unstable, ISORoad("B"), V)
+    with pytest.raises(ValueError, match="band must satisfy"):
+        stochastic_rms(m, ISORoad("B"), V, band=(2.0, 1.0))

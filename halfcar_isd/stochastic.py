@@ -88,7 +88,7 @@ def _frf(A, B, C, D, s):
         CV = C @ V
         WB = np.linalg.solve(V, B)
         G = 1.0 / (s[:, None] - lam[None, :])            # (nf, n)
-        return D + np.einsum("oi,fi,ij->foj", CV, G, WB)
+        return D + (G[:, None, :] * CV[None]) @ WB
     n = A.shape[0]
     M = s[:, None, None] * np.eye(n) - A
     X = np.linalg.solve(M, np.broadcast_to(B, (s.size, *B.shape)).astype(complex))
@@ -336,7 +336,16 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         var[sel & finite] = lv[sel & finite]
         need_quad = finite & ~sel
     if np.any(need_quad):
-        qv = _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=nband,
-                             wk_row=wk_row, extra_width=width)
-        var[need_quad] = qv[need_quad]
+        rows = np.flatnonzero(need_quad[:len(names)])
+        wk_sel = None
+        if wk_row is not None and need_quad[-1]:
+            rows = np.union1d(rows, [wk_row])
+            wk_sel = int(np.flatnonzero(rows == wk_row)[0])
+        qv = _quadrature_var(A, B, C[rows], D[rows], front, rear, tau, psd, tail, band=nband,
+                             wk_row=wk_sel, extra_width=width)
+        full = np.full(len(out_names), np.nan)
+        full[rows] = qv[:rows.size]
+        if wk_sel is not None:
+            full[-1] = qv[-1]
+        var[need_quad] = full[need_quad]
     return {n: float(np.sqrt(max(x, 0.0))) for n, x in zip(out_names, var, strict=True)}

@@ -154,7 +154,7 @@ class Admittance(np.ndarray):
 
     def _is_full(self):
         n = len(self.dofs)
-        return self.ndim >= 3 and self.shape[-2:] == (n, n)
+        return self.ndim >= 2 and self.shape[-2:] == (n, n)
 
     def __getitem__(self, key):
         if (isinstance(key, tuple) and len(key) == 2

@@ -1,0 +1,175 @@
+"""Response maps: against per-point peaks and a dense-grid-plus-refinement search."""
+
+import io
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from halfcar_isd.elements import Damper, Inerter, Spring
+from halfcar_isd.frequency import frf_peak
+from halfcar_isd.params import HalfCarParams
+from halfcar_isd.sweep import ResponseMap, _Progress, response_map
+from halfcar_isd.vehicle import HalfCar, paper_model
+
+KS = np.linspace(20e3, 100e3, 9)
+BS = np.linspace(20.0, 220.0, 7)
+
+
+@pytest.fixture(scope="module")
+def map1():
+    return response_map(paper_model, x=("k1", KS), y=("b", BS), fixed={"c": 1100.0},
+                        input="F_s", output="zs", omega_max=50.0)
+
+
+def dense_reference(model, wmax=50.0, n=20001):
+    mck = model.matrices()
+
+    def h(w):
+        return np.abs(mck.frf(np.atleast_1d(w), "F_s", "zs")[:, 0, 0])
+
+    w = np.linspace(0.0, wmax, n)
+    g = h(w)
+    k = int(np.argmax(g))
+    lo, hi = w[max(k - 1, 0)], w[min(k + 1, n - 1)]
+    res = minimize_scalar(lambda x: -h(x)[0], bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-12})
+    return max(-res.fun, g[k])
+
+
+def test_map_shape_and_contents(map1):
+    assert map1.peak.shape == map1.omega_peak.shape == (len(BS), len(KS))
+    np.testing.assert_array_equal(map1.x, KS)
+    np.testing.assert_array_equal(map1.y, BS)
+    assert map1.x_name == "k1" and map1.y_name == "b" and map1.fixed == {"c": 1100.0}
+    assert np.all(np.isfinite(map1.peak)) and np.all(map1.peak > 0)
+    assert np.all((map1.omega_peak >= 0) & (map1.omega_peak <= 50))
+
+
+@pytest.mark.parametrize("i, j", [(0, 0), (0, 8), (6, 0), (6, 8), (3, 4), (1, 2)])
+def test_map_peaks_vs_dense_search(map1, i, j):
+    ref = dense_reference(paper_model(k1=KS[j], b=BS[i], c=1100.0))
+    assert abs(map1.peak[i, j] - ref) <= 1e-7 * ref
+
+
+def test_map_equals_pointwise_frf_peak(map1):
+    for i in (0, 4):
+        for j in (1, 7):
+            p, w = frf_peak(paper_model(k1=KS[j], b=BS[i], c=1100.0))
+            assert map1.peak[i, j] == pytest.approx(p, rel=1e-10)
+            assert map1.omega_peak[i, j] == pytest.approx(w, rel=1e-6)
+
+
+def test_non_broadcasting_builder_gives_the_same_map(map1):
+    calls = []
+
+    def scalar_only(k1, b, c):
+        calls.append(1)
+        return paper_model(k1=float(k1), b=float(b), c=c)   # float() fails on arrays
+
+    m = response_map(scalar_only, x=("k1", KS), y=("b", BS), fixed={"c": 1100.0})
+    np.testing.assert_allclose(m.peak, map1.peak, rtol=1e-12)
+    assert len(calls) == 2 + len(KS) * len(BS)   # check, failed broadcast, one per point
+
+
+def test_chunking_does_not_change_the_result(map1):
+    m = response_map(paper_model, x=("k1", KS), y=("b", BS), fixed={"c": 1100.0}, chunk=5)
+    np.testing.assert_array_equal(m.peak, map1.peak)
+
+
+def test_user_layout_and_other_channel():
+    """A user's own strut (parallel inerter) mapped over its own parameter names."""
+    def build(stiffness, inertance):
+        strut = Spring(stiffness) | Damper(1200.0) | Inerter(inertance)
+        return HalfCar(HalfCarParams(), strut, strut)
+
+    m = response_map(build, x=("stiffness", [20e3, 40e3]), y=("inertance", [0.0, 30.0, 90.0]),
+                     input="zr_f", output="tire_f")
+    assert m.peak.shape == (3, 2)
+    for i, b in enumerate([0.0, 30.0, 90.0]):
+        for j, k in enumerate([20e3, 40e3]):
+            p, _ = frf_peak(build(k, b), "zr_f", "tire_f")
+            assert m.peak[i, j] == pytest.approx(p, rel=1e-9)
+
+
+def test_undamped_points_are_infinite_with_a_warning():
+    with pytest.warns(RuntimeWarning, match=r"undamped mode .* at c=0, b=20"):
+        m = response_map(paper_model, x=("c", [0.0, 1000.0]), y=("b", [20.0, 100.0]))
+    assert np.all(np.isinf(m.peak[:, 0])) and np.all(np.isfinite(m.peak[:, 1]))
+
+
+def test_csv_round_trip(tmp_path, map1):
+    path = tmp_path / "map.csv"
+    map1.to_csv(path)
+    back = ResponseMap.from_csv(path)
+    for name in ("x", "y", "peak", "omega_peak"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(map1, name))
+    assert (back.x_name, back.y_name, back.input, back.output) == ("k1", "b", "F_s", "zs")
+    assert back.fixed == {"c": 1100.0} and back.omega_max == 50.0
+    text = path.read_text()
+    assert "k1,b,peak,omega_peak" in text
+
+
+def test_csv_round_trip_keeps_inf(tmp_path):
+    m = ResponseMap("c", np.array([0.0, 1.0]), "b", np.array([5.0]),
+                    np.array([[np.inf, 2.5]]), np.array([[3.0, 4.0]]))
+    m.to_csv(tmp_path / "m.csv")
+    back = ResponseMap.from_csv(tmp_path / "m.csv")
+    assert back.peak[0, 0] == np.inf and back.peak[0, 1] == 2.5
+
+
+def test_from_csv_rejects_other_files(tmp_path):
+    p = tmp_path / "other.csv"
+    p.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="not a halfcar_isd response-map CSV"):
+        ResponseMap.from_csv(p)
+
+
+def test_argmin_and_repr(map1):
+    best = map1.argmin()
+    i, j = np.unravel_index(np.argmin(map1.peak), map1.shape)
+    assert best["k1"] == KS[j] and best["b"] == BS[i] and best["peak"] == map1.peak[i, j]
+    assert "ResponseMap(|zs/F_s|" in repr(map1)
+
+
+def test_progress_bar():
+    buf = io.StringIO()
+    bar = _Progress("map", enabled=True, stream=buf)
+    bar(1, 2)
+    bar(2, 2)
+    assert "map [" in buf.getvalue() and "100.0%" in buf.getvalue()
+    buf = io.StringIO()
+    bar = _Progress("map", enabled=None, after=1e9, stream=buf)   # fast map: silent
+    bar(1, 2)
+    bar(2, 2)
+    assert buf.getvalue() == ""
+
+
+def test_progress_false_is_silent(capsys):
+    response_map(paper_model, x=("k1", KS[:2]), y=("b", BS[:2]), progress=False)
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("kw, exc, match", [
+    ({"x": ("k1", [])}, ValueError, "x grid for 'k1' is empty"),
+    ({"y": ("b", [20.0, np.nan])}, ValueError, "y grid for 'b' must be finite"),
+    ({"x": ("k1", [[1.0, 2.0]])}, ValueError, "1-D"),
+    ({"x": ("kk", [1.0, 2.0])}, TypeError, "unexpected keyword 'kk'"),
+    ({"x": [1.0, 2.0]}, TypeError, r"\(name, values\) pair"),
+    ({"y": ("k1", [20e3])}, ValueError, "same parameter 'k1'"),
+    ({"fixed": {"b": 3.0}}, ValueError, "'b' is swept and also in fixed"),
+    ({"output": "zq"}, ValueError, "unknown output 'zq'"),
+    ({"input": "zr"}, ValueError, "unknown input 'zr'"),
+    ({"omega_max": 0.0}, ValueError, "omega_max must be > 0"),
+    ({"x": ("k1", [-5.0, 1.0])}, ValueError, "stiffness k must be >= 0 N/m; got -5"),
+])
+def test_bad_input(kw, exc, match):
+    args = {"x": ("k1", [20e3, 30e3]), "y": ("b", [20.0, 60.0])}
+    args.update(kw)
+    with pytest.raises(exc, match=match):
+        response_map(paper_model, **args)
+
+
+def test_build_must_return_a_model():
+    with pytest.raises(TypeError, match="build must return a toolbox vehicle model"):
+        response_map(lambda k1, b: 3.0, x=("k1", [1.0]), y=("b", [1.0]))

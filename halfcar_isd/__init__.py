@@ -7,37 +7,76 @@ named signals.
 """
 
 from . import layouts
+from .compare import ComparisonTable, compare
 from .elements import Damper, Element, Inerter, Spring, Tire
 from .layouts import conventional, conventional_rigid, paper_isd
 from .mck import MCK
 from .modes import Modes, modes
 from .network import OnePort, Parallel, Series
+from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
 from .params import HalfCarParams, QuarterCarParams
+from .response import default_dt, rms, road_response
+from .road import (
+    ISO_CLASSES,
+    Bump,
+    ISORoad,
+    Pothole,
+    Profile,
+    Ramp,
+    Road,
+    SampledProfile,
+    Sine,
+    WhiteNoiseRoad,
+)
+from .stochastic import stochastic_rms
 from .vehicle import HalfCar, QuarterCar, half_car, paper_model, quarter_car
+from .weighting import wk_filter, wk_gain
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ISO_CLASSES",
     "MCK",
+    "PAPER_TABLE2",
+    "Bump",
+    "ComparisonTable",
     "Damper",
     "Element",
     "HalfCar",
     "HalfCarParams",
+    "ISORoad",
     "Inerter",
     "Modes",
     "OnePort",
+    "PaperTable2",
     "Parallel",
+    "Pothole",
+    "Profile",
     "QuarterCar",
     "QuarterCarParams",
+    "Ramp",
+    "Road",
+    "SampledProfile",
     "Series",
+    "Sine",
     "Spring",
     "Tire",
+    "WhiteNoiseRoad",
+    "compare",
     "conventional",
     "conventional_rigid",
+    "default_dt",
     "half_car",
     "layouts",
     "modes",
+    "paper_figure3",
     "paper_isd",
     "paper_model",
+    "paper_table2",
     "quarter_car",
+    "rms",
+    "road_response",
+    "stochastic_rms",
+    "wk_filter",
+    "wk_gain",
 ]

@@ -20,7 +20,7 @@ def _fmt(value):
     return np.array2string(arr, threshold=6)
 
 
-def check_value(label, value, unit, *, positive=False, finite=True):
+def check_value(label, value, unit, *, positive=False, finite=True, signed=False):
     """Validate a physical parameter and return it as a float or float array.
 
     Parameters
@@ -35,6 +35,8 @@ def check_value(label, value, unit, *, positive=False, finite=True):
         Require ``value > 0`` instead of ``value >= 0``.
     finite : bool
         Reject ``inf``.
+    signed : bool
+        Accept any sign (only finiteness is checked).
 
     Returns
     -------
@@ -61,9 +63,9 @@ def check_value(label, value, unit, *, positive=False, finite=True):
         raise ValueError(f"{label} must not be empty ({unit}); got {_fmt(value)}")
     if np.any(np.isnan(arr)) or (finite and np.any(np.isinf(arr))):
         raise ValueError(f"{label} must be finite ({unit}); got {_fmt(value)}")
-    if positive and np.any(arr <= 0):
+    if not signed and positive and np.any(arr <= 0):
         raise ValueError(f"{label} must be > 0 {unit}; got {_fmt(value)}")
-    if not positive and np.any(arr < 0):
+    if not signed and not positive and np.any(arr < 0):
         raise ValueError(f"{label} must be >= 0 {unit}; got {_fmt(value)}")
     return float(arr) if arr.ndim == 0 else arr
 

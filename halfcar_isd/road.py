@@ -29,8 +29,6 @@ ISO 8608 road
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from ._validate import check_value
@@ -54,12 +52,10 @@ N0 = 0.1  #: ISO 8608 reference spatial frequency, cycles/m
 
 
 def _real(label, value, unit):
-    """A finite real number (any sign)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    """A finite real scalar of any sign."""
+    if np.ndim(value) != 0:
         raise TypeError(f"{label} must be a real number in {unit}; got {value!r}")
-    if not np.isfinite(value):
-        raise ValueError(f"{label} must be finite ({unit}); got {value!r}")
-    return float(value)
+    return check_value(label, value, unit, signed=True)
 
 
 def _seed_rng(seed):
@@ -188,7 +184,12 @@ class _HarmonicProfile(Profile):
 
 
 class Road:
-    """Base class of road descriptions."""
+    """Base class of road descriptions.
+
+    A road yields spatial profiles (:meth:`profile`) that :func:`road_response`
+    samples under each wheel; stationary random roads also expose their PSD, which
+    :func:`stochastic_rms` integrates.
+    """
 
     #: True when the road is a stationary random process with a PSD.
     stationary = False

@@ -27,6 +27,8 @@ A quarter car has inputs ``zr``, ``F_s``, ``Fa`` and outputs ``zs``, ``zu``,
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from ._validate import reject_unknown
@@ -73,6 +75,8 @@ class _Vehicle:
         """The vehicle as a named :class:`control.StateSpace`, by block interconnection.
 
         See :mod:`halfcar_isd.assembly` (Foster split of each strut, ``ct.interconnect``).
+        Models are immutable, so the interconnection runs once per model; each call
+        returns a fresh copy that the caller may modify.
 
         Examples
         --------
@@ -81,11 +85,20 @@ class _Vehicle:
         >>> sys.nstates, sys.ninputs, sys.noutputs
         (12, 6, 10)
         """
-        plant = self.plant()
         if not self.is_scalar:
             raise ValueError("system() needs scalar parameters; this model holds arrays "
                              "(use matrices() for grids)")
-        return interconnect_plant(plant, name=self.name)
+        cached = self.__dict__.get("_system")
+        if cached is None:
+            cached = interconnect_plant(self.plant(), name=self.name)
+            object.__setattr__(self, "_system", cached)
+        return copy.deepcopy(cached)
+
+    def __setattr__(self, name, value):
+        if getattr(self, "_frozen", False):
+            raise AttributeError(f"{type(self).__name__} is immutable; build a new model "
+                                 f"(e.g. paper_model(...) or params.replace(...))")
+        object.__setattr__(self, name, value)
 
     @property
     def is_scalar(self):
@@ -132,6 +145,7 @@ class HalfCar(_Vehicle):
         self.front = _check_strut(front, "front")
         self.rear = _check_strut(rear, "rear")
         self.name = name
+        self._frozen = True
 
     @property
     def struts(self):
@@ -177,6 +191,7 @@ class QuarterCar(_Vehicle):
         self.params = params
         self.strut = _check_strut(strut, "quarter-car")
         self.name = name
+        self._frozen = True
 
     @property
     def struts(self):

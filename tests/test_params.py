@@ -89,3 +89,14 @@ def test_model_type_checks():
         hc.HalfCar(front=22e3)
     with pytest.raises(ValueError, match="system\\(\\) needs scalar parameters"):
         hc.paper_model(k1=np.array([2e4, 3e4])).system()
+
+
+def test_models_are_immutable_and_system_is_cached_copy():
+    m = hc.paper_model()
+    with pytest.raises(AttributeError, match="immutable"):
+        m.front = hc.conventional()
+    s1 = m.system()
+    s1.A[0, 0] = 123.0                       # the caller's copy only
+    s2 = m.system()
+    assert s2.A[0, 0] != 123.0 and s2 is not s1
+    np.testing.assert_array_equal(s2.A, hc.paper_model().system().A)

@@ -91,8 +91,8 @@ def paper_figure2(maps=None, n=41, kind="surface", log=False, cmap="viridis"):
     from .plot import plot_response_map
 
     m1, m2 = paper_figure2_maps(n) if maps is None else maps
-    fig = plt.figure(figsize=(12.0, 5.0))
     proj = "3d" if kind == "surface" else None
+    fig = plt.figure(figsize=(12.0, 5.0), layout=None if proj else "constrained")
     ax1 = fig.add_subplot(1, 2, 1, projection=proj)
     ax2 = fig.add_subplot(1, 2, 2, projection=proj)
     plot_response_map(m1, kind=kind, ax=ax1, log=log, cmap=cmap,

@@ -140,6 +140,13 @@ class Admittance(np.ndarray):
         Labels of the last two axes.
     omega : ndarray
         Angular frequencies, rad/s.
+
+    Examples
+    --------
+    >>> from halfcar_isd import paper_model
+    >>> Zi = admittance_matrix(paper_model(), [0.0, 5.0])
+    >>> Zi['zs', 'zs'].shape, Zi.index('zn_f1')
+    ((2,), 4)
     """
 
     def __new__(cls, array, dofs, omega):

@@ -55,6 +55,13 @@ class ResponseMap:
         The frequency interval, rad/s.
     fixed : dict
         Other builder keywords, held constant.
+
+    Examples
+    --------
+    >>> from halfcar_isd.vehicle import paper_model
+    >>> m = response_map(paper_model, x=('c', [500.0, 1500.0]), y=('b', [50.0, 200.0]))
+    >>> m.shape, m.x_name, m.y_name
+    ((2, 2), 'c', 'b')
     """
 
     x_name: str

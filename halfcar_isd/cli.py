@@ -46,7 +46,28 @@ def reproduce(out_dir, stream=None):
           "parametric study'", file=stream)
     _print_modes(stream)
     _frf_summary(stream)
+    _table2_and_figure3(out_dir, stream)
+    print(f"\nWrote the artefacts to {out_dir}/", file=stream)
     return 0
+
+
+def _table2_and_figure3(out_dir, out):
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; the CLI never opens a window
+    import matplotlib.pyplot as plt
+
+    from .paper_fig3 import paper_figure3, paper_table2
+
+    table = paper_table2()
+    (out_dir / "table2.md").write_text(table.to_markdown() + "\n")
+    print("\nTable 2 (ours beside the paper's; the paper's road and conventional suspension "
+          "are unspecified, see docs/road_responses.rst):\n", file=out)
+    print(table.to_markdown(), file=out)
+    fig = paper_figure3()
+    fig.savefig(out_dir / "figure3.png", dpi=120)
+    plt.close(fig)
+    print(f"Fig. 3 -> {out_dir / 'figure3.png'}", file=out)
 
 
 def main(argv=None):

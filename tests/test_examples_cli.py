@@ -27,3 +27,11 @@ def test_cli_help():
     out = subprocess.run([sys.executable, "-m", "halfcar_isd", "--help"], capture_output=True,
                          text=True, check=True).stdout
     assert "reproduce" in out
+
+
+def test_cli_reproduce_writes_artefacts(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "halfcar_isd", "reproduce", "--out",
+                          str(tmp_path)], capture_output=True, text=True, check=True).stdout
+    assert "Table 2" in out and "red. %" in out
+    assert (tmp_path / "table2.md").read_text().count("| body acceleration") >= 4
+    assert (tmp_path / "figure3.png").stat().st_size > 10_000

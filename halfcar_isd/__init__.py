@@ -9,12 +9,15 @@ named signals.
 from . import layouts
 from .compare import ComparisonTable, compare
 from .elements import Damper, Element, Inerter, Spring, Tire
+from .frequency import Admittance, admittance_matrix, frf_peak
 from .layouts import conventional, conventional_rigid, paper_isd
 from .mck import MCK
 from .modes import Modes, modes
 from .network import OnePort, Parallel, Series
+from .paper_fig2 import paper_figure2, paper_figure2_maps
 from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
 from .params import HalfCarParams, QuarterCarParams
+from .plot import plot_frf, plot_response_map
 from .response import default_dt, rms, road_response
 from .road import (
     ISO_CLASSES,
@@ -29,6 +32,7 @@ from .road import (
     WhiteNoiseRoad,
 )
 from .stochastic import stochastic_rms
+from .sweep import ResponseMap, response_map
 from .vehicle import HalfCar, QuarterCar, half_car, paper_model, quarter_car
 from .weighting import wk_filter, wk_gain
 
@@ -38,6 +42,7 @@ __all__ = [
     "ISO_CLASSES",
     "MCK",
     "PAPER_TABLE2",
+    "Admittance",
     "Bump",
     "ComparisonTable",
     "Damper",
@@ -55,6 +60,7 @@ __all__ = [
     "QuarterCar",
     "QuarterCarParams",
     "Ramp",
+    "ResponseMap",
     "Road",
     "SampledProfile",
     "Series",
@@ -62,18 +68,25 @@ __all__ = [
     "Spring",
     "Tire",
     "WhiteNoiseRoad",
+    "admittance_matrix",
     "compare",
     "conventional",
     "conventional_rigid",
     "default_dt",
+    "frf_peak",
     "half_car",
     "layouts",
     "modes",
+    "paper_figure2",
+    "paper_figure2_maps",
     "paper_figure3",
     "paper_isd",
     "paper_model",
     "paper_table2",
+    "plot_frf",
+    "plot_response_map",
     "quarter_car",
+    "response_map",
     "rms",
     "road_response",
     "stochastic_rms",

@@ -46,9 +46,33 @@ def reproduce(out_dir, stream=None):
           "parametric study'", file=stream)
     _print_modes(stream)
     _frf_summary(stream)
+    _figure2(out_dir, stream)
     _table2_and_figure3(out_dir, stream)
     print(f"\nWrote the artefacts to {out_dir}/", file=stream)
     return 0
+
+
+def _figure2(out_dir, out, n=101):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .paper_fig2 import paper_figure2, paper_figure2_maps
+
+    maps = paper_figure2_maps(n=n)
+    for i, m in enumerate(maps, start=1):
+        m.to_csv(out_dir / f"figure2_map{i}.csv")
+        j, k = np.unravel_index(np.argmin(m.peak), m.peak.shape)
+        print(f"\nFig. 2 map {i} ({m.x_name} x {m.y_name}, {n}x{n}, exact peaks over "
+              f"0-50 rad/s): peak {m.peak.min():.4g} .. {m.peak.max():.4g} m/N; "
+              f"minimum at {m.x_name} = {m.x[k]:.4g}, {m.y_name} = {m.y[j]:.4g}", file=out)
+    for kind in ("surface", "contour"):
+        fig = paper_figure2(maps=maps, kind=kind, log=kind == "contour")
+        name = "figure2.png" if kind == "surface" else "figure2_log_contour.png"
+        fig.savefig(out_dir / name, dpi=120)
+        plt.close(fig)
+        print(f"Fig. 2 ({kind}) -> {out_dir / name}", file=out)
 
 
 def _table2_and_figure3(out_dir, out):

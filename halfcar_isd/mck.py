@@ -292,7 +292,9 @@ class MCK:
                 "the mass matrix is singular (a strut has an internal node without an "
                 "inerter); use the interconnected system instead"
             ) from None
-        if not np.all(np.isfinite(Minv)) or np.any(np.linalg.cond(self.M) > 1e14):
+        # 1-norm condition number: cheap (no SVD per grid point)
+        cond = (np.abs(self.M).sum(-2).max(-1) * np.abs(Minv).sum(-2).max(-1))
+        if not np.all(np.isfinite(Minv)) or np.any(cond > 1e14):
             raise ValueError("the mass matrix is singular or ill-conditioned")
         MiC, MiK, MiBc = Minv @ self.C, Minv @ self.K, Minv @ self.Bc
         eye = np.broadcast_to(np.eye(n), MiC.shape)

@@ -31,7 +31,7 @@ import copy
 
 import numpy as np
 
-from ._validate import reject_unknown
+from ._validate import check_value, reject_unknown
 from .assembly import interconnect_plant
 from .layouts import LAYOUTS
 from .mck import assemble
@@ -243,6 +243,8 @@ def quarter_car(params=None, strut=None):
 
 _SUSPENSION_KEYS = {"isd": ("k1", "k2", "c", "b"), "conventional": ("k1", "c"),
                     "conventional_rigid": ("k1", "k2", "c")}
+_STRUT_KEYS = {"k1": ("main spring stiffness", "N/m"), "k2": ("secondary spring stiffness", "N/m"),
+               "c": ("damping", "N s/m"), "b": ("inertance", "kg")}
 
 
 def paper_model(suspension="isd", **kwargs):
@@ -278,7 +280,8 @@ def paper_model(suspension="isd", **kwargs):
     keys = _SUSPENSION_KEYS[suspension]
     fields = HalfCarParams.field_names()
     reject_unknown(f"paper_model[suspension={suspension!r}]", kwargs, keys + fields)
-    strut_kw = {k: kwargs.pop(k) for k in keys if k in kwargs}
+    strut_kw = {k: check_value(f"{_STRUT_KEYS[k][0]} {k}", kwargs.pop(k), _STRUT_KEYS[k][1])
+                for k in keys if k in kwargs}
     params = HalfCarParams(**kwargs)
     strut = LAYOUTS[suspension](**strut_kw)
     return HalfCar(params, strut, strut, name=f"paper_{suspension}")

@@ -7,6 +7,8 @@ import sys
 
 import pytest
 
+import halfcar_isd as hc
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -35,3 +37,8 @@ def test_cli_reproduce_writes_artefacts(tmp_path):
     assert "Table 2" in out and "red. %" in out
     assert (tmp_path / "table2.md").read_text().count("| body acceleration") >= 4
     assert (tmp_path / "figure3.png").stat().st_size > 10_000
+    assert "Fig. 2 map 1 (k1 x b, 101x101" in out
+    for name in ("figure2.png", "figure2_log_contour.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    m1 = hc.ResponseMap.from_csv(tmp_path / "figure2_map1.csv")
+    assert m1.shape == (101, 101) and m1.x_name == "k1" and m1.y_name == "b"

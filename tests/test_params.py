@@ -72,6 +72,17 @@ def test_unknown_fields():
         hc.paper_model("active")
 
 
+@pytest.mark.parametrize(("key", "match"), [
+    ("k1", "main spring stiffness k1 must be >= 0 N/m; got -5"),
+    ("k2", "secondary spring stiffness k2 must be >= 0 N/m; got -5"),
+    ("c", "damping c must be >= 0 N s/m; got -5"),
+    ("b", "inertance b must be >= 0 kg; got -5"),
+])
+def test_paper_model_errors_name_its_keywords(key, match):
+    with pytest.raises(ValueError, match=match):
+        hc.paper_model(**{key: -5.0})
+
+
 def test_paper_model_keywords():
     m = hc.paper_model(k1=30e3, b=100, ms=800)
     assert m.params.ms == 800.0

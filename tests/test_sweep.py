@@ -161,7 +161,7 @@ def test_progress_false_is_silent(capsys):
     ({"output": "zq"}, ValueError, "unknown output 'zq'"),
     ({"input": "zr"}, ValueError, "unknown input 'zr'"),
     ({"omega_max": 0.0}, ValueError, "omega_max must be > 0"),
-    ({"x": ("k1", [-5.0, 1.0])}, ValueError, "stiffness k must be >= 0 N/m; got -5"),
+    ({"x": ("k1", [-5.0, 1.0])}, ValueError, "main spring stiffness k1 must be >= 0 N/m; got -5"),
 ])
 def test_bad_input(kw, exc, match):
     args = {"x": ("k1", [20e3, 30e3]), "y": ("b", [20.0, 60.0])}

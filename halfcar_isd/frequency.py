@@ -67,14 +67,14 @@ CHUNK = 2048
 
 
 # ------------------------------------------------------------------------------- helpers ---
-def _as_mck(model, where):
+def _as_mck(model, where, message=None):
     """The direct M, C, K model of a vehicle model (or an MCK itself)."""
     if isinstance(model, MCK):
         return model
     if hasattr(model, "matrices"):
         return model.matrices()
-    raise TypeError(f"{where}() needs a HalfCar, QuarterCar or MCK model; got "
-                    f"{type(model).__name__}")
+    message = message or f"{where}() needs a HalfCar, QuarterCar or MCK model"
+    raise TypeError(f"{message}; got {type(model).__name__}")
 
 
 def _check_omega_range(omega_min, omega_max):

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .frequency import CHUNK, _check_omega_range, _peaks_mck, _signal, _warn_undamped
+from .frequency import CHUNK, _as_mck, _check_omega_range, _peaks_mck, _signal, _warn_undamped
 from .mck import MCK
 
 __all__ = ["ResponseMap", "response_map"]
@@ -252,12 +252,8 @@ class _Progress:
 
 
 def _model_mck(model, where):
-    if isinstance(model, MCK):
-        return model
-    if hasattr(model, "matrices"):
-        return model.matrices()
-    raise TypeError(f"{where}: build must return a toolbox vehicle model (HalfCar, QuarterCar) "
-                    f"or an MCK; got {type(model).__name__}")
+    return _as_mck(model, where, f"{where}: build must return a toolbox vehicle model "
+                                 "(HalfCar, QuarterCar) or an MCK")
 
 
 def _broadcast_mck(mck, shape):

@@ -70,7 +70,7 @@ def check_value(label, value, unit, *, positive=False, finite=True, signed=False
     return float(arr) if arr.ndim == 0 else arr
 
 
-def reject_unknown(where, kwargs, allowed=()):
+def reject_unknown(where, kwargs, allowed=(), context=""):
     """Raise ``TypeError`` for keywords not in *allowed*.
 
     Examples
@@ -84,5 +84,6 @@ def reject_unknown(where, kwargs, allowed=()):
     if unknown:
         names = ", ".join(repr(u) for u in unknown)
         raise TypeError(
-            f"{where}() got an unexpected keyword {names}; allowed: {', '.join(sorted(allowed))}"
+            f"{where}() got an unexpected keyword {names}{context}; "
+            f"allowed: {', '.join(sorted(allowed))}"
         )

@@ -25,20 +25,73 @@ import warnings
 
 import numpy as np
 
-from .realize import strut_block
+from .realize import foster_split, strut_block
 
-__all__ = ["interconnect_plant"]
+__all__ = ["interconnect_plant", "rate_feedthrough"]
+
+
+def _mass_matrix(plant, b_infs):
+    """Rigid mass matrix plus the struts' parallel inertances on their deflections."""
+    n = plant.n_rigid
+    M = np.array(plant.mass, dtype=float)
+    for a, b in zip(plant.axles, b_infs, strict=True):
+        d = a.d_rigid(n)
+        M = M + b * np.outer(d, d)
+    return M
+
+
+def _road_velocity_gain(plant, Minv):
+    """``M^{-1} B_c``: rigid accelerations per unit road velocity (tire damping)."""
+    Bc = np.zeros((plant.n_rigid, len(plant.axles)))
+    for i, a in enumerate(plant.axles):
+        Bc[a.wheel, i] = a.ct
+    return Minv @ Bc
+
+
+def rate_feedthrough(plant, b_infs=None):
+    r"""The improper part :math:`E` of a plant: :math:`y = G(s)u + s E u`.
+
+    :math:`G` is the proper system that :func:`interconnect_plant` returns. Only tire
+    damping produces :math:`E`: the dynamic tire load contains :math:`c_t \dot z_r`, and
+    with a parallel inerter (a coupled mass matrix) the body accelerations get
+    :math:`[M^{-1} B_c]\dot z_r` as well. Rows follow ``plant.outputs``, columns
+    ``plant.inputs``; all zero without tire damping.
+
+    Parameters
+    ----------
+    plant : Plant
+    b_infs : sequence of float, optional
+        Parallel inertance of each axle's strut (default: from its Foster split).
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, n_inputs)
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> E = rate_feedthrough(hc.paper_model(ct_f=300.0).plant())
+    >>> float(E[8, 0]), float(abs(E).sum())       # tire_f per unit road velocity zr_f
+    (300.0, 300.0)
+    """
+    if b_infs is None:
+        b_infs = [foster_split(a.strut).b_inf for a in plant.axles]
+    MiBc = _road_velocity_gain(plant, np.linalg.inv(_mass_matrix(plant, b_infs)))
+    outs, ins = plant.outputs, plant.inputs
+    E = np.zeros((len(outs), len(ins)))
+    for name, dof in plant.acc_outputs:
+        E[outs.index(name), : len(plant.axles)] = MiBc[dof]
+    for i, a in enumerate(plant.axles):
+        E[outs.index(f"tire{a.sfx}"), i] = a.ct
+    return E
 
 
 def _masses_block(plant, b_infs):
     import control as ct
 
     n = plant.n_rigid
-    M = np.array(plant.mass, dtype=float)
     ds = [a.d_rigid(n) for a in plant.axles]
-    for d, b in zip(ds, b_infs, strict=True):
-        M = M + b * np.outer(d, d)
-    Minv = np.linalg.inv(M)
+    Minv = np.linalg.inv(_mass_matrix(plant, b_infs))
     na = len(plant.axles)
     # generalized force per block input
     cols, names = [], []
@@ -57,11 +110,8 @@ def _masses_block(plant, b_infs):
         cols.append(d)
         names.append(f"Fa{a.sfx}")
     G = np.column_stack(cols)
-    Bc = np.zeros((n, na))
-    for i, a in enumerate(plant.axles):
-        Bc[a.wheel, i] = a.ct
     names += [f"zr{a.sfx}" for a in plant.axles]
-    MiBc = Minv @ Bc
+    MiBc = _road_velocity_gain(plant, Minv)
     nf = G.shape[1]
     # states x = [w; q], w = qdot - Minv Bc zr:  q' = w + MiBc zr,  w' = Minv G f
     A = np.block([[np.zeros((n, n)), np.zeros((n, n))], [np.eye(n), np.zeros((n, n))]])
@@ -79,7 +129,6 @@ def _masses_block(plant, b_infs):
         add(name, eye[dof], np.zeros(n))
     for name, dof in plant.acc_outputs:
         add(name, np.zeros(n), np.zeros(n), df=(Minv @ G)[dof])
-    improper = [name for name, dof in plant.acc_outputs if np.any(MiBc[dof])]
     for a, d in zip(plant.axles, ds, strict=True):
         add(f"x{a.sfx}", d, np.zeros(n))
         add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
@@ -88,7 +137,7 @@ def _masses_block(plant, b_infs):
     states = [f"{q}_dot" for q in plant.dofs] + list(plant.dofs)
     sys = ct.ss(A, B, np.array(rows_C), np.array(rows_D), inputs=names, outputs=outs,
                 states=states, name="masses")
-    return sys, improper
+    return sys
 
 
 def _tire_block(axle):
@@ -122,7 +171,7 @@ def interconnect_plant(plant, name=None):
         blk, b_inf = strut_block(a.strut, f"strut{a.sfx}")
         blocks.append(blk)
         b_infs.append(b_inf)
-    masses, improper = _masses_block(plant, b_infs)
+    masses = _masses_block(plant, b_infs)
     tires = [_tire_block(a) for a in plant.axles]
     conns = []
     for a in plant.axles:
@@ -142,12 +191,13 @@ def interconnect_plant(plant, name=None):
                + [f"masses.{n}" for n, _ in plant.acc_outputs]
                + [f"masses.x{a.sfx}" for a in plant.axles]
                + [f"tire{a.sfx}.Ft" for a in plant.axles])
-    damped = [f"tire{a.sfx}" for a in plant.axles if a.ct != 0]
-    if damped or improper:
+    E = rate_feedthrough(plant, b_infs)
+    if np.any(E):
+        bad = [o for o, row in zip(plant.outputs, E, strict=True) if np.any(row)]
         warnings.warn(
-            "tire damping makes the road velocity feed through to "
-            f"{', '.join(damped + improper)}; that improper term has no state-space form "
-            "and is omitted from those outputs",
+            f"tire damping makes the road velocity feed through to {', '.join(bad)}; that "
+            "improper term s*E*zr has no state-space form and is omitted from the system "
+            "(model.rate_feedthrough() gives E; road_response and stochastic_rms add it)",
             stacklevel=3,
         )
     sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,

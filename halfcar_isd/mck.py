@@ -48,6 +48,39 @@ def _expand(net, top, bottom, new_node, edges):
         raise TypeError(f"cannot expand {net!r}")
 
 
+def _solve(Z, rhs, omega):
+    """Batched ``Z^-1 rhs`` with a pseudo-inverse where ``Z`` is singular.
+
+    ``Z(0)`` is singular when a strut node has no stiffness (joined through dampers and
+    inerters only): the node decouples at ``w = 0`` and the pseudo-inverse gives the
+    limit ``w -> 0`` of every other coordinate (the node's own entries are set to 0).
+    """
+    try:
+        return np.linalg.solve(Z, rhs)
+    except np.linalg.LinAlgError:
+        pass
+    shape = np.broadcast_shapes(Z.shape[:-2], rhs.shape[:-2])   # (..., nw)
+    Zf = np.broadcast_to(Z, shape + Z.shape[-2:]).reshape(-1, *Z.shape[-2:])
+    Rf = np.broadcast_to(rhs, shape + rhs.shape[-2:]).reshape(-1, *rhs.shape[-2:])
+    res = np.empty(Rf.shape, dtype=complex)
+    bad = []
+    for k in range(Zf.shape[0]):
+        try:
+            res[k] = np.linalg.solve(Zf[k], Rf[k])
+        except np.linalg.LinAlgError:
+            res[k] = np.linalg.pinv(Zf[k]) @ Rf[k]
+            bad.append(k)
+    nw = len(omega)
+    where = sorted({float(omega[k % nw]) for k in bad})
+    warnings.warn(
+        f"Z(w) is singular at w = {', '.join(f'{w:g}' for w in where)} rad/s (a strut node "
+        "without stiffness decouples); used the pseudo-inverse, i.e. the limit for the "
+        "coupled coordinates",
+        stacklevel=3,
+    )
+    return res.reshape(shape + rhs.shape[-2:])
+
+
 def _pad(v, n):
     v = np.asarray(v, dtype=float)
     out = np.zeros(v.shape[:-1] + (n,))
@@ -102,6 +135,7 @@ class MCK:
     dofs: tuple
     inputs: tuple
     outputs: tuple
+    n_rigid: int | None = None   #: the first ``n_rigid`` dofs are rigid bodies (rest: nodes)
 
     _FIELDS = ("M", "C", "K", "Bk", "Bc", "Cd", "Cv", "Ca", "Dd", "Dv")
 
@@ -218,7 +252,9 @@ class MCK:
         >>> bool(np.allclose(Zi[0], np.linalg.inv(mck.K)))
         True
         """
-        return np.linalg.inv(self.impedance(omega))
+        w = np.asarray(omega, dtype=float).reshape(-1)
+        Z = self.impedance(w)
+        return _solve(Z, np.broadcast_to(np.eye(self.ndof), Z.shape), w)
 
     def frf(self, omega, inputs=None, outputs=None):
         r"""Frequency responses :math:`H(i\omega)` of the selected outputs to the inputs.
@@ -251,7 +287,7 @@ class MCK:
         Bk, Bc = self.Bk[..., ii][..., None, :, :], self.Bc[..., ii][..., None, :, :]
         Cd, Cv, Ca = (x[..., oo, :][..., None, :, :] for x in (self.Cd, self.Cv, self.Ca))
         Dd, Dv = (x[..., oo, :][..., ii][..., None, :, :] for x in (self.Dd, self.Dv))
-        X = np.linalg.solve(self.impedance(w), Bk + jw * Bc)
+        X = _solve(self.impedance(w), Bk + jw * Bc, w)
         return (Cd + jw * Cv + jw**2 * Ca) @ X + Dd + jw * Dv
 
     # -- first-order form ---------------------------------------------------------------------
@@ -423,4 +459,4 @@ def assemble(plant):
               "Cv": Cv, "Ca": Ca, "Dd": Dd, "Dv": Dv}
     grid = np.broadcast_shapes(*(a.shape[:-2] for a in arrays.values()))
     arrays = {k: np.broadcast_to(a, grid + a.shape[-2:]) for k, a in arrays.items()}
-    return MCK(**arrays, dofs=tuple(dofs), inputs=inputs, outputs=outputs)
+    return MCK(**arrays, dofs=tuple(dofs), inputs=inputs, outputs=outputs, n_rigid=nr)

@@ -43,6 +43,8 @@ class Modes:
         Mode shapes, normalised to a largest component of 1.
     dofs : tuple of str
         Labels of the rows of ``shapes``.
+    masses : ndarray
+        Masses (kg) and inertias (kg m^2) of the rigid coordinates (the first rows).
 
     Examples
     --------
@@ -60,10 +62,18 @@ class Modes:
     eigenvalues: np.ndarray
     shapes: np.ndarray
     dofs: tuple
+    masses: np.ndarray
 
     def dominant(self):
-        """Label of the largest coordinate of each mode shape."""
-        return [self.dofs[i] for i in np.argmax(np.abs(self.shapes), axis=0)]
+        r"""The rigid coordinate holding most of each mode's kinetic energy.
+
+        Shares :math:`m_{ii}|\phi_i|^2` over the rigid bodies (body bounce and pitch,
+        wheels), so metres and radians compare on equal terms; strut nodes are internal
+        coordinates and never named.
+        """
+        n = self.masses.size
+        return [self.dofs[i] for i in
+                np.argmax(self.masses[:, None] * np.abs(self.shapes[:n]) ** 2, axis=0)]
 
     def __len__(self):
         return len(self.frequency)
@@ -121,5 +131,6 @@ def modes(model):
     lam, vec, wn, zeta = lam[order], vec[:, order], wn[order], zeta[order]
     big = vec[np.argmax(np.abs(vec), axis=0), np.arange(vec.shape[1])]
     shapes = vec / np.where(big == 0, 1.0, big)
+    nr = mck.ndof if mck.n_rigid is None else mck.n_rigid
     return Modes(frequency=wn / (2 * np.pi), damping=zeta, eigenvalues=lam, shapes=shapes,
-                 dofs=mck.dofs)
+                 dofs=mck.dofs, masses=np.diag(mck.M)[:nr].copy())

@@ -38,16 +38,33 @@ class _RoadPlant:
     front: int           # index of the front (or only) road input
     rear: int | None     # index of the rear road input (None: quarter car)
     wheelbase: float     # L = lf + lr, m (0 for a quarter car)
+    E: np.ndarray        # road-rate feedthrough omitted from sys: y = sys u + E du/dt
 
     def delay(self, speed):
         return self.wheelbase / speed
+
+    @property
+    def road_cols(self):
+        return [self.front] + ([self.rear] if self.rear is not None else [])
+
+    @property
+    def has_rate_terms(self):
+        """True when some output depends on the road velocity directly (tire damping)."""
+        return bool(np.any(self.E[:, self.road_cols]))
 
 
 def _road_plant(model, wheelbase=None):
     """Identify the road inputs (names starting with ``zr``) of a model or system."""
     import control as ct
 
-    sys = model.system() if callable(getattr(model, "system", None)) else model
+    if callable(getattr(model, "system", None)):
+        with warnings.catch_warnings():  # the omitted term is added back from E below
+            warnings.filterwarnings("ignore", message="tire damping makes the road velocity")
+            sys = model.system()
+        E = model.rate_feedthrough()
+    else:
+        sys = model
+        E = np.zeros((getattr(sys, "noutputs", 0), getattr(sys, "ninputs", 0)))
     if not isinstance(sys, ct.StateSpace):
         raise TypeError(
             f"model must be a vehicle model with .system() or a control.StateSpace; "
@@ -56,7 +73,7 @@ def _road_plant(model, wheelbase=None):
     names = list(sys.input_labels)
     road = [i for i, n in enumerate(names) if n.startswith("zr")]
     if len(road) == 1:
-        return _RoadPlant(sys, road[0], None, 0.0)
+        return _RoadPlant(sys, road[0], None, 0.0, E)
     if len(road) == 2:
         try:
             front, rear = names.index("zr_f"), names.index("zr_r")
@@ -73,7 +90,7 @@ def _road_plant(model, wheelbase=None):
                 )
             wheelbase = float(params.lf) + float(params.lr)
         wheelbase = check_value("wheelbase lf+lr", wheelbase, "m", positive=True)
-        return _RoadPlant(sys, front, rear, wheelbase)
+        return _RoadPlant(sys, front, rear, wheelbase, E)
     raise ValueError(
         f"the system must have one road input 'zr' or two 'zr_f', 'zr_r'; inputs: {names}"
     )
@@ -128,7 +145,10 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     The road profile is sampled at :math:`x = v t` (front) and :math:`x = v t - L`
     (rear, :math:`L = l_f + l_r`), so the wheelbase delay :math:`\tau = L/v` is exact at
     any speed. ``forced_response`` treats the inputs as piecewise linear between the
-    time points (first-order hold, exact matrix exponential).
+    time points (first-order hold, exact matrix exponential). With tire damping the
+    outputs also get the road-velocity term :math:`E\dot z_r` that the state-space
+    system cannot hold (``model.rate_feedthrough()``), from the slope of the sampled
+    road (second-order central differences).
 
     Parameters
     ----------
@@ -229,6 +249,8 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     else:
         x0 = np.asarray(initial_state, dtype=float)
     resp = ct.forced_response(sys, t, U, x0)
+    if plant.has_rate_terms:  # damped tires: add E dzr/dt (slope of the sampled road)
+        resp.y[...] = resp.y + (plant.E @ np.gradient(U, t, axis=1)).reshape(resp.y.shape)
     resp.title = f"{road!r} at {v:g} m/s"
     return resp
 

@@ -323,6 +323,18 @@ class ISORoad(Road):
         w = self.waviness
         return self.Gd0 * N0**w * (f / v) ** (1 - w) / (w - 1)
 
+    def temporal_rate_tail(self, f, speed):
+        r""":math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` in m^2/s^2 (``inf`` when ``w <= 3``).
+
+        The tail of the road *velocity* spectrum, needed for outputs that the road
+        velocity reaches directly (damped tires).
+        """
+        v = check_value("speed", speed, "m/s", positive=True)
+        w = self.waviness
+        if w <= 3:
+            return np.inf
+        return (2 * np.pi) ** 2 * self.Gd0 * N0**w * v ** (w - 1) * f ** (3 - w) / (w - 3)
+
     def profile(self, length, seed=None, start=0.0, speed=None):
         r"""A reproducible realisation on ``[start, start + length]`` (m).
 
@@ -370,6 +382,17 @@ class ISORoad(Road):
         amp = np.sqrt(2.0 * np.maximum(var, 0.0))
         phase = _seed_rng(seed).uniform(0.0, 2 * np.pi, size=k.size)
         return _HarmonicProfile(start, length, dn, k0, amp, phase)
+
+
+def _sinc4_rate_tail(u0):
+    r""":math:`\int_{u_0}^\infty u^2 \operatorname{sinc}^4 u\,du`, :math:`u_0 > 0`."""
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    span = 2000.0
+    edges = np.arange(u0, u0 + span + 0.25, 0.5)
+    a, b = edges[:-1, None], edges[1:, None]
+    u = 0.5 * (b - a) * nodes + 0.5 * (a + b)
+    body = float(np.sum(0.5 * (b - a) * weights * u**2 * np.sinc(u) ** 4))
+    return body + 3.0 / (8.0 * np.pi**4 * edges[-1])  # sin^4 averages 3/8 beyond
 
 
 def _sinc4_tail(u0):
@@ -441,6 +464,11 @@ class WhiteNoiseRoad(Road):
         r""":math:`\int_f^\infty G(f')\,df'` in m^2."""
         f = check_value("frequency f", f, "Hz")
         return 2.0 * self.std**2 * _sinc4_tail(f * self.dt)
+
+    def temporal_rate_tail(self, f, speed=None):
+        r""":math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` in m^2/s^2 (road-velocity tail)."""
+        f = check_value("frequency f", f, "Hz", positive=True)
+        return 2.0 * self.std**2 * (2 * np.pi / self.dt) ** 2 * _sinc4_rate_tail(f * self.dt)
 
     def profile(self, length, seed=None, start=0.0, speed=None):
         """Samples every ``speed*dt`` m at ``x = k*speed*dt`` covering the interval.

@@ -129,10 +129,16 @@ def _panels(A, tau, f_lo, f_hi, extra_width=np.inf):
 
 
 def _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=None, wk_row=None,
-                    extra_width=np.inf):
-    """Variance of each output by spectral quadrature (see module docstring)."""
+                    extra_width=np.inf, E=None, rate_tail=None):
+    r"""Variance of each output by spectral quadrature (see module docstring).
+
+    ``E`` (rows of C by inputs) is the road-rate feedthrough of damped tires: it adds
+    :math:`s(E_f + E_r e^{-s\tau})` to the transfer function, and ``rate_tail(f)`` =
+    :math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` closes its tail.
+    """
     cols = [front] if rear is None else [front, rear]
     Bs, Ds = B[:, cols], D[:, cols]
+    Es = np.zeros_like(Ds) if E is None else E[:, cols]
     lam_top = float(np.max(np.abs(np.linalg.eigvals(A)))) / (2 * np.pi)
     if band is None:
         f_lo, f_hi = 0.0, 200.0 * lam_top
@@ -154,10 +160,11 @@ def _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=None, wk_row=N
         s = 2j * np.pi * fs
         Hs = s[:, None, None] * _frf(A, Xs, C, np.zeros_like(Ds), s)
         if rear is None:
-            Ht = g0[:, 0] + Hs[:, :, 0]
+            Ht = g0[:, 0] + Hs[:, :, 0] + s[:, None] * Es[:, 0]
         else:
             e = np.exp(-s * tau)[:, None]
             Ht = c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + Hs[:, :, 0] + Hs[:, :, 1] * e
+            Ht = Ht + s[:, None] * (Es[:, 0] + Es[:, 1] * e)
         if wk_row is not None:
             Ht = np.concatenate([Ht, (Ht[:, wk_row] * wk_response(s))[:, None]], axis=1)
         var += (np.abs(Ht) ** 2 * (psd(fs) * ws)[:, None]).sum(axis=0)
@@ -165,8 +172,13 @@ def _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=None, wk_row=N
         d2 = np.sum(Ds**2, axis=1)
         if wk_row is not None:
             d2 = np.append(d2, 0.0)
+        e2 = np.sum(Es**2, axis=1)
+        if wk_row is not None:
+            e2 = np.append(e2, 0.0)
         with np.errstate(invalid="ignore"):
             var = var + np.where(d2 > 0, d2 * tail(f_hi), 0.0)
+            if np.any(e2 > 0):
+                var = var + np.where(e2 > 0, e2 * rate_tail(f_hi), 0.0)
     return var
 
 
@@ -266,6 +278,8 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
             f"{road!r}: simulate it with road_response() instead"
         )
     A, B, C, D = _arrays(plant.sys)
+    E = np.asarray(plant.E, dtype=float)
+    rate = np.any(E[:, plant.road_cols] != 0, axis=1)   # outputs fed by the road velocity
     names = list(plant.sys.output_labels)
     if np.max(np.linalg.eigvals(A).real) >= 0:
         raise ValueError("the system is not asymptotically stable: no stationary RMS")
@@ -280,7 +294,7 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     if isinstance(road, Sine):
         w0 = 2 * np.pi * v / road.wavelength
         s = np.array([1j * w0])
-        H = _frf(A, B, C, D, s)[0]
+        H = _frf(A, B, C, D, s)[0] + s[0] * E
         h = H[:, front] + (H[:, rear] * np.exp(-s[0] * tau) if rear is not None else 0.0)
         if wk_row is not None:
             h = np.append(h, h[wk_row] * wk_response(s)[0])
@@ -308,13 +322,14 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         low_ok = np.where(c0_zero, np.where(c1_zero, w < 5, w < 3), w < 1)
         cols = [front] + ([rear] if rear is not None else [])
         high_ok = (w > 1) | np.all(D[:, cols] == 0, axis=1)
-        finite = low_ok & high_ok
+        finite = low_ok & high_ok & ((w > 3) | ~rate)   # |s E|^2 G(f) ~ f^(2-w)
     if wk_row is not None:
         finite = np.append(finite, finite[wk_row])
 
     if isinstance(road, WhiteNoiseRoad):
         psd = road.psd_temporal
         tail = road.temporal_tail
+        rate_tail = road.temporal_rate_tail
         width = 0.5 / road.dt
     else:
         def psd(f):
@@ -322,12 +337,15 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
 
         def tail(f):
             return road.temporal_tail(f, v)
+
+        def rate_tail(f):
+            return road.temporal_rate_tail(f, v)
         width = np.inf
 
     var = np.full(len(out_names), np.inf)
     need_quad = finite.copy()
     if use_lyap:
-        sel = dc_zero
+        sel = dc_zero & ~rate
         Ay, By, Cy = A, B, C
         if wk_row is not None:
             Ay, By, Cy, _ = _append_wk(A, B, C, D, wk_row)
@@ -342,7 +360,8 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
             rows = np.union1d(rows, [wk_row])
             wk_sel = int(np.flatnonzero(rows == wk_row)[0])
         qv = _quadrature_var(A, B, C[rows], D[rows], front, rear, tau, psd, tail, band=nband,
-                             wk_row=wk_sel, extra_width=width)
+                             wk_row=wk_sel, extra_width=width, E=E[rows],
+                             rate_tail=rate_tail)
         full = np.full(len(out_names), np.nan)
         full[rows] = qv[:rows.size]
         if wk_sel is not None:

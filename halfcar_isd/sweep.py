@@ -280,7 +280,9 @@ def _build_grid(build, xn, x, yn, y, fixed):
     try:
         mck = _broadcast_mck(_model_mck(build(**{xn: x[None, :], yn: y[:, None]}, **fixed),
                                         where), shape)
-        if mck.dofs == mck0.dofs and mck.inputs == mck0.inputs and mck.outputs == mck0.outputs:
+        # the broadcast model is authoritative: its coordinates may differ from the scalar
+        # probe's, which simplify() prunes (e.g. a b = 0 point has no inerter node)
+        if mck.inputs == mck0.inputs and mck.outputs == mck0.outputs:
             return mck, True
     except (TypeError, ValueError, AttributeError, IndexError):
         pass

@@ -32,7 +32,7 @@ import copy
 import numpy as np
 
 from ._validate import check_value, reject_unknown
-from .assembly import interconnect_plant
+from .assembly import interconnect_plant, rate_feedthrough
 from .layouts import LAYOUTS
 from .mck import assemble
 from .network import OnePort
@@ -99,6 +99,23 @@ class _Vehicle:
             raise AttributeError(f"{type(self).__name__} is immutable; build a new model "
                                  f"(e.g. paper_model(...) or params.replace(...))")
         object.__setattr__(self, name, value)
+
+    def rate_feedthrough(self):
+        r"""Improper road-velocity term :math:`E` omitted from :meth:`system`.
+
+        The true outputs are :math:`y = G(s)u + sEu` with :math:`G` = ``system()``;
+        :math:`E \ne 0` only with tire damping (see
+        :func:`halfcar_isd.assembly.rate_feedthrough`). Rows are outputs, columns inputs.
+
+        Examples
+        --------
+        >>> import halfcar_isd as hc
+        >>> bool(hc.paper_model().rate_feedthrough().any())
+        False
+        """
+        if not self.is_scalar:
+            raise ValueError("rate_feedthrough() needs scalar parameters")
+        return rate_feedthrough(self.plant())
 
     @property
     def is_scalar(self):
@@ -279,7 +296,7 @@ def paper_model(suspension="isd", **kwargs):
         raise ValueError(f"unknown suspension {suspension!r}; choose from {', '.join(LAYOUTS)}")
     keys = _SUSPENSION_KEYS[suspension]
     fields = HalfCarParams.field_names()
-    reject_unknown(f"paper_model[suspension={suspension!r}]", kwargs, keys + fields)
+    reject_unknown("paper_model", kwargs, keys + fields, f" for suspension={suspension!r}")
     strut_kw = {k: check_value(f"{_STRUT_KEYS[k][0]} {k}", kwargs.pop(k), _STRUT_KEYS[k][1])
                 for k in keys if k in kwargs}
     params = HalfCarParams(**kwargs)

@@ -87,5 +87,11 @@ def test_road_api_block(tmp_path):
     for key in ("body_acc", "pitch_acc", "defl_f", "defl_r", "tire_f", "tire_r"):
         assert np.isfinite(exact[key]) and exact[key] > 0
     assert path.read_text().strip()
-    assert "2.7" in t2.to_markdown()
+    # every road is compared against both conventional definitions, with our own numbers
+    assert len(t2.tables) == 2 * len(t2.roads)
+    iso_b = next(r for r in t2.roads if repr(r).startswith("ISORoad('B'"))
+    ours = t2.tables[(repr(iso_b), "conventional_rigid")].exact
+    ref = hc.stochastic_rms(hc.paper_model("conventional_rigid"), iso_b, speed=40 / 3.6)
+    assert ours["conventional_rigid"]["body_acc"] == ref["body_acc"]
+    assert ours["ISD"]["tire_f"] == exact["tire_f"]
     assert len(fig3.axes) == 4

@@ -140,21 +140,24 @@ def test_broadcast_grid_equals_pointwise():
     assert A.shape == (3, 12, 12) and D.shape == (3, 10, 6)
 
 
-def test_tire_damping_paths_agree_and_warn():
-    model = hc.paper_model(ct_f=300.0, ct_r=150.0)
+@pytest.mark.parametrize("strut", [hc.paper_isd(),
+                                   hc.Spring(2e4) | hc.Damper(1e3) | hc.Inerter(40.0)])
+def test_tire_damping_improper_term_is_exactly_the_rate_feedthrough(strut):
+    """system() + jw E equals the direct M, C, K FRF, which keeps c_t d(zr)/dt exactly."""
+    model = hc.HalfCar(hc.HalfCarParams(ct_f=300.0, ct_r=150.0), strut, strut)
     with pytest.warns(UserWarning, match="improper term"):
         sys = model.system()
+    E = model.rate_feedthrough()
+    out = HALF_OUT.index
+    assert E[out("tire_f"), 0] == 300.0 and E[out("tire_r"), 1] == 150.0
+    # a parallel inerter couples body and wheel masses: the road velocity reaches body_acc
+    assert np.any(E[out("body_acc")]) == (strut.simplify() != hc.paper_isd().simplify())
+    H_ss = frf_ss(sys, W) + 1j * W[:, None, None] * E
     mck = model.matrices()
-    H_mck = mck.frf(W)
-    # the state space omits exactly the road-velocity feedthrough ct * d(zr)/dt of tire_*
-    jw = 1j * W[:, None]
-    H_fixed = H_mck.copy()
-    H_fixed[:, HALF_OUT.index("tire_f"), 0] -= 300.0 * jw[:, 0]
-    H_fixed[:, HALF_OUT.index("tire_r"), 1] -= 150.0 * jw[:, 0]
-    assert_frf_close(frf_ss(sys, W), H_fixed)
+    assert_frf_close(H_ss, mck.frf(W))
     with pytest.warns(UserWarning, match="tire_f, tire_r"):
         ss2 = mck.state_space()
-    assert_frf_close(frf_ss(ss2, W), H_fixed)
+    assert_frf_close(frf_ss(ss2, W) + 1j * W[:, None, None] * E, mck.frf(W))
 
 
 def test_parallel_inerter_goes_into_mass_matrix():
@@ -208,3 +211,15 @@ def test_modes_skip_free_node_drift():
     assert model.system().nstates == 10
     lam = np.concatenate([md.eigenvalues, md.eigenvalues[md.eigenvalues.imag > 0].conj()])
     np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(poles), rtol=1e-8)
+
+
+def test_singular_impedance_at_zero_frequency_gives_the_limit():
+    """k1 | (c + b): the node between c and b has no stiffness, Z(0) is singular."""
+    model = hc.paper_model(k2=0.0)
+    with pytest.warns(UserWarning, match=r"singular at w = 0 rad/s"):
+        H0 = model.matrices().frf([0.0], "F_s", ["zs", "defl_f", "tire_f"])[0]
+        Zi0 = hc.admittance_matrix(model, [0.0, 1.0])[0]
+    near = model.matrices().frf([1e-7], "F_s", ["zs", "defl_f", "tire_f"])[0]
+    np.testing.assert_allclose(H0, near, rtol=1e-9)
+    Kr_inv = np.linalg.inv(model.matrices().K[:4, :4])   # rigid block: the node decouples
+    np.testing.assert_allclose(Zi0[:4, :4], Kr_inv, rtol=1e-9, atol=1e-12 * np.abs(Kr_inv).max())

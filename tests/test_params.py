@@ -63,8 +63,8 @@ def test_unknown_fields():
         HalfCarParams(mass=3)
     with pytest.raises(TypeError, match="has no field 'mass'"):
         HalfCarParams().replace(mass=3)
-    with pytest.raises(TypeError, match=r"paper_model\[suspension='isd'\]\(\) got an unexpected "
-                                        r"keyword 'k3'"):
+    with pytest.raises(TypeError, match=r"paper_model\(\) got an unexpected keyword 'k3' for "
+                                        r"suspension='isd'; allowed: b, c, ct_f"):
         hc.paper_model(k3=1.0)
     with pytest.raises(TypeError, match="unexpected keyword 'b'"):
         hc.paper_model("conventional", b=100.0)

@@ -207,3 +207,65 @@ def test_bad_input(models):
         stochastic_rms(unstable, ISORoad("B"), V)
     with pytest.raises(ValueError, match="band must satisfy"):
         stochastic_rms(m, ISORoad("B"), V, band=(2.0, 1.0))
+
+
+# --- tire damping: the road velocity reaches the tire load directly ---------------------
+
+DAMPED = {"ct_f": 300.0, "ct_r": 150.0}
+
+
+def _brute_force_variance(model, psd, v, segments):
+    """Integral of |H_f + H_r e^{-jw tau}|^2 G(f) by the trapezoid rule on the direct
+    M, C, K FRF (which keeps c_t d(zr)/dt exactly): independent of the state space.
+    ``segments``: (f_start, f_stop, df) in Hz."""
+    mck = model.matrices()
+    tau = model.params.wheelbase / v
+    total = np.zeros(len(mck.outputs))
+    chunks = [(a, min(a + 500.0, b), df) for a0, b, df in segments
+              for a in np.arange(a0, b, 500.0)]
+    for f0, f1, df in chunks:
+        f = np.linspace(f0, f1, round((f1 - f0) / df) + 1)
+        w = 2 * np.pi * f
+        H = mck.frf(w, inputs=["zr_f", "zr_r"])
+        h = H[:, :, 0] + H[:, :, 1] * np.exp(-1j * w * tau)[:, None]
+        total += scipy.integrate.trapezoid(np.abs(h) ** 2 * psd(f)[:, None], f, axis=0)
+    return dict(zip(mck.outputs, np.sqrt(total), strict=True))
+
+
+def test_damped_tires_on_white_noise_road_against_brute_force():
+    model = hc.paper_model(**DAMPED)
+    road = WhiteNoiseRoad(std=0.01, dt=0.01)
+    v = 40 / 3.6
+    exact = stochastic_rms(model, road, speed=v)
+    # up to 30 kHz: the c_t * road-velocity tail decays only as 1/f
+    ref = _brute_force_variance(model, road.psd_temporal, v,
+                                [(0.0, 200.0, 0.005), (200.0, 30000.0, 0.05)])
+    for name in ("body_acc", "pitch_acc", "defl_f", "tire_f", "tire_r"):
+        assert exact[name] == pytest.approx(ref[name], rel=1e-4), name
+    # and the damping term matters: without it the tire load would differ by percents
+    undamped_term = stochastic_rms(model.system(), road, speed=v, wheelbase=2.5)
+    assert abs(undamped_term["tire_f"] / exact["tire_f"] - 1) > 0.02
+
+
+def test_damped_tires_on_iso_road_have_infinite_tire_load():
+    exact = stochastic_rms(hc.paper_model(**DAMPED), ISORoad("B"), speed=20.0)
+    assert exact["tire_f"] == np.inf and exact["tire_r"] == np.inf
+    assert np.isfinite(exact["body_acc"]) and np.isfinite(exact["defl_f"])
+    # body outputs are still exact: Lyapunov and quadrature agree
+    quad = stochastic_rms(hc.paper_model(**DAMPED), ISORoad("B"), speed=20.0,
+                          method="quadrature")
+    assert quad["body_acc"] == pytest.approx(exact["body_acc"], rel=1e-6)
+
+
+def test_damped_tires_sine_road_simulation_and_exact_match_mck():
+    model = hc.paper_model(**DAMPED)
+    v, road = 10.0, Sine(amplitude=0.01, wavelength=5.0)
+    w0, tau = 2 * np.pi * v / road.wavelength, model.params.wheelbase / v
+    H = model.matrices().frf([w0], inputs=["zr_f", "zr_r"])[0]
+    ref = np.abs(H[:, 0] + H[:, 1] * np.exp(-1j * w0 * tau)) * road.amplitude / np.sqrt(2)
+    ref = dict(zip(model.outputs, ref, strict=True))
+    exact = stochastic_rms(model, road, speed=v)
+    sim = rms(road_response(model, road, speed=v, duration=20.0), skip=10.0)
+    for name in ("tire_f", "tire_r", "defl_f", "pitch_acc"):
+        assert exact[name] == pytest.approx(ref[name], rel=1e-9), name
+        assert sim[name] == pytest.approx(ref[name], rel=1e-3), name

@@ -173,3 +173,16 @@ def test_bad_input(kw, exc, match):
 def test_build_must_return_a_model():
     with pytest.raises(TypeError, match="build must return a toolbox vehicle model"):
         response_map(lambda k1, b: 3.0, x=("k1", [1.0]), y=("b", [1.0]))
+
+
+def test_zero_inertance_anywhere_in_the_grid():
+    """A b = 0 row gives the same map whatever its position (no pruned coordinates)."""
+    import warnings
+
+    ks = np.array([20e3, 60e3])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        first = response_map(paper_model, x=("k1", ks), y=("b", [0.0, 220.0]))
+        last = response_map(paper_model, x=("k1", ks), y=("b", [220.0, 0.0]))
+    np.testing.assert_array_equal(first.peak[::-1], last.peak)
+    assert np.all(np.isinf(first.peak[0])) and np.all(np.isfinite(first.peak[1]))

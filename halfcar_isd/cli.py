@@ -96,7 +96,10 @@ def _table2_and_figure3(out_dir, out):
 
 def main(argv=None):
     """Entry point of the ``halfcar-isd`` command."""
-    parser = argparse.ArgumentParser(prog="halfcar-isd", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="halfcar-isd",
+        description="Inerter-spring-damper half-car toolbox: reproduce the source paper "
+                    "(Fig. 2 maps, Table 2, Fig. 3) or print the vehicles' modes.")
     sub = parser.add_subparsers(dest="command")
     rep = sub.add_parser("reproduce", help="reproduce the paper (default)")
     rep.add_argument("--out", default="results", help="output folder (default: results)")

@@ -384,27 +384,20 @@ class ISORoad(Road):
         return _HarmonicProfile(start, length, dn, k0, amp, phase)
 
 
-def _sinc4_rate_tail(u0):
-    r""":math:`\int_{u_0}^\infty u^2 \operatorname{sinc}^4 u\,du`, :math:`u_0 > 0`."""
+def _sinc4_tail(u0, power=0):
+    r""":math:`\int_{u_0}^\infty u^p \operatorname{sinc}^4 u\,du` for ``power`` p = 0 or 2.
+
+    p = 0 totals 1/3 from 0; p = 2 is the road-velocity tail (needs :math:`u_0 > 0`).
+    Gauss-Legendre on half-unit panels over 2000 units, then :math:`\sin^4` by its mean 3/8.
+    """
     nodes, weights = np.polynomial.legendre.leggauss(16)
     span = 2000.0
     edges = np.arange(u0, u0 + span + 0.25, 0.5)
     a, b = edges[:-1, None], edges[1:, None]
     u = 0.5 * (b - a) * nodes + 0.5 * (a + b)
-    body = float(np.sum(0.5 * (b - a) * weights * u**2 * np.sinc(u) ** 4))
-    return body + 3.0 / (8.0 * np.pi**4 * edges[-1])  # sin^4 averages 3/8 beyond
-
-
-def _sinc4_tail(u0):
-    r""":math:`\int_{u_0}^\infty \operatorname{sinc}^4 u\,du` (total 1/3 from 0)."""
-    nodes, weights = np.polynomial.legendre.leggauss(16)
-    span = 2000.0
-    edges = np.arange(u0, u0 + span + 0.25, 0.5)
-    a, b = edges[:-1, None], edges[1:, None]
-    u = 0.5 * (b - a) * nodes + 0.5 * (a + b)
-    body = float(np.sum(0.5 * (b - a) * weights * np.sinc(u) ** 4))
+    body = float(np.sum(0.5 * (b - a) * weights * u**power * np.sinc(u) ** 4))
     u1 = edges[-1]
-    return body + 1.0 / (8.0 * np.pi**4 * u1**3)  # sin^4 averages 3/8 beyond u1
+    return body + 3.0 / (8.0 * np.pi**4 * (3 - power) * u1 ** (3 - power))
 
 
 class WhiteNoiseRoad(Road):
@@ -468,7 +461,7 @@ class WhiteNoiseRoad(Road):
     def temporal_rate_tail(self, f, speed=None):
         r""":math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` in m^2/s^2 (road-velocity tail)."""
         f = check_value("frequency f", f, "Hz", positive=True)
-        return 2.0 * self.std**2 * (2 * np.pi / self.dt) ** 2 * _sinc4_rate_tail(f * self.dt)
+        return 2.0 * self.std**2 * (2 * np.pi / self.dt) ** 2 * _sinc4_tail(f * self.dt, power=2)
 
     def profile(self, length, seed=None, start=0.0, speed=None):
         """Samples every ``speed*dt`` m at ``x = k*speed*dt`` covering the interval.

@@ -467,28 +467,13 @@ def _mck_point_fallback(m1, ii, oo, wmin, wmax, out, flat):
 def _channel_state(g, ii, oo):
     r"""State matrices of eq. (10) for one channel, batched over a flat grid.
 
-    As :meth:`MCK.state_matrices` (state :math:`[\dot z - M^{-1}B_c u;\ z]`) but only
-    the needed column of ``B`` and row of ``C``, plus the improper road-velocity
-    feedthrough :math:`E = D_v + C_a M^{-1} B_c` that state form cannot hold.
+    :meth:`MCK.state_matrices` of the channel, squeezed: ``A (N, 2n, 2n)``,
+    ``B (N, 2n)``, ``C (N, 2n)``, ``D (N,)`` and the improper road-velocity
+    feedthrough ``E (N,)`` that state form cannot hold.
     """
-    n = g.ndof
-    N = g.size
-    Mi = np.linalg.inv(g.M)
-    MiC, MiK = Mi @ g.C, Mi @ g.K
-    MiBk = np.einsum("kij,kj->ki", Mi, g.Bk[:, :, ii])
-    MiBc = np.einsum("kij,kj->ki", Mi, g.Bc[:, :, ii])
-    A = np.zeros((N, 2 * n, 2 * n))
-    A[:, :n, :n] = -MiC
-    A[:, :n, n:] = -MiK
-    A[:, n:, :n] = np.eye(n)
-    B = np.concatenate([MiBk - np.einsum("kij,kj->ki", MiC, MiBc), MiBc], axis=1)
-    cd, cv, ca = g.Cd[:, oo], g.Cv[:, oo], g.Ca[:, oo]
-    C = np.concatenate([cv - np.einsum("kj,kji->ki", ca, MiC),
-                        cd - np.einsum("kj,kji->ki", ca, MiK)], axis=1)
-    D = (g.Dd[:, oo, ii] + np.einsum("kj,kj->k", cv, MiBc)
-         + np.einsum("kj,kj->k", ca, MiBk - np.einsum("kij,kj->ki", MiC, MiBc)))
-    E = g.Dv[:, oo, ii] + np.einsum("kj,kj->k", ca, MiBc)
-    return A, B, C, D, E
+    sub = g.select(g.inputs[ii], g.outputs[oo])
+    A, B, C, D, E = sub.state_matrices(warn=False, improper=True)
+    return A, B[..., 0], C[..., 0, :], D[..., 0, 0], E[..., 0, 0]
 
 
 def _peaks_mck(mck, ii, oo, wmin, wmax, chunk=CHUNK, progress=None):

@@ -212,6 +212,22 @@ class MCK:
             idx.append(pool.index(name))
         return idx
 
+    def select(self, inputs=None, outputs=None):
+        """Sub-model with only some inputs and outputs (names, or lists of names).
+
+        Examples
+        --------
+        >>> from halfcar_isd import paper_model
+        >>> paper_model().matrices().select('F_s', ['zs', 'tire_f']).Dd.shape
+        (2, 1)
+        """
+        ii, oo = self._index(inputs, "input"), self._index(outputs, "output")
+        return replace(
+            self, Bk=self.Bk[..., ii], Bc=self.Bc[..., ii],
+            Cd=self.Cd[..., oo, :], Cv=self.Cv[..., oo, :], Ca=self.Ca[..., oo, :],
+            Dd=self.Dd[..., oo, :][..., ii], Dv=self.Dv[..., oo, :][..., ii],
+            inputs=tuple(self.inputs[i] for i in ii), outputs=tuple(self.outputs[o] for o in oo))
+
     def impedance(self, omega):
         r"""Dynamic stiffness :math:`Z(\omega) = -\omega^2 M + i\omega C + K` (eq. 8).
 
@@ -281,17 +297,17 @@ class MCK:
         >>> H.shape
         (2, 1, 1)
         """
-        ii, oo = self._index(inputs, "input"), self._index(outputs, "output")
+        g = self.select(inputs, outputs)
         w = np.asarray(omega, dtype=float).reshape(-1)
         jw = 1j * w[:, None, None]
-        Bk, Bc = self.Bk[..., ii][..., None, :, :], self.Bc[..., ii][..., None, :, :]
-        Cd, Cv, Ca = (x[..., oo, :][..., None, :, :] for x in (self.Cd, self.Cv, self.Ca))
-        Dd, Dv = (x[..., oo, :][..., ii][..., None, :, :] for x in (self.Dd, self.Dv))
+        Bk, Bc = g.Bk[..., None, :, :], g.Bc[..., None, :, :]
+        Cd, Cv, Ca = (x[..., None, :, :] for x in (g.Cd, g.Cv, g.Ca))
+        Dd, Dv = g.Dd[..., None, :, :], g.Dv[..., None, :, :]
         X = _solve(self.impedance(w), Bk + jw * Bc, w)
         return (Cd + jw * Cv + jw**2 * Ca) @ X + Dd + jw * Dv
 
     # -- first-order form ---------------------------------------------------------------------
-    def state_matrices(self, warn=True):
+    def state_matrices(self, warn=True, improper=False):
         r"""State-space matrices in the paper's state order (eq. 10), batched.
 
         With :math:`x = [\dot z - M^{-1}B_c u;\ z]` (the shift removes the input rate
@@ -308,10 +324,19 @@ class MCK:
         Requires a non-singular mass matrix (every internal strut node must carry an
         inerter); raises ``ValueError`` otherwise.
 
+        Parameters
+        ----------
+        warn : bool
+            Warn when an improper term is dropped.
+        improper : bool
+            Also return that term, :math:`E = D_v + C_a M^{-1} B_c` (``y = G u + s E u``).
+
         Returns
         -------
         A, B, C, D : ndarray
             Shapes ``(..., 2n, 2n)``, ``(..., 2n, m)``, ``(..., p, 2n)``, ``(..., p, m)``.
+        E : ndarray
+            Shape ``(..., p, m)``, only with ``improper=True``.
 
         Examples
         --------
@@ -346,16 +371,16 @@ class MCK:
                                np.broadcast_to(Cz, np.broadcast_shapes(Cv_.shape, Cz.shape))],
                               -1)
         D = self.Dd + self.Cv @ MiBc + self.Ca @ (Minv @ self.Bk - MiC @ MiBc)
-        improper = self.Dv + self.Ca @ MiBc
-        if warn and np.any(improper):
-            bad = [self.outputs[i] for i in np.flatnonzero(np.any(improper != 0, axis=-1).reshape(
+        E = self.Dv + self.Ca @ MiBc
+        if warn and np.any(E):
+            bad = [self.outputs[i] for i in np.flatnonzero(np.any(E != 0, axis=-1).reshape(
                 -1, len(self.outputs)).any(0))]
             warnings.warn(
                 "tire damping makes the road velocity feed through to "
                 f"{', '.join(bad)}; that improper term has no state-space form and is omitted",
                 stacklevel=2,
             )
-        return A, B, Cmat, D
+        return (A, B, Cmat, D, E) if improper else (A, B, Cmat, D)
 
     def state_space(self):
         """The model as a named :class:`control.StateSpace` (scalar parameters only).

@@ -21,8 +21,6 @@ signal names.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from .realize import foster_split, strut_block
@@ -163,6 +161,8 @@ def interconnect_plant(plant, name=None):
     control.StateSpace
         Inputs ``plant.inputs``, outputs ``plant.outputs``; states named
         ``<dof>_dot``, ``<dof>`` for the masses and ``strut_<a>_x<i>`` for struts.
+        With tire damping the improper road-velocity term :func:`rate_feedthrough` is
+        not part of it (the vehicle models' ``system()`` warns about that).
     """
     import control as ct
 
@@ -191,15 +191,6 @@ def interconnect_plant(plant, name=None):
                + [f"masses.{n}" for n, _ in plant.acc_outputs]
                + [f"masses.x{a.sfx}" for a in plant.axles]
                + [f"tire{a.sfx}.Ft" for a in plant.axles])
-    E = rate_feedthrough(plant, b_infs)
-    if np.any(E):
-        bad = [o for o, row in zip(plant.outputs, E, strict=True) if np.any(row)]
-        warnings.warn(
-            f"tire damping makes the road velocity feed through to {', '.join(bad)}; that "
-            "improper term s*E*zr has no state-space form and is omitted from the system "
-            "(model.rate_feedthrough() gives E; road_response and stochastic_rms add it)",
-            stacklevel=3,
-        )
     sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,
                           outlist=outlist, inputs=inputs, outputs=list(plant.outputs),
                           name=name)

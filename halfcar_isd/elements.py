@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._frozen import readonly
 from ._validate import check_value
 from .network import OnePort, Parallel
 
@@ -35,13 +36,17 @@ class Element(OnePort):
     """
 
     __slots__ = ("value",)
+    is_element = True
     kind = "?"          #: matrix the element enters: 'K', 'C' or 'M'
     symbol = "?"        #: keyword of the value
     label = "?"         #: words used in messages
     unit = "?"          #: SI unit of the value
 
     def __init__(self, value):
-        self.value = check_value(f"{self.label} {self.symbol}", value, self.unit)
+        self._set(value=readonly(check_value(f"{self.label} {self.symbol}", value, self.unit)))
+
+    def _args(self):
+        return (self.value,)
 
     def leaves(self):
         yield self
@@ -55,14 +60,13 @@ class Element(OnePort):
         self._require_scalar("simplify()")
         return None if self.is_open else self
 
+    def static_stiffness(self):
+        # only a spring carries a static load; a damper creeps, an inerter has no
+        # stiffness at all (lim s->0 of s*Y(s) is 0 for c and b*s)
+        return self.value if self.kind == "K" else 0.0 * self.value
+
     def __repr__(self):
         return f"{type(self).__name__}({self.symbol}={_fmt(self.value)})"
-
-    def __eq__(self, other):
-        return type(self) is type(other) and np.array_equal(self.value, other.value)
-
-    def __hash__(self):
-        return hash((type(self).__name__, np.asarray(self.value).tobytes()))
 
 
 class Spring(Element):
@@ -177,13 +181,15 @@ class Tire(Parallel):
     """
 
     __slots__ = ("c", "k")
+    _atomic = True
 
     def __init__(self, k, c=0.0):
-        from .elements import Damper, Spring
-
         spring, damper = Spring(k), Damper(c)
         super().__init__(spring, damper)
-        self.k, self.c = spring.value, damper.value
+        self._set(k=spring.value, c=damper.value)
+
+    def _args(self):
+        return (self.k, self.c)
 
     def __repr__(self):
         return f"Tire(k={_fmt(self.k)}, c={_fmt(self.c)})"

@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._frozen import Frozen
+
 __all__ = ["OnePort", "Parallel", "Series"]
 
 
@@ -129,15 +131,32 @@ def _cancel(num, den, rtol=1e-9):
     return gain * np.real(np.poly(kept)), np.real(np.poly(poles))
 
 
-class OnePort:
+class OnePort(Frozen):
     """Base class of every two-terminal mechanical element and network.
 
     Subclasses are :class:`~halfcar_isd.Spring`, :class:`~halfcar_isd.Damper`,
     :class:`~halfcar_isd.Inerter`, :class:`~halfcar_isd.Tire`,
     :class:`Series` and :class:`Parallel`.
+
+    One-ports are immutable values (:mod:`halfcar_isd._frozen`): validated once, equal
+    and hashed by value, picklable.
+
+    Examples
+    --------
+    >>> from halfcar_isd import Spring, Damper
+    >>> Spring(1e3) | Damper(10) == Spring(1e3) | Damper(10)
+    True
+    >>> Spring(1e3).value = 5
+    Traceback (most recent call last):
+    ...
+    AttributeError: Spring is immutable (cannot set 'value'); build a new one instead
     """
 
     __slots__ = ()
+    #: True for the primitive elements (spring, damper, inerter)
+    is_element = False
+    #: True for networks printed without parentheses (a Tire)
+    _atomic = False
 
     # -- algebra -----------------------------------------------------------------------------
     def __add__(self, other):
@@ -179,6 +198,27 @@ class OnePort:
         raise NotImplementedError
 
     def _rational(self):
+        raise NotImplementedError
+
+    def static_stiffness(self):
+        r"""Static stiffness :math:`k_0 = \lim_{s \to 0} s\,Y(s)`, N/m.
+
+        Exact by the network's structure: a spring gives ``k``, a damper or an inerter
+        0; parallel branches add; a series chain is 0 as soon as one of its links is
+        (a damper creeps, an inerter has no stiffness), else the harmonic sum. A strut
+        with ``k0 = 0`` carries no static load: mounted alone between a body and a
+        wheel, it leaves the body unsupported.
+
+        Examples
+        --------
+        >>> from halfcar_isd import Spring, Damper, Inerter
+        >>> float((Spring(2e4) | Damper(1e3)).static_stiffness())
+        20000.0
+        >>> float(((Spring(2e4) | Damper(1e3)) + Inerter(50)).static_stiffness())
+        0.0
+        >>> float((Spring(2e4) + Spring(2e4)).static_stiffness())
+        10000.0
+        """
         raise NotImplementedError
 
     def admittance(self):
@@ -224,9 +264,7 @@ class OnePort:
 
 
 def _is_atomic(obj):
-    from .elements import Tire
-
-    return isinstance(obj, Tire)
+    return obj._atomic
 
 
 class _Connection(OnePort):
@@ -246,7 +284,10 @@ class _Connection(OnePort):
                 flat.extend(child.children)
             else:
                 flat.append(child)
-        self.children = tuple(flat)
+        self._set(children=tuple(flat))
+
+    def _args(self):
+        return self.children
 
     def leaves(self):
         for child in self.children:
@@ -254,12 +295,6 @@ class _Connection(OnePort):
 
     def __repr__(self):
         return f" {self._symbol} ".join(self._repr_child(c) for c in self.children)
-
-    def __eq__(self, other):
-        return type(self) is type(other) and self.children == other.children
-
-    def __hash__(self):
-        return hash((type(self).__name__, self.children))
 
     def _simplified_children(self):
         self._require_scalar("simplify()")
@@ -282,15 +317,13 @@ class Series(_Connection):
     _symbol = "+"
 
     def simplify(self):
-        from .elements import Element
-
         kids = self._simplified_children()
         if any(k is None for k in kids):
             return None
         merged = []
         for k in kids:
             prev = merged[-1] if merged else None
-            if (isinstance(k, Element) and isinstance(prev, Element)
+            if (k.is_element and prev is not None and prev.is_element
                     and type(k) is type(prev)):
                 merged[-1] = type(k)(prev.value * k.value / (prev.value + k.value))
             else:
@@ -299,6 +332,14 @@ class Series(_Connection):
 
     def _rational(self):
         return _rat_series([c._rational() for c in self.children])
+
+    def static_stiffness(self):
+        ks = [c.static_stiffness() for c in self.children]
+        zero = np.any([np.asarray(k) == 0 for k in ks], axis=0)
+        with np.errstate(divide="ignore"):
+            inv = sum(1.0 / np.asarray(k, dtype=float) for k in ks)
+            k0 = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, inv))
+        return float(k0) if np.ndim(k0) == 0 else k0
 
 
 class Parallel(_Connection):
@@ -317,14 +358,12 @@ class Parallel(_Connection):
     _symbol = "|"
 
     def simplify(self):
-        from .elements import Element
-
         kids = [k for k in self._simplified_children() if k is not None]
         sums, others = {}, []
         for k in kids:
             if type(k) in (Parallel,):
                 others.extend(k.children)
-            elif isinstance(k, Element):
+            elif k.is_element:
                 sums[type(k)] = sums.get(type(k), 0.0) + k.value
             else:
                 others.append(k)
@@ -335,3 +374,6 @@ class Parallel(_Connection):
 
     def _rational(self):
         return _rat_parallel([c._rational() for c in self.children])
+
+    def static_stiffness(self):
+        return sum(c.static_stiffness() for c in self.children)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from ._frozen import readonly, value_key
 from ._validate import check_value
 
 __all__ = ["HalfCarParams", "QuarterCarParams"]
@@ -19,13 +20,37 @@ def _field(default, label, unit, positive=True):
     return field(default=default, metadata={"label": label, "unit": unit, "positive": positive})
 
 
+def _rebuild(cls, fields):
+    return cls(**fields)
+
+
 class _Params:
+    """Validated, frozen parameter set: equal and hashed by value, picklable.
+
+    Array-valued fields are stored as read-only copies, so neither the caller's array
+    nor the stored one can change the parameters afterwards.
+    """
+
     def __post_init__(self):
         for f in dataclasses.fields(self):
             md = f.metadata
             value = check_value(f"{md['label']} {f.name}", getattr(self, f.name), md["unit"],
                                 positive=md["positive"])
-            object.__setattr__(self, f.name, value)
+            object.__setattr__(self, f.name, readonly(value))
+
+    def _values(self):
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def __eq__(self, other):
+        if type(self) is not type(other):
+            return NotImplemented
+        return value_key(self._values()) == value_key(other._values())
+
+    def __hash__(self):
+        return hash((type(self).__name__, value_key(self._values())))
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), self._values()))
 
     def replace(self, **changes):
         """Return a copy with some fields changed (validated again).
@@ -50,7 +75,7 @@ class _Params:
         return tuple(f.name for f in dataclasses.fields(cls))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class HalfCarParams(_Params):
     """Half-car (bounce and pitch) vehicle parameters, SI units.
 
@@ -98,7 +123,7 @@ class HalfCarParams(_Params):
         return self.lf + self.lr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class QuarterCarParams(_Params):
     """Quarter-car parameters, SI units. Defaults: one axle of the paper's car.
 

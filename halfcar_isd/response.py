@@ -57,10 +57,10 @@ def _road_plant(model, wheelbase=None):
     """Identify the road inputs (names starting with ``zr``) of a model or system."""
     import control as ct
 
-    if callable(getattr(model, "system", None)):
-        with warnings.catch_warnings():  # the omitted term is added back from E below
-            warnings.filterwarnings("ignore", message="tire damping makes the road velocity")
-            sys = model.system()
+    if callable(getattr(model, "_proper_system", None)):
+        # the improper road-rate term omitted from the system is added back from E, so
+        # the model's warning about it does not apply (never touch the global filters)
+        sys = model._proper_system()
         E = model.rate_feedthrough()
     else:
         sys = model

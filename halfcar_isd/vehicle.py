@@ -28,9 +28,11 @@ A quarter car has inputs ``zr``, ``F_s``, ``Fa`` and outputs ``zs``, ``zu``,
 from __future__ import annotations
 
 import copy
+import warnings
 
 import numpy as np
 
+from ._frozen import Frozen
 from ._validate import check_value, reject_unknown
 from .assembly import interconnect_plant, rate_feedthrough
 from .layouts import LAYOUTS
@@ -49,8 +51,45 @@ def _check_strut(strut, which):
     return strut
 
 
-class _Vehicle:
-    """Common behaviour of the vehicle models."""
+def _check_name(name):
+    if not isinstance(name, str):
+        raise TypeError(f"model name must be a str; got {name!r}")
+    return name
+
+
+def _static_support_warning(plant):
+    r"""Warn when the struts' static stiffness leaves a rigid coordinate unsupported.
+
+    The static stiffness matrix over the rigid coordinates is
+    :math:`K_0 = \sum_a k_{0,a} d_a d_a^T + \sum_a k_{t,a} e_{w_a} e_{w_a}^T` with
+    :math:`k_{0,a}` the strut's :meth:`~halfcar_isd.network.OnePort.static_stiffness`.
+    If it is singular the body has no static equilibrium under a load: its static
+    compliance (the FRF at :math:`\omega = 0` from a load to a displacement) is infinite.
+    """
+    n = plant.n_rigid
+    K0 = np.zeros((n, n))
+    soft = []
+    for a in plant.axles:
+        k0 = 0.0 if a.strut is None else float(a.strut.static_stiffness())
+        if k0 == 0.0:
+            where = {"": "the strut", "f": "the front strut", "r": "the rear strut"}.get(
+                a.name, f"the strut of axle {a.name!r}")
+            soft.append(f"{where} {a.strut!r}" if a.strut is not None else f"{where} (none)")
+        d = a.d_rigid(n)
+        K0 += k0 * np.outer(d, d)
+        K0[a.wheel, a.wheel] += float(a.kt)
+    ev = np.linalg.eigvalsh(K0)
+    if ev[0] <= 1e-12 * max(ev[-1], 1e-300):
+        which = " and ".join(soft) if soft else "the struts"
+        warnings.warn(
+            f"the body is not statically supported: {which} carries no static force "
+            "(no spring path from body to wheel; a damper or inerter in series creeps), so "
+            "the body drifts under a constant load and static displacements are infinite",
+            RuntimeWarning, stacklevel=4)
+
+
+class _Vehicle(Frozen):
+    """Common behaviour of the vehicle models (immutable values, see :mod:`._frozen`)."""
 
     def plant(self):
         raise NotImplementedError
@@ -85,6 +124,20 @@ class _Vehicle:
         >>> sys.nstates, sys.ninputs, sys.noutputs
         (12, 6, 10)
         """
+        sys = self._proper_system()
+        E = self.rate_feedthrough()
+        if np.any(E):
+            bad = [o for o, row in zip(self.outputs, E, strict=True) if np.any(row)]
+            warnings.warn(
+                f"tire damping makes the road velocity feed through to {', '.join(bad)}; that "
+                "improper term s*E*zr has no state-space form and is omitted from the system "
+                "(model.rate_feedthrough() gives E; road_response and stochastic_rms add it)",
+                stacklevel=2,
+            )
+        return sys
+
+    def _proper_system(self):
+        """A copy of the cached interconnected system, without any warning."""
         if not self.is_scalar:
             raise ValueError("system() needs scalar parameters; this model holds arrays "
                              "(use matrices() for grids)")
@@ -93,12 +146,6 @@ class _Vehicle:
             cached = interconnect_plant(self.plant(), name=self.name)
             object.__setattr__(self, "_system", cached)
         return copy.deepcopy(cached)
-
-    def __setattr__(self, name, value):
-        if getattr(self, "_frozen", False):
-            raise AttributeError(f"{type(self).__name__} is immutable; build a new model "
-                                 f"(e.g. paper_model(...) or params.replace(...))")
-        object.__setattr__(self, name, value)
 
     def rate_feedthrough(self):
         r"""Improper road-velocity term :math:`E` omitted from :meth:`system`.
@@ -115,7 +162,12 @@ class _Vehicle:
         """
         if not self.is_scalar:
             raise ValueError("rate_feedthrough() needs scalar parameters")
-        return rate_feedthrough(self.plant())
+        cached = self.__dict__.get("_E")
+        if cached is None:
+            cached = rate_feedthrough(self.plant())
+            cached.flags.writeable = False
+            object.__setattr__(self, "_E", cached)
+        return cached.copy()
 
     @property
     def is_scalar(self):
@@ -158,11 +210,13 @@ class HalfCar(_Vehicle):
         params = HalfCarParams() if params is None else params
         if not isinstance(params, HalfCarParams):
             raise TypeError(f"params must be HalfCarParams; got {type(params).__name__}")
-        self.params = params
-        self.front = _check_strut(front, "front")
-        self.rear = _check_strut(rear, "rear")
-        self.name = name
-        self._frozen = True
+        self._set(params=params, front=_check_strut(front, "front"),
+                  rear=_check_strut(rear, "rear"), name=_check_name(name))
+        if self.is_scalar:
+            _static_support_warning(self.plant())
+
+    def _args(self):
+        return (self.params, self.front, self.rear, self.name)
 
     @property
     def struts(self):
@@ -205,10 +259,13 @@ class QuarterCar(_Vehicle):
         params = QuarterCarParams() if params is None else params
         if not isinstance(params, QuarterCarParams):
             raise TypeError(f"params must be QuarterCarParams; got {type(params).__name__}")
-        self.params = params
-        self.strut = _check_strut(strut, "quarter-car")
-        self.name = name
-        self._frozen = True
+        self._set(params=params, strut=_check_strut(strut, "quarter-car"),
+                  name=_check_name(name))
+        if self.is_scalar:
+            _static_support_warning(self.plant())
+
+    def _args(self):
+        return (self.params, self.strut, self.name)
 
     @property
     def struts(self):

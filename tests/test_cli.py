@@ -1,0 +1,340 @@
+"""The ``halfcar-isd`` command: output folder checks, one-line errors, no data loss.
+
+The paper computations are replaced by fast stand-ins (5x5 maps, exact-only Table 2, a
+1 s Fig. 3) except in tests/test_examples_cli.py, which runs the real thing once.
+"""
+
+import errno
+import os
+import shutil
+import signal
+import stat
+import subprocess
+import sys
+import textwrap
+import warnings
+
+import pytest
+
+import halfcar_isd.paper_fig2 as fig2
+import halfcar_isd.paper_fig3 as fig3
+from halfcar_isd import cli
+from halfcar_isd.sweep import ResponseMap
+
+ARTEFACTS = sorted(["figure2_map1.csv", "figure2_map2.csv", "figure2.png",
+                    "figure2_log_contour.png", "table2.md", "figure3.png"])
+
+_ORIG = {"maps": fig2.paper_figure2_maps, "table": fig3.paper_table2,
+         "fig3": fig3.paper_figure3}
+_TABLE = []
+
+
+def _table():
+    if not _TABLE:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            _TABLE.append(_ORIG["table"](simulate=False))
+    return _TABLE[0]
+
+
+def stub_compute(monkeypatch, n=5, fail_in=None, exc=None):
+    """Fast stand-ins for the paper computations; ``fail_in`` one of them raises ``exc``."""
+    def maps(n_=None, **kw):
+        if fail_in == "maps":
+            raise exc
+        return _ORIG["maps"](n=n, progress=False)
+
+    def table(**kw):
+        if fail_in == "table":
+            raise exc
+        return _table()
+
+    def figure3(**kw):
+        if fail_in == "fig3":
+            raise exc
+        return _ORIG["fig3"](duration=1.0)
+
+    monkeypatch.setattr(fig2, "paper_figure2_maps", maps)
+    monkeypatch.setattr(fig3, "paper_table2", table)
+    monkeypatch.setattr(fig3, "paper_figure3", figure3)
+
+
+def snapshot(folder):
+    return {p: (folder / p).read_bytes() for p in sorted(os.listdir(folder))}
+
+
+@pytest.fixture(scope="module")
+def good_run(tmp_path_factory):
+    """A folder of complete results from an earlier (stubbed, 5x5) run."""
+    folder = tmp_path_factory.mktemp("good") / "results"
+    mp = pytest.MonkeyPatch()
+    try:
+        stub_compute(mp, n=5)
+        assert cli.main(["reproduce", "--out", str(folder)]) == 0
+    finally:
+        mp.undo()
+    assert sorted(os.listdir(folder)) == ARTEFACTS
+    return folder
+
+
+@pytest.fixture
+def previous(good_run, tmp_path):
+    """A copy of the good results, to rerun into; returns (folder, its bytes)."""
+    folder = tmp_path / "results"
+    shutil.copytree(good_run, folder)
+    return folder, snapshot(folder)
+
+
+@pytest.fixture
+def no_compute(monkeypatch):
+    """Record any computation: a bad --out must be refused before it."""
+    calls = []
+    for name in ("_print_modes", "_frf_summary", "_figure2", "_table2_and_figure3"):
+        monkeypatch.setattr(cli, name, lambda *a, _n=name, **k: calls.append(_n))
+    monkeypatch.setattr(fig2, "paper_figure2_maps", lambda *a, **k: calls.append("maps"))
+    return calls
+
+
+def one_error_line(err):
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("halfcar-isd: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+# -- a rerun that fails leaves the earlier results intact -------------------------------------
+def test_rerun_replaces_all_files(previous, monkeypatch, capsys):
+    folder, before = previous
+    stub_compute(monkeypatch, n=4)
+    assert cli.main(["reproduce", "--out", str(folder)]) == 0
+    after = snapshot(folder)
+    assert sorted(after) == ARTEFACTS                     # nothing else, no temporary files
+    assert after["figure2_map1.csv"] != before["figure2_map1.csv"]
+    assert ResponseMap.from_csv(folder / "figure2_map1.csv").shape == (4, 4)
+    assert "Wrote the artefacts to" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("fail_in", ["table", "fig3"])
+def test_failure_half_way_keeps_previous_files(previous, monkeypatch, capsys, fail_in):
+    # the maps and Fig. 2 of the rerun (4x4, different bytes) are already written when
+    # the failure comes; none of them may replace the earlier files
+    folder, before = previous
+    stub_compute(monkeypatch, n=4, fail_in=fail_in, exc=RuntimeError("solver blew up"))
+    assert cli.main(["reproduce", "--out", str(folder)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "RuntimeError: solver blew up" in line
+    assert snapshot(folder) == before
+
+
+def test_partial_write_then_error_keeps_previous_files(previous, monkeypatch, capsys):
+    # a writer that has written half of table2.md when the disk fills up
+    folder, before = previous
+    stub_compute(monkeypatch, n=4)
+    def half_then_full(path, text):
+        with open(path, "w") as fh:
+            fh.write(text[: len(text) // 2])
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    monkeypatch.setattr(cli, "write_text_atomic", half_then_full)
+    assert cli.main(["reproduce", "--out", str(folder)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert f"cannot write {folder / 'table2.md'}: No space left on device" in line
+    assert "left as they were" in line
+    assert snapshot(folder) == before
+
+
+def test_savefig_failure_after_partial_png(previous, monkeypatch, capsys):
+    from matplotlib.figure import Figure
+
+    folder, before = previous
+    stub_compute(monkeypatch, n=4)
+    real = Figure.savefig
+
+    def truncated(self, fname, **kw):
+        real(self, fname, **kw)
+        if str(fname).endswith(".png") and "figure3" in os.path.basename(str(fname)):
+            with open(fname, "r+b") as fh:
+                fh.truncate(100)
+            raise OSError(errno.EFBIG, os.strerror(errno.EFBIG))
+
+    monkeypatch.setattr(Figure, "savefig", truncated)
+    assert cli.main(["reproduce", "--out", str(folder)]) == 2
+    assert "figure3.png: File too large" in one_error_line(capsys.readouterr().err)
+    assert snapshot(folder) == before
+
+
+def test_keyboard_interrupt_keeps_previous_files(previous, monkeypatch, capsys):
+    folder, before = previous
+    stub_compute(monkeypatch, n=4, fail_in="fig3", exc=KeyboardInterrupt())
+    assert cli.main(["reproduce", "--out", str(folder)]) == 130
+    assert capsys.readouterr().err.strip() == "halfcar-isd: interrupted"
+    assert snapshot(folder) == before
+
+
+_STUBBED = textwrap.dedent("""
+    import os, resource, signal, sys
+    sys.path.insert(0, {tests!r})
+    import pytest
+    from test_cli import stub_compute
+    from halfcar_isd.cli import main
+
+    mode = sys.argv[1]
+    mp = pytest.MonkeyPatch()
+    if mode == "sigterm":       # SIGTERM while Fig. 3 is computed, the maps written
+        stub_compute(mp, n=4)
+        import halfcar_isd.paper_fig3 as fig3
+        real = fig3.paper_figure3
+
+        def figure3(**kw):
+            os.kill(os.getpid(), signal.SIGTERM)
+            return real(duration=1.0)
+        mp.setattr(fig3, "paper_figure3", figure3)
+    else:                       # file size limit: the CSV maps fit, the PNGs do not
+        stub_compute(mp, n=4)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (int(mode), int(mode)))
+    sys.exit(main(sys.argv[2:]))
+""")
+
+
+def run_stubbed(mode, folder):
+    code = _STUBBED.format(tests=os.path.dirname(__file__))
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-c", code, mode, "reproduce", "--out",
+                           str(folder)], capture_output=True, text=True, env=env, timeout=300)
+
+
+def test_file_size_limit_in_a_subprocess(previous):
+    folder, before = previous
+    r = run_stubbed("40000", folder)
+    assert r.returncode == 2, r.stderr
+    line = one_error_line(r.stderr)
+    assert "figure2.png: File too large" in line      # the maps (< 40 kB) were written
+    assert snapshot(folder) == before
+
+
+def test_sigterm_in_a_subprocess(previous):
+    folder, before = previous
+    r = run_stubbed("sigterm", folder)
+    assert r.returncode == 128 + signal.SIGTERM, r.stderr
+    assert r.stderr.strip() == "halfcar-isd: terminated (SIGTERM)"
+    assert snapshot(folder) == before
+
+
+def test_sigterm_handler_is_restored(monkeypatch, capsys):
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(cli, "_print_modes", lambda out: None)
+    assert cli.main(["modes"]) == 0
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+# -- the output folder is checked before anything is computed ----------------------------------
+def _bad_out_values(tmp_path):
+    afile = tmp_path / "afile.txt"
+    afile.write_text("keep me")
+    return {"empty": ("", "the folder name is empty"),
+            "blank": ("  ", "the folder name is blank"),
+            "existing file": (str(afile), "exists and is not a folder"),
+            "parent is a file": (str(afile / "sub"), "cannot create the folder"),
+            "proc": ("/proc/halfcar-isd-test", "cannot create the folder"),
+            "proc itself": ("/proc", "cannot create files in the folder /proc")}
+
+
+@pytest.mark.parametrize("case", ["empty", "blank", "existing file", "parent is a file", "proc",
+                                  "proc itself"])
+def test_bad_out_is_refused_before_computing(case, tmp_path, no_compute, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out, reason = _bad_out_values(tmp_path)[case]
+    assert cli.main(["reproduce", "--out", out]) == 2
+    captured = capsys.readouterr()
+    line = one_error_line(captured.err)
+    assert line.startswith(f"halfcar-isd: error: --out {out!r}: ") and reason in line, line
+    assert no_compute == [] and captured.out == ""
+    assert (tmp_path / "afile.txt").read_text() == "keep me"
+    assert sorted(os.listdir(tmp_path)) == ["afile.txt"]        # nothing written to cwd
+
+
+def test_read_only_folder_is_refused_before_computing(tmp_path, no_compute, capsys,
+                                                      monkeypatch):
+    # root ignores permission bits, so make file creation fail the way a read-only
+    # mount does
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    real_open = os.open
+
+    def read_only(path, flags, *args, **kw):
+        if flags & os.O_CREAT and os.path.dirname(os.fspath(path)) == str(folder):
+            raise OSError(errno.EROFS, os.strerror(errno.EROFS), os.fspath(path))
+        return real_open(path, flags, *args, **kw)
+
+    monkeypatch.setattr(os, "open", read_only)
+    assert cli.main(["reproduce", "--out", str(folder)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert f"cannot create files in the folder {folder}: Read-only file system" in line
+    assert no_compute == [] and os.listdir(folder) == []
+
+
+def test_missing_folder_and_parents_are_created(tmp_path, monkeypatch, capsys):
+    stub_compute(monkeypatch, n=3)
+    out = tmp_path / "a" / "b" / "c"
+    assert cli.main(["reproduce", "--out", str(out)]) == 0
+    assert sorted(os.listdir(out)) == ARTEFACTS
+    umask = os.umask(0o022)
+    os.umask(umask)
+    for name in ARTEFACTS:          # the usual permissions, not mkstemp's 0o600
+        assert stat.S_IMODE(os.stat(out / name).st_mode) == 0o666 & ~umask
+
+
+def test_default_command_and_folder(tmp_path, monkeypatch, capsys):
+    stub_compute(monkeypatch, n=3)
+    monkeypatch.chdir(tmp_path)
+    assert cli.main([]) == 0
+    assert sorted(os.listdir(tmp_path / "results")) == ARTEFACTS
+
+
+# -- one line, or the traceback with --debug ---------------------------------------------------
+@pytest.mark.parametrize("argv", [["--debug", "reproduce"], ["reproduce", "--debug"]])
+def test_debug_shows_the_traceback(argv, tmp_path, no_compute, capsys):
+    afile = tmp_path / "f"
+    afile.write_text("")
+    assert cli.main(argv + ["--out", str(afile)]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "CommandError" in err
+    assert "exists and is not a folder" in err and no_compute == []
+
+
+def test_unexpected_errors_are_one_line_too(tmp_path, monkeypatch, capsys):
+    def boom(out):
+        raise ZeroDivisionError("float division by zero\nsecond line")
+
+    monkeypatch.setattr(cli, "_print_modes", boom)
+    assert cli.main(["modes"]) == 2
+    assert one_error_line(capsys.readouterr().err) == (
+        "halfcar-isd: error: ZeroDivisionError: float division by zero second line")
+    assert cli.main(["--debug", "modes"]) == 2
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_keyboard_interrupt_in_modes(monkeypatch, capsys):
+    def interrupt(out):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_print_modes", interrupt)
+    assert cli.main(["modes"]) == 130
+    assert capsys.readouterr().err == "halfcar-isd: interrupted\n"
+
+
+def test_main_returns_the_status_of_help_and_usage_errors(capsys):
+    assert cli.main(["--help"]) == 0
+    assert "--debug" in capsys.readouterr().out
+    assert cli.main(["reproduce", "--bogus"]) == 2
+    assert "unrecognized arguments: --bogus" in capsys.readouterr().err
+
+
+def test_console_script_exit_status(tmp_path):
+    afile = tmp_path / "f"
+    afile.write_text("")
+    r = subprocess.run([sys.executable, "-m", "halfcar_isd", "reproduce", "--out", str(afile)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stdout == ""
+    one_error_line(r.stderr)

@@ -55,12 +55,22 @@ class _Terminated(BaseException):
     """SIGTERM, raised as an exception so that temporary files are removed."""
 
 
+#: the files ``reproduce`` writes
+ARTEFACTS = ("figure2_map1.csv", "figure2_map2.csv", "figure2.png", "figure2_log_contour.png",
+             "table2.md", "figure3.png")
+
+
 def _output_folder(out_dir):
     """The output folder, created and proved writable before anything is computed."""
     try:
-        return check_writable_dir(out_dir)
+        folder = check_writable_dir(out_dir)
     except (OSError, ValueError) as err:
         raise CommandError(f"--out {str(out_dir)!r}: {err}") from err
+    for name in ARTEFACTS:
+        if (folder / name).is_dir():
+            raise CommandError(f"--out {str(out_dir)!r}: {folder / name} is a folder; the "
+                               f"command writes a file of that name")
+    return folder
 
 
 def reproduce(out_dir, stream=None):
@@ -208,8 +218,8 @@ def main(argv=None):
     except SystemExit as exc:                    # --help, or a usage error (status 2)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     debug = bool(getattr(args, "debug", False))
-    previous = None
-    if threading.current_thread() is threading.main_thread():
+    handle_term = threading.current_thread() is threading.main_thread()
+    if handle_term:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         if args.command == "modes":
@@ -221,10 +231,10 @@ def main(argv=None):
         return 130
     except _Terminated:
         _report("terminated (SIGTERM)", debug)
-        return 128 + signal.SIGTERM
+        return 128 + int(signal.SIGTERM)
     except Exception as err:
         _report(f"error: {_one_line(err)}", debug)
         return 2
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        if handle_term:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)

@@ -21,8 +21,7 @@ import halfcar_isd.paper_fig3 as fig3
 from halfcar_isd import cli
 from halfcar_isd.sweep import ResponseMap
 
-ARTEFACTS = sorted(["figure2_map1.csv", "figure2_map2.csv", "figure2.png",
-                    "figure2_log_contour.png", "table2.md", "figure3.png"])
+ARTEFACTS = sorted(cli.ARTEFACTS)
 
 _ORIG = {"maps": fig2.paper_figure2_maps, "table": fig3.paper_table2,
          "fig3": fig3.paper_figure3}
@@ -252,6 +251,13 @@ def test_bad_out_is_refused_before_computing(case, tmp_path, no_compute, capsys,
     assert no_compute == [] and captured.out == ""
     assert (tmp_path / "afile.txt").read_text() == "keep me"
     assert sorted(os.listdir(tmp_path)) == ["afile.txt"]        # nothing written to cwd
+
+
+def test_artefact_name_taken_by_a_folder(tmp_path, no_compute, capsys):
+    (tmp_path / "figure3.png").mkdir()
+    assert cli.main(["reproduce", "--out", str(tmp_path)]) == 2
+    assert f"{tmp_path / 'figure3.png'} is a folder" in one_error_line(capsys.readouterr().err)
+    assert no_compute == [] and os.listdir(tmp_path) == ["figure3.png"]
 
 
 def test_read_only_folder_is_refused_before_computing(tmp_path, no_compute, capsys,

@@ -43,23 +43,25 @@ Brent refinement.
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 
 import numpy as np
 
+from .firstorder import first_order
 from .mck import MCK
 
 __all__ = ["Admittance", "admittance_matrix", "frf_peak"]
 
 #: coarse uniform samples of [omega_min, omega_max]
-_N_COARSE = 48
+_N_COARSE = 24
+#: geometric samples of [omega_min, omega_max]
+_N_LOG = 40
 #: offsets of the samples around each pole, in units of its half-width |Re p|
 _OFFSETS = np.array([0.0, 0.35, 0.8, 1.6, 3.5, 8.0, 20.0])
 _OFFSETS = np.concatenate([-_OFFSETS[:0:-1], _OFFSETS])
-#: extra samples next to omega_min, as fractions of the interval
-_NEAR_MIN = np.array([1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2])
 #: number of local maxima of the samples refined per point
-_N_CAND = 3
+_N_CAND = 4
 #: eigenvector condition number above which a point is solved directly
 _COND_MAX = 1e8
 #: default number of grid points per chunk (bounded memory)
@@ -79,7 +81,7 @@ def _as_mck(model, where, message=None):
 
 def _check_omega_range(omega_min, omega_max):
     for name, v in (("omega_min", omega_min), ("omega_max", omega_max)):
-        if isinstance(v, (bool, np.bool_)) or not np.isscalar(v) or np.iscomplexobj(v):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
             raise TypeError(f"{name} must be a real number in rad/s; got {v!r}")
         if not math.isfinite(float(v)):
             raise ValueError(f"{name} must be finite (rad/s); got {v!r}")
@@ -96,7 +98,7 @@ def _check_omega_range(omega_min, omega_max):
 
 def _check_omega(omega):
     w = np.asarray(omega)
-    if np.iscomplexobj(w) or w.dtype.kind not in "biuf":
+    if np.iscomplexobj(w) or w.dtype.kind not in "iuf":
         raise TypeError(f"omega must be real frequencies in rad/s; got {omega!r}")
     w = np.asarray(w, dtype=float)
     if w.ndim > 1:
@@ -224,10 +226,21 @@ def admittance_matrix(model, omega):
     w = _check_omega(omega)
     with np.errstate(all="ignore"):
         Zi = mck.admittance(w)
+    bad = ~np.all(np.isfinite(Zi), axis=(-1, -2))
+    if np.any(bad):
+        where = np.unique(np.broadcast_to(w, bad.shape)[bad])
+        raise ValueError(
+            f"Z(w) = -w^2 M + i w C + K is not representable in floating point at omega = "
+            f"{np.array2string(where, threshold=4)} rad/s (w^2 M overflows); use smaller "
+            "frequencies")
     return Admittance(Zi, mck.dofs, w)
 
 
 # ------------------------------------------------------------------------- peak machinery ---
+_EPS = np.finfo(float).eps
+_TINY = np.finfo(float).tiny
+
+
 def _modal_eval(p, r, d, e, w, order=0):
     """H and (optionally) its first two w-derivatives at w (N, k), modal form."""
     jw = 1j * w
@@ -246,36 +259,46 @@ def _modal_eval(p, r, d, e, w, order=0):
     return H, H1, H2
 
 
-def _samples(p, wmin, wmax):
-    """Sample frequencies per point (N, k), sorted: coarse grid plus pole clusters.
+def _samples(p, wmin, wmax, width):
+    """Sample frequencies per point (N, k), sorted.
 
-    Only the upper half of the poles by imaginary part get a cluster (the lower half
-    are the conjugates, whose clusters would fall below 0); a few geometric samples
-    next to ``wmin`` stand in for the clusters of real poles left out.
+    A uniform grid and a geometric grid of ``[wmin, wmax]`` (the geometric one from
+    1e-3 of the slowest pole, so that every decade that holds a pole is sampled at any
+    ``wmax``), plus a cluster around :math:`|\\mathrm{Im}\\,p|` of each pole of the upper
+    half plane, spaced on its half-width ``width`` (:math:`|\\mathrm{Re}\\,p|`, at least the
+    eigenvalue's rounding level), so that a damping ratio of 1e-6 is resolved as well as
+    one of 0.3.
     """
     N, ns = p.shape
-    h = ns - ns // 2
-    top = np.take_along_axis(p, np.argsort(-p.imag, axis=1)[:, :h], axis=1)
-    scale = np.maximum(np.abs(top), 1e-300)
-    sig = np.maximum(np.abs(top.real), 1e-9 * scale)
-    clusters = (np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS).reshape(N, -1)
-    fixed = np.concatenate([np.linspace(wmin, wmax, _N_COARSE),
-                            wmin + (wmax - wmin) * _NEAR_MIN])
-    S = np.concatenate([np.broadcast_to(fixed, (N, fixed.size)), clusters], axis=1)
+    lin = np.linspace(wmin, wmax, _N_COARSE)
+    mag = np.where(np.abs(p) > 0, np.abs(p), np.inf)
+    slow = np.min(mag, axis=1, initial=np.inf) if ns else np.full(N, np.inf)
+    lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, 1e-300 * wmax),
+                 wmax)
+    lo = np.maximum(lo, wmin) if wmin > 0 else np.maximum(lo, wmax * 1e-300)
+    t = np.linspace(0.0, 1.0, _N_LOG)
+    geo = np.exp(np.log(lo)[:, None] + t * np.log(wmax / lo)[:, None])
+    parts = [np.broadcast_to(lin, (N, lin.size)), geo]
+    if ns:
+        h = ns - ns // 2
+        order = np.argsort(-p.imag, axis=1)[:, :h]
+        top = np.take_along_axis(p, order, axis=1)
+        sig = np.take_along_axis(width, order, axis=1)
+        parts.append((np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS).reshape(N, -1))
+    S = np.concatenate(parts, axis=1)
     return np.sort(np.clip(S, wmin, wmax), axis=1)
 
 
 def _neighbours(S):
     """Indices of the previous smaller and next larger sample (S sorted along axis 1).
 
-    Repeated poles (a symmetric half car has every eigenvalue twice) give repeated
-    samples; brackets must span distinct frequencies.
+    Samples closer than 1e-11 of their own size are one sample (repeated poles, a
+    symmetric half car has every pole twice); brackets must span distinct frequencies.
     """
     N, K = S.shape
     ar = np.arange(K)
     new = np.ones((N, K), bool)
-    span = S[:, -1:] - S[:, :1]
-    new[:, 1:] = S[:, 1:] > S[:, :-1] + 1e-9 * np.maximum(span, 1e-300)
+    new[:, 1:] = S[:, 1:] > S[:, :-1] * (1 + 1e-11)
     first = np.maximum.accumulate(np.where(new, ar, 0), axis=1)     # start of each run
     J = np.where(new, ar, K)
     nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
@@ -297,10 +320,10 @@ def _candidates(S, G):
     return np.where(ok, idx, -1), lo, hi
 
 
-def _refine_modal(p, r, d, e, lo, hi, w0, iters=60):
+def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
     """Safeguarded Newton/bisection on g'(w) = 0 in [lo, hi]; vectorised over rows."""
-    def gprime(w):
-        H, H1, H2 = _modal_eval(p, r, d, e, w[:, None], order=2)
+    def gprime(w, rows=slice(None)):
+        H, H1, H2 = _modal_eval(p[rows], r[rows], d[rows], e[rows], w[:, None], order=2)
         H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
         g1 = 2.0 * (np.conj(H) * H1).real
         g2 = 2.0 * (np.abs(H1) ** 2 + (np.conj(H) * H2).real)
@@ -323,36 +346,24 @@ def _refine_modal(p, r, d, e, lo, hi, w0, iters=60):
         if a.size == 0:
             break
         wa, la, ha = w[a], lo[a], hi[a]
-        H, H1, H2 = _modal_eval(p[a], r[a], d[a], e[a], wa[:, None], order=2)
-        H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
-        g1 = 2.0 * (np.conj(H) * H1).real
-        g2 = 2.0 * (np.abs(H1) ** 2 + (np.conj(H) * H2).real)
+        g1, g2 = gprime(wa, a)
         pos = g1 > 0
         la = np.where(pos, wa, la)
         ha = np.where(pos, ha, wa)
         with np.errstate(all="ignore"):
             wn = wa - g1 / g2
         ok = (g2 < 0) & (wn > la) & (wn < ha)
-        done = ok & (np.abs(wn - wa) <= 1e-12 * np.maximum(np.abs(wa), 1.0))
+        done = ok & (np.abs(wn - wa) <= 1e-13 * np.abs(wa) + _TINY)
         w[a] = np.where(ok, wn, 0.5 * (la + ha))
         lo[a], hi[a] = la, ha
-        narrow = (ha - la) <= 4 * np.finfo(float).eps * np.maximum(np.abs(wa), 1.0)
+        narrow = (ha - la) <= 4 * _EPS * np.abs(wa) + _TINY
         active[a] = ~(done | narrow)
     return w  # rows without a +/- bracket return w0 (the caller compares values)
 
 
-def _undamped_mask(p, r, Anorm, wmin, wmax):
-    """Poles (N, ns) on the imaginary axis, inside the interval, with a non-zero residue."""
-    on_axis = np.abs(p.real) <= 1e-11 * Anorm[:, None]
-    inside = (np.abs(p.imag) >= wmin) & (np.abs(p.imag) <= wmax)
-    rscale = np.max(np.abs(r), axis=1, keepdims=True)
-    visible = np.abs(r) > 1e-8 * rscale
-    return on_axis & inside & visible, on_axis & ~visible
-
-
-def _search_modal(p, r, d, e, wmin, wmax):
+def _search_modal(p, r, d, e, wmin, wmax, width):
     """Exact peak of |H| on [wmin, wmax] from modal data; rows are grid points."""
-    S = _samples(p, wmin, wmax)
+    S = _samples(p, wmin, wmax, width)
     with np.errstate(all="ignore"):
         H, _, _ = _modal_eval(p, r, d, e, S)
     G = np.abs(H) ** 2
@@ -382,152 +393,216 @@ def _search_modal(p, r, d, e, wmin, wmax):
     return np.sqrt(np.maximum(g, 0.0)), w
 
 
-def _fallback_point(h, poles, wmin, wmax):
-    """Peak of |h(w)| for one point from direct evaluations (h vectorised over w)."""
-    from scipy.optimize import minimize_scalar
+class _Peaks:
+    """Accumulates peak results and the notes (undamped modes, unsupported body)."""
 
-    poles = np.asarray(poles, complex).reshape(1, -1)
-    if poles.size == 0:
-        poles = np.zeros((1, 1), complex) - 1.0
-    S = _samples(poles, wmin, wmax)[0]
+    def __init__(self, N):
+        self.peak = np.empty(N)
+        self.omega = np.empty(N)
+        self.undamped = []          # (flat index, omega, dominant label or None)
+
+
+def _dominant(vec, labels):
+    if labels is None:
+        return None
+    n = len(labels)
+    return labels[int(np.argmax(np.abs(vec[-n:])))] if n else None
+
+
+def _eig_batch(A):
+    """Eigenvalues, eigenvectors and the inverse eigenvector matrix (nan where singular)."""
+    p, V = np.linalg.eig(A)
+    try:
+        Vi = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        Vi = np.full_like(V, np.nan)
+        for k in range(len(V)):
+            try:
+                Vi[k] = np.linalg.inv(V[k])
+            except np.linalg.LinAlgError:
+                pass
+    return p, V, Vi
+
+
+def _classify(A, B, C, p, V, Vi, wmin, wmax):
+    r"""Residues and the pole classes of a batch of diagonalised channels.
+
+    The rounding level of eigenvalue :math:`p_i` is :math:`\delta_i = 10\,n\,\epsilon
+    \|A\|_F \kappa_i` with :math:`\kappa_i = \|v_i\|\,\|u_i\|` its condition number (right
+    and left eigenvectors); that of a residue :math:`10\,n\,\epsilon\,\kappa_i \|C\| \|B\|`.
+    A pole is *undamped* when :math:`|\mathrm{Re}\,p_i| \le \delta_i < |\mathrm{Im}\,p_i|`
+    (zero within rounding, oscillating), a *zero pole* when :math:`|p_i| \le \delta_i`
+    (a free drift); its residue is *visible* when it exceeds 1000 times its rounding
+    level. Invisible residues of zero poles are set to 0 (an unobservable drift). A slow
+    real pole is neither: it is a creep, with a finite response.
+    """
+    ns = p.shape[1]
+    kap = np.linalg.norm(V, axis=1) * np.linalg.norm(Vi, axis=2)
+    Anorm = np.linalg.norm(A, axis=(1, 2))
+    delta = 10 * ns * _EPS * Anorm[:, None] * kap
+    r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
+    rnoise = 10 * ns * _EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
+    visible = np.abs(r) > 1e3 * rnoise
+    zero = np.abs(p) <= delta
+    osc = (np.abs(p.real) <= delta) & ~zero
+    undamped = osc & visible & (np.abs(p.imag) >= wmin) & (np.abs(p.imag) <= wmax)
+    static = zero & visible & (wmin == 0.0)
+    r = np.where(zero & ~visible, 0.0, r)
+    width = np.maximum(np.abs(p.real), delta)
+    return r, undamped, static, width
+
+
+def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
+    """Exact peaks of SISO channels ``C (sI - A)^{-1} B + D + s E`` (batched, N points).
+
+    ``flat`` are the result positions in ``out``; ``labels`` name the position states
+    (the last ``len(labels)`` states) for the notes, or ``None``.
+    """
+    N, ns = A.shape[0], A.shape[-1]
+    d, e = D.astype(complex), E.astype(complex)
+    if ns == 0:
+        ends = np.abs(d[:, None] + 1j * np.array([wmin, wmax]) * e[:, None])
+        j = np.argmax(ends, axis=1)
+        out.peak[flat], out.omega[flat] = ends[np.arange(N), j], np.where(j, wmax, wmin)
+        return
+    p, V, Vi = _eig_batch(A)
+    with np.errstate(all="ignore"):
+        cond = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vi, axis=(1, 2))
+    ok = np.isfinite(cond) & (cond < _COND_MAX)
+    if ok.any():
+        k = np.flatnonzero(ok)
+        r, und, static, width = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k], wmin, wmax)
+        pk, wk = _search_modal(p[k], np.where(und, 0.0, r), d[k], e[k], wmin, wmax, width)
+        for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
+            if static[j].any():
+                i = int(np.flatnonzero(static[j])[0])
+                pk[j], wk[j] = np.inf, 0.0
+                out.undamped.append((int(flat[k[j]]), 0.0, "static"))
+                continue
+            i = int(np.flatnonzero(und[j])[np.argmin(np.abs(p[k[j], und[j]].imag))])
+            pk[j], wk[j] = np.inf, abs(p[k[j], i].imag)
+            out.undamped.append((int(flat[k[j]]), wk[j], _dominant(V[k[j], :, i], labels)))
+        out.peak[flat[k]], out.omega[flat[k]] = pk, wk
+    for j in np.flatnonzero(~ok):
+        _peak_direct(A[j], B[j], C[j], d[j], e[j], p[j], V[j], wmin, wmax, out, int(flat[j]),
+                     labels)
+
+
+def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels):
+    """One point whose eigenvectors are ill-conditioned: direct solves of (jw I - A)."""
+    n = A.shape[0]
+    eye = np.eye(n)
+    scale = max(np.linalg.norm(A), _TINY)
+
+    def h(w):
+        w = np.asarray(w, float)
+        res = np.empty(w.shape, complex)
+        nz = w != 0.0
+        if nz.any():
+            with np.errstate(all="ignore"):
+                try:
+                    X = np.linalg.solve(1j * w[nz, None, None] * eye - A, B[:, None])[..., 0]
+                    res[nz] = X @ C + d + 1j * w[nz] * e
+                except np.linalg.LinAlgError:     # exactly on a pole: evaluate one by one
+                    res[nz] = [_h1(wi) for wi in w[nz]]
+        if not nz.all():            # static: least squares copes with unobservable drift
+            x, *_ = np.linalg.lstsq(-A, B, rcond=1e-13)
+            ok = np.linalg.norm(A @ x + B) <= 1e-8 * max(np.linalg.norm(B), _TINY)
+            res[~nz] = C @ x + d if ok else np.inf
+        return res
+
+    def _h1(wi):
+        try:
+            return C @ np.linalg.solve(1j * wi * eye - A, B) + d + 1j * wi * e
+        except np.linalg.LinAlgError:
+            return np.inf
+
+    delta = 1e3 * _EPS * scale
+    for lk, vk in zip(p, V.T, strict=True):
+        wk = abs(lk.imag)
+        if abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax:
+            # resonant if |h| grows like 1/distance approaching the pole
+            wa = np.array([wk * (1 + 1e-9), wk * (1 + 1e-6)])
+            with np.errstate(all="ignore"):
+                ga = np.abs(h(wa))
+            if not np.isfinite(ga[0]) or ga[0] > 300 * ga[1]:
+                out.peak[flat], out.omega[flat] = np.inf, wk
+                out.undamped.append((flat, wk, _dominant(vk, labels)))
+                return
+    width = np.maximum(np.abs(p.real), delta)[None]
+    S = _samples(p[None], wmin, wmax, width)[0]
     with np.errstate(all="ignore"):
         G = np.abs(h(S)) ** 2
+    if wmin == 0.0 and not np.isfinite(G[0]):
+        out.peak[flat], out.omega[flat] = np.inf, 0.0
+        out.undamped.append((flat, 0.0, "static"))
+        return
     G = np.where(np.isfinite(G), G, -np.inf)
     idx, ilo, ihi = (a[0] for a in _candidates(S[None], G[None]))
     best_g, best_w = -np.inf, wmin
     for k, klo, khi in zip(idx, ilo, ihi, strict=True):
         if k < 0:
             continue
-        lo, hi = S[klo], S[khi]
-        cands = [(G[k], S[k])]
-        if hi > lo:
-            res = minimize_scalar(lambda w: -float(np.abs(h(np.array([w]))[0]) ** 2),
-                                  bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-12 * max(hi, 1.0), "maxiter": 500})
-            cands.append((-res.fun, float(res.x)))
-        for gv, wv in cands:
-            if gv > best_g:
-                best_g, best_w = gv, wv
-    return math.sqrt(max(best_g, 0.0)), best_w
+        gv, wv = _zoom(h, S[klo], S[khi], G[k], S[k])
+        if gv > best_g:
+            best_g, best_w = gv, wv
+    out.peak[flat], out.omega[flat] = math.sqrt(max(best_g, 0.0)), best_w
 
 
-def _dominant(vec, labels):
-    return labels[int(np.argmax(np.abs(vec)))] if len(labels) else "?"
+def _zoom(h, lo, hi, g0, w0, n=41, rounds=14):
+    """Maximum of |h|^2 in [lo, hi] by repeated uniform refinement (no derivatives).
 
-
-class _Peaks:
-    """Accumulates peak results and the undamped-mode notes of a batched search."""
-
-    def __init__(self, N):
-        self.peak = np.empty(N)
-        self.omega = np.empty(N)
-        self.undamped = []          # (flat index, omega, dominant label)
-
-
-def _mck_point_fallback(m1, ii, oo, wmin, wmax, out, flat):
-    """One grid point by direct Z solves (singular M or near-defective modes)."""
-    import scipy.linalg
-
-    n = m1.ndof
-    M, C, K = m1.M[0], m1.C[0], m1.K[0]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
-    E = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-    lam, vec = scipy.linalg.eig(A, E)
-    fin = np.isfinite(lam) & (np.abs(lam) < 1e12)
-    lam, vec = lam[fin], vec[:n, fin]
-
-    def h(w):
-        w = np.asarray(w, float)
-        jw = 1j * w[:, None, None]
-        Z = -(w[:, None, None] ** 2) * M + jw * C + K
-        rhs = (m1.Bk[0][:, ii] + jw[:, :, 0] * m1.Bc[0][:, ii])[..., None]
-        X = np.linalg.solve(Z, rhs)[..., 0]
-        row = m1.Cd[0][oo] + jw[:, :, 0] * m1.Cv[0][oo] - (w[:, None] ** 2) * m1.Ca[0][oo]
-        return (np.sum(row * X, axis=-1) + m1.Dd[0][oo, ii]
-                + 1j * w * m1.Dv[0][oo, ii])
-
-    scale = max(np.abs(A).max(), 1.0)
-    for lk, vk in zip(lam, vec.T, strict=True):
-        wk = abs(lk.imag)
-        if abs(lk.real) <= 1e-11 * scale and wmin <= wk <= wmax:
-            # resonant if |h| grows like 1/delta^2 approaching the pole
-            wa = np.array([wk * (1 + 1e-7) + 1e-9, wk * (1 + 1e-4) + 1e-6])
-            with np.errstate(all="ignore"):
-                try:
-                    ga = np.abs(h(wa)) ** 2
-                except np.linalg.LinAlgError:
-                    ga = np.array([np.inf, 1.0])
-            if not np.isfinite(ga[0]) or ga[0] > 1e4 * ga[1]:
-                out.peak[flat], out.omega[flat] = np.inf, wk
-                out.undamped.append((flat, wk, _dominant(vk, m1.dofs)))
-                return
-    out.peak[flat], out.omega[flat] = _fallback_point(h, lam, wmin, wmax)
-
-
-def _channel_state(g, ii, oo):
-    r"""State matrices of eq. (10) for one channel, batched over a flat grid.
-
-    :meth:`MCK.state_matrices` of the channel, squeezed: ``A (N, 2n, 2n)``,
-    ``B (N, 2n)``, ``C (N, 2n)``, ``D (N,)`` and the improper road-velocity
-    feedthrough ``E (N,)`` that state form cannot hold.
+    Each round samples ``n`` points and keeps the neighbours of the best one, shrinking
+    the bracket by ``(n - 1)/2`` per round (1e-16 of its width after 14 rounds).
     """
-    sub = g.select(g.inputs[ii], g.outputs[oo])
-    A, B, C, D, E = sub.state_matrices(warn=False, improper=True)
-    return A, B[..., 0], C[..., 0, :], D[..., 0, 0], E[..., 0, 0]
+    best_g, best_w = g0, w0
+    for _ in range(rounds):
+        if not hi > lo:
+            break
+        w = np.linspace(lo, hi, n)
+        with np.errstate(all="ignore"):
+            g = np.abs(h(w)) ** 2
+        g = np.where(np.isfinite(g), g, -np.inf)
+        k = int(np.argmax(g))
+        if g[k] > best_g:
+            best_g, best_w = g[k], w[k]
+        lo, hi = w[max(k - 1, 0)], w[min(k + 1, n - 1)]
+        if hi - lo <= 4 * _EPS * abs(w[k]) + _TINY:
+            break
+    return best_g, best_w
 
 
-def _peaks_mck(mck, ii, oo, wmin, wmax, chunk=CHUNK, progress=None):
-    """Batched exact peaks of channel (oo, ii) over the flattened grid of ``mck``."""
-    fl = _flat(mck)
-    N = fl.size
-    out = _Peaks(N)
-    n = fl.ndof
+def _flat_points(mck):
+    """Number of grid points and a function taking flat index arrays (views, no copies)."""
+    if mck.shape == ():
+        from dataclasses import replace
+
+        one = replace(mck, **{f: getattr(mck, f)[None] for f in MCK._FIELDS})
+        return 1, lambda sel: one
+    return mck.size, mck.take
+
+
+def _peaks_mck(mck, ii, oo, wmin, wmax, chunk=CHUNK, progress=None, out=None, offset=0,
+               total=None):
+    """Batched exact peaks of channel (oo, ii) over the grid of ``mck``, in chunks.
+
+    Each chunk is taken from the (broadcast) grid arrays by index, so the memory is
+    bounded by the chunk size, not by the grid size. ``out``/``offset`` let a caller
+    stream several grids (row blocks of a map) into one result.
+    """
+    N, take = _flat_points(mck)
+    out = _Peaks(N) if out is None else out
+    total = N if total is None else total
+    channel = (mck.inputs[ii], mck.outputs[oo])
     for start in range(0, N, chunk):
         sel = np.arange(start, min(start + chunk, N))
-        sub = fl.take(sel)
-        # M is symmetric positive semi-definite: singular <=> tiny smallest eigenvalue
-        ev = np.linalg.eigvalsh(sub.M)
-        good = ev[:, 0] > 1e-12 * np.maximum(ev[:, -1], 1e-300)
-        slow = list(sel[~good])
-        if good.any():
-            g = sub.take(np.flatnonzero(good)) if not good.all() else sub
-            gsel = sel[good]
-            A, B, Cm, D, Ev = _channel_state(g, ii, oo)
-            p, V = np.linalg.eig(A)
-            try:
-                Vi = np.linalg.inv(V)
-                cond = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vi, axis=(1, 2))
-            except np.linalg.LinAlgError:
-                Vi = np.zeros_like(V)
-                cond = np.full(len(gsel), np.inf)
-                for k in range(len(gsel)):
-                    try:
-                        Vi[k] = np.linalg.inv(V[k])
-                        cond[k] = np.linalg.norm(V[k]) * np.linalg.norm(Vi[k])
-                    except np.linalg.LinAlgError:
-                        pass
-            ok = np.isfinite(cond) & (cond < _COND_MAX)
-            slow += list(gsel[~ok])
-            if ok.any():
-                p, V, Vi = p[ok], V[ok], Vi[ok]
-                r = np.einsum("kj,kji->ki", Cm[ok], V) * np.einsum("kij,kj->ki", Vi, B[ok])
-                d, e = D[ok].astype(complex), Ev[ok].astype(complex)
-                Anorm = np.linalg.norm(A[ok], axis=(1, 2))
-                und, hidden = _undamped_mask(p, r, Anorm, wmin, wmax)
-                r = np.where(und | hidden, 0.0, r)          # searched without them
-                pk, wk = _search_modal(p, r, d, e, wmin, wmax)
-                idx = gsel[ok]
-                bad = und.any(axis=1)
-                for k in np.flatnonzero(bad):
-                    i = int(np.flatnonzero(und[k])[np.argmin(np.abs(p[k, und[k]].imag))])
-                    wk[k] = abs(p[k, i].imag)
-                    out.undamped.append((int(idx[k]), wk[k], _dominant(V[k, n:, i], fl.dofs)))
-                pk = np.where(bad, np.inf, pk)
-                out.peak[idx], out.omega[idx] = pk, wk
-        for flat in slow:
-            _mck_point_fallback(fl.take([flat]), ii, oo, wmin, wmax, out, int(flat))
+        sub = take(sel).select(*channel)
+        for g in first_order(sub):
+            labels = sub.dofs if g.regular else None
+            _peaks_state(g.A, g.B[..., 0], g.C[..., 0, :], g.D[..., 0, 0], g.E[..., 0, 0],
+                         wmin, wmax, out, offset + sel[g.index], labels)
         if progress is not None:
-            progress(min(start + chunk, N), N)
+            progress(offset + min(start + chunk, N), total)
     return out
 
 
@@ -535,47 +610,10 @@ def _peaks_ss(sys, ii, oo, wmin, wmax):
     """Exact peak of one channel of a python-control StateSpace."""
     A, B, C, D = (np.asarray(x, float) for x in (sys.A, sys.B, sys.C, sys.D))
     out = _Peaks(1)
+    n = A.shape[0]
     labels = tuple(sys.state_labels)
-    if A.shape[0] == 0:
-        out.peak[0], out.omega[0] = abs(D[oo, ii]), wmin
-        return out
-    p, V = np.linalg.eig(A)
-    try:
-        Vi = np.linalg.inv(V)
-        cond = np.linalg.norm(V) * np.linalg.norm(Vi)
-    except np.linalg.LinAlgError:
-        cond = np.inf
-    if cond < _COND_MAX:
-        r = ((C[oo] @ V) * (Vi @ B[:, ii]))[None]
-        und, hidden = _undamped_mask(p[None], r, np.array([np.linalg.norm(A)]), wmin, wmax)
-        if und.any():
-            i = int(np.flatnonzero(und[0])[np.argmin(np.abs(p[und[0]].imag))])
-            out.peak[0], out.omega[0] = np.inf, abs(p[i].imag)
-            out.undamped.append((0, abs(p[i].imag), _dominant(V[:, i], labels)))
-            return out
-        r = np.where(hidden, 0.0, r)
-        pk, wk = _search_modal(p[None], r, np.array([D[oo, ii]], complex),
-                               np.zeros(1, complex), wmin, wmax)
-        out.peak[0], out.omega[0] = pk[0], wk[0]
-        return out
-
-    def h(w):
-        jw = 1j * np.asarray(w, float)
-        X = np.linalg.solve(jw[:, None, None] * np.eye(len(A)) - A, B[:, ii])
-        return X @ C[oo] + D[oo, ii]
-
-    n = len(A)
-    for lk, vk in zip(p, V.T, strict=True):
-        wk = abs(lk.imag)
-        if abs(lk.real) <= 1e-11 * max(np.abs(A).max(), 1.0) and wmin <= wk <= wmax:
-            wa = np.array([wk * (1 + 1e-7) + 1e-9, wk * (1 + 1e-4) + 1e-6])
-            with np.errstate(all="ignore"):
-                ga = np.abs(h(wa)) ** 2
-            if not np.isfinite(ga[0]) or ga[0] > 1e4 * ga[1]:
-                out.peak[0], out.omega[0] = np.inf, wk
-                out.undamped.append((0, wk, _dominant(vk, labels[:n])))
-                return out
-    out.peak[0], out.omega[0] = _fallback_point(h, p, wmin, wmax)
+    _peaks_state(A[None], B[None, :, ii], C[None, oo, :], D[None, oo, ii], np.zeros(1),
+                 wmin, wmax, out, np.zeros(1, int), labels if n else None)
     return out
 
 
@@ -585,10 +623,16 @@ def _warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stack
     flat, w, dof = notes[0]
     at = f" at {describe(flat)}" if describe is not None else ""
     more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
-    warnings.warn(
-        f"{where}: undamped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz, dominant DOF "
-        f"{dof!r}){at} inside [{wmin:g}, {wmax:g}] rad/s: the peak of |{output}/{input}| is "
-        f"infinite{more}", RuntimeWarning, stacklevel=stacklevel)
+    if dof == "static":
+        msg = (f"{where}: the static response |{output}/{input}| at 0 rad/s is infinite{at}: "
+               "a free (zero-frequency) motion is excited, e.g. the body is not statically "
+               f"supported by its struts{more}")
+    else:
+        name = f", dominant DOF {dof!r}" if dof is not None else ""
+        msg = (f"{where}: undamped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at} "
+               f"inside [{wmin:g}, {wmax:g}] rad/s: the peak of |{output}/{input}| is "
+               f"infinite{more}")
+    warnings.warn(msg, RuntimeWarning, stacklevel=stacklevel)
 
 
 def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):

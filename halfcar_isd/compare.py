@@ -124,10 +124,18 @@ class ComparisonTable:
         return head + "\n".join(lines) + "\n"
 
     def to_csv(self, path):
-        """Write the table to ``path`` as CSV (full precision)."""
+        """Write the table to ``path`` as CSV (full precision, UTF-8).
+
+        The file is written atomically: to a temporary file in the same folder, renamed
+        to ``path`` only once complete, so that an error never leaves a damaged file and
+        an earlier file of that name stays as it was.
+        """
+        from .atomic import atomic_open
+
         rows = self.rows()
-        with open(path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        cols = list(rows[0]) if rows else ["metric", "unit"]
+        with atomic_open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols)
             w.writeheader()
             w.writerows(rows)
 

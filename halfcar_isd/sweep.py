@@ -30,7 +30,7 @@ from .mck import MCK
 
 __all__ = ["ResponseMap", "response_map"]
 
-_CSV_VERSION = 1
+_CSV_VERSION = 2      # 2: SHA-256 and row count of the data lines; arrays in fixed
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,11 +127,28 @@ class ResponseMap:
 
     # -- csv round trip -------------------------------------------------------------------
     def to_csv(self, path):
-        """Write the map as CSV: ``#`` metadata lines, then one row per grid point.
+        """Write the map as CSV: a ``#`` metadata line, a column line, one row per point.
 
-        Columns ``<x_name>, <y_name>, peak, omega_peak`` with ``x`` varying fastest;
-        values with 17 significant digits, so :meth:`from_csv` reads back the same
-        numbers.
+        Columns ``<x_name>, <y_name>, peak, omega_peak``, ``x`` varying fastest (row
+        ``r`` holds ``x[r % nx]``, ``y[r // nx]``); values with 17 significant digits,
+        so :meth:`from_csv` reads back the same numbers bit for bit. The metadata line
+        (JSON) holds the names, ``nx``, ``ny``, the channel, the frequency interval,
+        ``fixed`` (numbers, strings, booleans, ``None``; arrays as tagged lists), and
+        the row count and SHA-256 of the data lines, which :meth:`from_csv` checks.
+
+        The file is written atomically: to a temporary file in the same folder, renamed
+        to ``path`` only once complete, so that an error never leaves a damaged file
+        and an earlier file of that name stays as it was. ``path`` may also be an open
+        text file (written directly).
+
+        Raises
+        ------
+        ValueError
+            The map cannot be written so as to read back exactly: grid values not
+            finite, array shapes that do not match the grid, names with a comma or a
+            line break.
+        TypeError
+            A ``fixed`` value other than a number, string, bool, ``None`` or numeric array.
 
         Examples
         --------
@@ -144,46 +161,195 @@ class ResponseMap:
         >>> bool(np.array_equal(back.peak, m.peak)), back.fixed
         (True, {})
         """
+        import hashlib
+
+        from .atomic import atomic_open
+
+        def real(name, value, ndim):
+            a = np.asarray(value)
+            if a.dtype.kind not in "biuf" or a.ndim != ndim:
+                raise ValueError(f"to_csv: {name} must be a {ndim}-D array of real numbers; "
+                                 f"got {a.dtype} of shape {a.shape}")
+            return a.astype(float)
+
+        for name in ("x_name", "y_name", "input", "output"):
+            v = getattr(self, name)
+            if not isinstance(v, str) or any(c in v for c in ",\r\n"):
+                raise ValueError(f"to_csv: {name} must be a string without commas or line "
+                                 f"breaks; got {v!r}")
+        if self.x_name == self.y_name:
+            raise ValueError(f"to_csv: x and y have the same name {self.x_name!r}")
+        x, y = real("x", self.x, 1), real("y", self.y, 1)
+        peak, omega = real("peak", self.peak, 2), real("omega_peak", self.omega_peak, 2)
+        if x.size == 0 or y.size == 0:
+            raise ValueError(f"to_csv: the grid is empty ({y.size} x {x.size})")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise ValueError("to_csv: the grid values x and y must be finite")
+        for name, a in (("peak", peak), ("omega_peak", omega)):
+            if a.shape != (len(y), len(x)):
+                raise ValueError(f"to_csv: {name} has shape {a.shape}; the grid is "
+                                 f"(len(y), len(x)) = {(len(y), len(x))}")
+        wmin, wmax = real("omega_min", self.omega_min, 0), real("omega_max", self.omega_max, 0)
+        X, Y = np.meshgrid(x, y)
+        rows = np.column_stack([X.ravel(), Y.ravel(), peak.ravel(), omega.ravel()])
+        data = "".join(f"{a:.17g},{b:.17g},{c:.17g},{d:.17g}\n" for a, b, c, d in rows.tolist())
         meta = {"version": _CSV_VERSION, "x_name": self.x_name, "y_name": self.y_name,
-                "nx": len(self.x), "ny": len(self.y), "input": self.input,
-                "output": self.output, "omega_min": self.omega_min,
-                "omega_max": self.omega_max, "fixed": _jsonable(self.fixed)}
-        X, Y = np.meshgrid(self.x, self.y)
-        data = np.column_stack([X.ravel(), Y.ravel(), self.peak.ravel(),
-                                self.omega_peak.ravel()])
-        header = (f"halfcar_isd response map {json.dumps(meta)}\n"
-                  f"{self.x_name},{self.y_name},peak,omega_peak")
-        np.savetxt(path, data, delimiter=",", fmt="%.17g", header=header, comments="# ")
+                "nx": len(x), "ny": len(y), "input": self.input, "output": self.output,
+                "omega_min": float(wmin), "omega_max": float(wmax),
+                "fixed": _jsonable(self.fixed), "rows": len(rows),
+                "sha256": hashlib.sha256(data.encode("utf-8")).hexdigest()}
+        text = (f"# halfcar_isd response map {json.dumps(meta)}\n"
+                f"# {self.x_name},{self.y_name},peak,omega_peak\n{data}")
+        if hasattr(path, "write"):
+            path.write(text)
+            return
+        with atomic_open(path, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
 
     @classmethod
     def from_csv(cls, path):
-        """Read a map written by :meth:`to_csv`.
+        """Read a map written by :meth:`to_csv`, checking it is complete and consistent.
+
+        The metadata line must hold every key with its type (``nx``, ``ny`` positive
+        integers, ...); the column line must name the metadata's parameters; every
+        data line must hold exactly 4 numbers; there must be ``nx * ny`` of them, on
+        the grid (row ``r`` at ``x[r % nx]``, ``y[r // nx]``, exactly); and (files of
+        version 2) the data lines must have the SHA-256 of the metadata, which catches
+        any edit or truncation, including one that still leaves a number (``0.12``
+        cut from ``0.123``). Version-1 files (no checksum) get the other checks.
+
+        ``fixed`` comes back with numbers as floats, strings, booleans and ``None`` as
+        they were, and arrays as float arrays.
 
         Returns
         -------
         ResponseMap
+
+        Raises
+        ------
+        ValueError
+            Anything inconsistent; the message names the file, the line and the reason,
+            e.g. ``map.csv line 7: x (k1) = 3e4 does not match the grid (expected 40000,
+            as in line 4)``.
+        OSError
+            The file cannot be read.
         """
-        with open(path, encoding="utf-8") as fh:
-            first = fh.readline()
+        import hashlib
+        import os
+        import re
+
+        where = os.fspath(path)
+
+        def fail(line, why):
+            raise ValueError(f"{where} line {line}: {why}" if line else f"{where}: {why}")
+
+        try:
+            with open(path, encoding="utf-8") as fh:
+                text = fh.read()
+        except UnicodeDecodeError as err:
+            raise ValueError(f"{where}: not a halfcar_isd response-map CSV (not UTF-8 "
+                             f"text: {err.reason} at byte {err.start})") from None
+        lines = text.split("\n")
+        if lines[-1] == "":
+            lines.pop()                             # the newline that ends the last line
         tag = "# halfcar_isd response map "
+        first = lines[0] if lines else ""
         if not first.startswith(tag):
-            raise ValueError(f"{path}: not a halfcar_isd response-map CSV (first line "
-                             f"{first.strip()[:60]!r})")
-        meta = json.loads(first[len(tag):])
-        if meta.get("version") != _CSV_VERSION:
-            raise ValueError(f"{path}: unsupported response-map CSV version "
-                             f"{meta.get('version')!r}")
-        data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
-        nx, ny = int(meta["nx"]), int(meta["ny"])
-        if data.shape != (nx * ny, 4):
-            raise ValueError(f"{path}: expected {nx * ny} rows of 4 values; got "
-                             f"{data.shape[0]} rows of {data.shape[1]}")
-        grid = data.reshape(ny, nx, 4)
-        return cls(x_name=meta["x_name"], x=grid[0, :, 0].copy(), y_name=meta["y_name"],
-                   y=grid[:, 0, 1].copy(), peak=grid[:, :, 2].copy(),
-                   omega_peak=grid[:, :, 3].copy(), input=meta["input"],
-                   output=meta["output"], omega_min=float(meta["omega_min"]),
-                   omega_max=float(meta["omega_max"]), fixed=dict(meta["fixed"]))
+            fail(None, f"not a halfcar_isd response-map CSV (first line "
+                       f"{first.strip()[:60]!r})")
+        try:
+            meta, bad_json = json.loads(first[len(tag):]), None
+        except ValueError as err:
+            meta, bad_json = None, err
+        if bad_json is not None:
+            fail(1, f"the metadata is not valid JSON ({bad_json})")
+        if not isinstance(meta, dict):
+            fail(1, f"the metadata must be a JSON object; got {type(meta).__name__}")
+        version = meta.get("version")
+        if type(version) is not int or version not in (1, _CSV_VERSION):
+            fail(1, f"unsupported response-map CSV version {version!r} (this reader: 1 to "
+                    f"{_CSV_VERSION})")
+
+        def string(v):
+            return isinstance(v, str)
+
+        def positive(v):
+            return type(v) is int and v >= 1
+
+        def real(v):
+            return type(v) in (int, float)
+
+        keys = {"x_name": (string, "a string"), "y_name": (string, "a string"),
+                "nx": (positive, "a positive integer"), "ny": (positive, "a positive integer"),
+                "input": (string, "a string"), "output": (string, "a string"),
+                "omega_min": (real, "a number"), "omega_max": (real, "a number"),
+                "fixed": (lambda v: isinstance(v, dict), "a JSON object")}
+        if version >= 2:
+            keys.update(rows=(positive, "a positive integer"),
+                        sha256=(string, "a hex string"))
+        for key, (ok, what) in keys.items():
+            if key not in meta:
+                fail(1, f"the metadata has no {key!r}")
+            if not ok(meta[key]):
+                fail(1, f"{key} must be {what}; got {meta[key]!r}")
+        xn, yn, nx, ny = meta["x_name"], meta["y_name"], meta["nx"], meta["ny"]
+        n = nx * ny
+        if xn == yn:
+            fail(1, f"x_name and y_name are both {xn!r}")
+        if version >= 2 and meta["rows"] != n:
+            fail(1, f"rows = {meta['rows']} but nx * ny = {nx} * {ny} = {n}")
+        fixed = _unjsonable(meta["fixed"], version, lambda why: fail(1, why))
+        columns = f"{xn},{yn},peak,omega_peak"
+        if len(lines) < 2 or lines[1] != f"# {columns}":
+            got = lines[1][:60] if len(lines) > 1 else "end of file"
+            fail(2, f"expected the column line '# {columns}'; got {got!r}")
+
+        number = re.compile(r"\s*[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf|infinity|nan)"
+                            r"\s*", re.IGNORECASE)
+        body = lines[2:]
+        names = (f"x ({xn})", f"y ({yn})", "peak", "omega_peak")
+        values = np.empty((len(body), 4))
+        for r, line in enumerate(body):
+            fields = line.split(",")
+            if len(fields) != 4:
+                fail(3 + r, f"{len(fields)} field{'s' * (len(fields) != 1)} "
+                            f"{line[:60]!r}; expected 4 ({columns})")
+            for c, f in enumerate(fields):
+                if not number.fullmatch(f):
+                    fail(3 + r, f"{names[c]} = {f!r} is not a number")
+                values[r, c] = float(f)
+        if len(body) < n:
+            fail(3 + len(body), f"the file ends after {len(body)} data rows; nx * ny = "
+                                f"{nx} * {ny} = {n} (file cut short?)")
+        if len(body) > n:
+            fail(3 + n, f"more than nx * ny = {nx} * {ny} = {n} data rows")
+        for c in (0, 1):
+            bad = np.flatnonzero(~np.isfinite(values[:, c]))
+            if bad.size:
+                r = int(bad[0])
+                fail(3 + r, f"{names[c]} = {body[r].split(',')[c]} is not finite")
+        grid = values.reshape(ny, nx, 4)
+        for c, ref in ((0, grid[:1, :, 0]), (1, grid[:, :1, 1])):
+            bad = np.flatnonzero(grid[:, :, c] != ref)
+            if bad.size:
+                r = int(bad[0])
+                rr = r % nx if c == 0 else r - r % nx
+                hint = f"; are nx = {nx} and ny = {ny} in line 1 right?" if c == 0 else ""
+                fail(3 + r, f"{names[c]} = {body[r].split(',')[c]} does not match the grid "
+                            f"(expected {body[rr].split(',')[c]}, as in line {3 + rr}){hint}")
+        if version >= 2:
+            digest = hashlib.sha256("".join(f"{line}\n" for line in body).encode("utf-8"))
+            if digest.hexdigest() != meta["sha256"].lower():
+                if not text.endswith("\n"):
+                    fail(2 + n, "the file ends inside this line (no line end, and the data "
+                                "do not have the SHA-256 of the metadata): it was cut short")
+                fail(1, f"the data lines 3-{2 + n} do not have the SHA-256 of the metadata: "
+                        f"they were changed or cut after writing")
+        return cls(x_name=xn, x=grid[0, :, 0].copy(), y_name=yn, y=grid[:, 0, 1].copy(),
+                   peak=grid[:, :, 2].copy(), omega_peak=grid[:, :, 3].copy(),
+                   input=meta["input"], output=meta["output"],
+                   omega_min=float(meta["omega_min"]), omega_max=float(meta["omega_max"]),
+                   fixed=fixed)
 
     def __repr__(self):
         fin = self.peak[np.isfinite(self.peak)]
@@ -195,14 +361,55 @@ class ResponseMap:
 
 
 def _jsonable(d):
+    """``fixed`` as JSON values that :func:`_unjsonable` turns back into equal values.
+
+    Numbers become floats, strings, booleans and ``None`` stay, numeric arrays (and
+    lists, tuples) become ``{"type": "array", "shape": [...], "data": [...]}``;
+    anything else is refused (``TypeError``) rather than stored as an unreadable repr.
+    """
     out = {}
     for k, v in d.items():
-        if isinstance(v, (str, bool, int, float)) or v is None:
+        if not isinstance(k, str):
+            raise TypeError(f"fixed keys must be strings; got {k!r}")
+        if v is None or isinstance(v, (str, bool)):
             out[k] = v
-        elif np.ndim(v) == 0:
-            out[k] = float(v)
+            continue
+        if isinstance(v, np.bool_):
+            out[k] = bool(v)
+            continue
+        try:
+            a = np.asarray(v)
+        except ValueError as err:              # ragged sequences
+            raise TypeError(f"fixed[{k!r}] = {v!r} cannot be stored in a CSV: {err}") from None
+        if a.dtype.kind not in "biuf":
+            raise TypeError(f"fixed[{k!r}]: only numbers, numeric arrays, strings, booleans "
+                            f"and None can be stored in a CSV; got {type(v).__name__} {v!r}")
+        if a.ndim == 0:
+            out[k] = bool(a) if a.dtype.kind == "b" else float(a)
         else:
-            out[k] = repr(v)
+            out[k] = {"type": "array", "shape": list(a.shape),
+                      "data": a.astype(float).ravel().tolist()}
+    return out
+
+
+def _unjsonable(d, version, fail):
+    """Inverse of :func:`_jsonable`; calls ``fail(reason)`` on a value it did not write."""
+    out = {}
+    for k, v in d.items():
+        if v is None or isinstance(v, (str, bool)):
+            out[k] = v
+        elif type(v) in (int, float):
+            out[k] = float(v)
+        elif version >= 2 and isinstance(v, dict) and v.get("type") == "array":
+            shape, data = v.get("shape"), v.get("data")
+            if not (isinstance(shape, list) and all(type(s) is int and s >= 0 for s in shape)
+                    and isinstance(data, list) and all(type(e) in (int, float) for e in data)
+                    and set(v) == {"type", "shape", "data"}
+                    and len(data) == int(np.prod(shape, dtype=np.int64))):
+                fail(f"fixed[{k!r}] is not a valid stored array: {json.dumps(v)[:80]}")
+            out[k] = np.array(data, dtype=float).reshape(shape)
+        else:
+            fail(f"fixed[{k!r}] = {json.dumps(v)[:80]} is not a stored value")
     return out
 
 

@@ -30,7 +30,8 @@ shapes reported are a basis chosen by this rule:
 
 1. The eigenspace is the null space of :math:`\lambda^2 M + \lambda C + K` at the
    group's mean eigenvalue, from its singular value decomposition (dimension: the
-   singular values below ``10 * REPEAT_RTOL`` of the matrix's scale).
+   number of singular values below ``10 * REPEAT_RTOL``, or four times the group's
+   relative spread if larger, of the matrix's scale).
 2. In the kinetic-energy metric of the rigid coordinates (amplitude times
    :math:`\sqrt{m_{ii}}`), choose as many rigid coordinates as the eigenspace has
    dimensions such that the eigenspace restricted to them has the largest volume
@@ -322,7 +323,11 @@ def _label(phi, weights, n_rigid):
 
 
 def _normalise(phi):
-    big = phi[np.argmax(np.abs(phi), axis=0), np.arange(phi.shape[1])]
+    """Scale each column to a largest component of 1 (ties: the first, so that a
+    symmetric shape does not flip sign under rounding)."""
+    mag = np.abs(phi)
+    first = np.argmax(mag >= (1 - 1e-9) * mag.max(axis=0, initial=0.0), axis=0)
+    big = phi[first, np.arange(phi.shape[1])]
     return phi / np.where(big == 0, 1.0, big)
 
 
@@ -393,7 +398,9 @@ def _analyse(lam, vec, pencil, weights, n_rigid, dofs, dropped):
         is_real = bool(np.all(lam[g].imag == 0))
         mean = lam[g].mean().real if is_real else lam[g].mean()
         Q, scale = pencil(mean)
-        B = _null_space(Q, g.size, _NULL_RTOL * scale)
+        # a cluster of spread d leaves singular values up to about 2 d scale on its space
+        spread = np.abs(lam[g] - mean).max() / abs(mean)
+        B = _null_space(Q, g.size, max(_NULL_RTOL, 4 * spread) * scale)
         Phi, sel = _localise(B, weights, n_rigid)
         Phi = _normalise(Phi)
         if is_real:

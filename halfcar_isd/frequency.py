@@ -54,14 +54,14 @@ from .mck import MCK
 __all__ = ["Admittance", "admittance_matrix", "frf_peak"]
 
 #: coarse uniform samples of [omega_min, omega_max]
-_N_COARSE = 24
+_N_COARSE = 20
 #: geometric samples of [omega_min, omega_max]
-_N_LOG = 40
+_N_LOG = 28
 #: offsets of the samples around each pole, in units of its half-width |Re p|
 _OFFSETS = np.array([0.0, 0.35, 0.8, 1.6, 3.5, 8.0, 20.0])
 _OFFSETS = np.concatenate([-_OFFSETS[:0:-1], _OFFSETS])
 #: number of local maxima of the samples refined per point
-_N_CAND = 4
+_N_CAND = 3
 #: eigenvector condition number above which a point is solved directly
 _COND_MAX = 1e8
 #: default number of grid points per chunk (bounded memory)

@@ -25,7 +25,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .frequency import CHUNK, _as_mck, _check_omega_range, _peaks_mck, _signal, _warn_undamped
+from .frequency import (
+    CHUNK,
+    _as_mck,
+    _check_omega_range,
+    _Peaks,
+    _peaks_mck,
+    _signal,
+    _warn_undamped,
+)
 from .mck import MCK
 
 __all__ = ["ResponseMap", "response_map"]
@@ -419,8 +427,9 @@ def _axis(spec, which):
                         f"100e3, 41)); got {spec!r}")
     name, values = spec
     v = np.asarray(values)
-    if v.dtype.kind not in "biuf":
-        raise TypeError(f"{which} values for {name!r} must be real numbers; got {values!r}")
+    if v.dtype.kind not in "iuf":
+        raise TypeError(f"{which} values for {name!r} must be real numbers (not bool or "
+                        f"str); got {values!r}")
     v = np.asarray(v, dtype=float)
     if v.ndim != 1:
         raise ValueError(f"{which} values for {name!r} must be a 1-D array; got shape {v.shape}")
@@ -471,40 +480,63 @@ def _broadcast_mck(mck, shape):
                            for f in MCK._FIELDS})
 
 
-def _build_grid(build, xn, x, yn, y, fixed):
-    """Stacked MCK of the grid: one broadcast call of build, else one call per point."""
-    shape = (len(y), len(x))
+class _GridBuilder:
+    """The models of a map, one block of rows at a time (memory bounded by the block).
+
+    The builder is probed once with scalars (to check its keywords and its model), then
+    called with broadcast arrays for each block of rows (``x[None, :]``,
+    ``y[rows, None]``); if that fails once, every later point is built one by one.
+    """
+
     where = "response_map"
-    try:
-        first = build(**{xn: float(x[0]), yn: float(y[0])}, **fixed)
-    except TypeError as err:
-        raise TypeError(f"{where}: build rejected the keywords {sorted({xn, yn, *fixed})}: "
-                        f"{err}") from err
-    mck0 = _model_mck(first, where)
-    if mck0.shape != ():
-        raise ValueError(f"{where}: build returned a model with grid {mck0.shape} for scalar "
-                         f"parameters; the fixed values must be scalars")
-    try:
-        mck = _broadcast_mck(_model_mck(build(**{xn: x[None, :], yn: y[:, None]}, **fixed),
-                                        where), shape)
-        # the broadcast model is authoritative: its coordinates may differ from the scalar
-        # probe's, which simplify() prunes (e.g. a b = 0 point has no inerter node)
-        if mck.inputs == mck0.inputs and mck.outputs == mck0.outputs:
-            return mck, True
-    except (TypeError, ValueError, AttributeError, IndexError):
-        pass
-    # the builder cannot broadcast: one model per point, stacked
-    mats = {f: np.empty(shape + getattr(mck0, f).shape) for f in MCK._FIELDS}
-    for i, yv in enumerate(y):
-        for j, xv in enumerate(x):
-            m = _model_mck(build(**{xn: float(xv), yn: float(yv)}, **fixed), where)
-            if m.dofs != mck0.dofs or m.M.shape != mck0.M.shape:
-                raise ValueError(f"{where}: the model's coordinates change over the grid "
-                                 f"({mck0.dofs} at the first point, {m.dofs} at {xn}={xv:g}, "
-                                 f"{yn}={yv:g}); map each layout separately")
-            for f in MCK._FIELDS:
-                mats[f][i, j] = getattr(m, f)
-    return replace(mck0, **mats), False
+
+    def __init__(self, build, xn, x, yn, y, fixed):
+        self.build, self.xn, self.x, self.yn, self.y, self.fixed = build, xn, x, yn, y, fixed
+        try:
+            first = build(**{xn: float(x[0]), yn: float(y[0])}, **fixed)
+        except TypeError as err:
+            raise TypeError(f"{self.where}: build rejected the keywords "
+                            f"{sorted({xn, yn, *fixed})}: {err}") from err
+        self.probe = _model_mck(first, self.where)
+        if self.probe.shape != ():
+            raise ValueError(f"{self.where}: build returned a model with grid "
+                             f"{self.probe.shape} for scalar parameters; the fixed values "
+                             "must be scalars")
+        self.broadcasts = True
+
+    def block(self, rows):
+        """MCK of the grid rows ``rows`` (a slice of y), grid shape ``(len(rows), nx)``."""
+        yb = self.y[rows]
+        shape = (len(yb), len(self.x))
+        if self.broadcasts:
+            try:
+                mck = _broadcast_mck(_model_mck(
+                    self.build(**{self.xn: self.x[None, :], self.yn: yb[:, None]},
+                               **self.fixed), self.where), shape)
+                # the broadcast model is authoritative: its coordinates may differ from the
+                # scalar probe's, which simplify() prunes (a b = 0 point has no inerter node)
+                if mck.inputs == self.probe.inputs and mck.outputs == self.probe.outputs:
+                    return mck
+            except (TypeError, ValueError, AttributeError, IndexError):
+                pass
+            self.broadcasts = False
+        return self._pointwise(yb, shape)
+
+    def _pointwise(self, yb, shape):
+        mck0 = self.probe
+        mats = {f: np.empty(shape + getattr(mck0, f).shape) for f in MCK._FIELDS}
+        for i, yv in enumerate(yb):
+            for j, xv in enumerate(self.x):
+                m = _model_mck(self.build(**{self.xn: float(xv), self.yn: float(yv)},
+                                          **self.fixed), self.where)
+                if m.dofs != mck0.dofs or m.M.shape != mck0.M.shape:
+                    raise ValueError(
+                        f"{self.where}: the model's coordinates change over the grid "
+                        f"({mck0.dofs} at the first point, {m.dofs} at {self.xn}={xv:g}, "
+                        f"{self.yn}={yv:g}); map each layout separately")
+                for f in MCK._FIELDS:
+                    mats[f][i, j] = getattr(m, f)
+        return replace(mck0, **mats)
 
 
 def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50.0,
@@ -521,7 +553,8 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         vehicle model, e.g. :func:`halfcar_isd.paper_model` or a user's own function
         returning ``HalfCar(params, strut_f, strut_r)``. It is first called once with
         scalars (to check the keywords), then once with broadcast grid arrays
-        (``x[None, :]``, ``y[:, None]``); if that fails, once per grid point.
+        (``x[None, :]``, ``y[rows, None]``) for each block of about ``chunk`` points;
+        if that fails, once per grid point.
     x, y : (str, array_like)
         Name and 1-D grid values (SI units) of the two parameters; ``x`` varies along
         the columns, ``y`` along the rows of the result.
@@ -536,7 +569,9 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         Progress bar on stderr: ``None`` (default) shows it when the map is predicted
         to take more than about 2 s.
     chunk : int
-        Grid points per batch (bounds the memory; default 2048).
+        Grid points per batch (default 2048). The grid is built and solved one block of
+        rows at a time, so the memory beyond the two result arrays is bounded by the
+        block, whatever the grid size.
 
     Returns
     -------
@@ -573,12 +608,17 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     wmin, wmax = _check_omega_range(omega_min, omega_max)
     if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
-    mck, _ = _build_grid(build, xn, xv, yn, yv, fixed)
-    ii = _signal(input, mck.inputs, "input")
-    oo = _signal(output, mck.outputs, "output")
+    grid = _GridBuilder(build, xn, xv, yn, yv, fixed)
+    ii = _signal(input, grid.probe.inputs, "input")
+    oo = _signal(output, grid.probe.outputs, "output")
     bar = _Progress(f"response map {yn} x {xn}", progress)
-    out = _peaks_mck(mck, ii, oo, wmin, wmax, chunk=int(chunk), progress=bar)
     shape = (len(yv), len(xv))
+    out = _Peaks(xv.size * yv.size)
+    rows = max(1, int(chunk) // len(xv))          # rows per block: about one chunk
+    for r0 in range(0, len(yv), rows):
+        block = grid.block(slice(r0, r0 + rows))
+        _peaks_mck(block, ii, oo, wmin, wmax, chunk=int(chunk), progress=bar, out=out,
+                   offset=r0 * len(xv), total=out.peak.size)
 
     def describe(flat):
         i, j = np.unravel_index(flat, shape)

@@ -16,6 +16,39 @@ Two kinds of objects:
   :class:`SampledProfile` for measured data). Deterministic roads are their own
   profiles, defined for every :math:`x` (zero outside the feature).
 
+Values
+    Every road and profile of this module is an immutable value
+    (:class:`~halfcar_isd._frozen.Frozen`): its attributes cannot be set or deleted
+    (``AttributeError`` naming the class), the arrays it holds (``profile.x``,
+    ``profile.z``, the harmonic amplitudes) are read-only copies of what was passed,
+    two objects are equal -- and hash alike -- when they are of the same class and
+    their defining values are equal, and :mod:`pickle` / :func:`copy.deepcopy` rebuild
+    them through the constructor (caches are not serialised). ``Pothole(d)`` and
+    ``Bump(-d)`` have the same heights but are different classes, hence unequal. For
+    :class:`ISORoad` the defining values are ``Gd0``, ``waviness``, ``n_min`` and
+    ``n_max``; the class letter is a label derived from ``Gd0``, so
+    ``ISORoad(Gd0=6.4e-5) == ISORoad('B')`` (and its ``road_class`` is ``'B'``).
+
+Evaluating a profile
+    Every profile has two entry points, which agree to rounding:
+
+    * ``profile(x)`` at arbitrary distances ``x`` (any shape);
+    * ``profile.sample(x0, dx, n)`` on the uniform grid ``x0 + dx * arange(n)``.
+
+    For the ISO road's sum of :math:`K` harmonics (:meth:`ISORoad.profile`) the direct
+    sum costs :math:`O(K)` complex exponentials per point (about 0.3 ms per point for
+    :math:`K = 5000`, 1.8 ms for :math:`K = 50\,000`). Instead ``sample`` evaluates the
+    sum exactly by a chirp z-transform (Bluestein), :math:`O((n + K)\log(n + K))` in
+    blocks, with every phase reduced modulo one cycle in error-free arithmetic; and
+    ``profile(x)`` interpolates, with a local Lagrange polynomial of degree
+    :math:`p - 1` (:math:`p \approx 30`), the exact values on a uniform grid of
+    about :math:`8 k_{max}` points per period (:math:`k_{max}` the highest harmonic),
+    built once by an FFT at the first call (:math:`O(k_{max} \log k_{max})`, 64 bytes
+    per harmonic) and cached: :math:`O(p)`, well under a microsecond, per point. Its
+    error bound, proved in :class:`_HarmonicProfile` and at most
+    :math:`10^{-14}` times the profile's RMS by construction, is far below the
+    rounding of either path (about :math:`10^{-16}\,|x|\,\max|z'|`).
+
 PSD conventions: all PSDs are **one-sided**, so that the variance is
 :math:`\sigma^2 = \int_0^\infty G(n)\,dn`. Spatial PSDs :math:`G_d(n)` are per
 cycles/m (unit m^3 = m^2/(cycles/m)); temporal PSDs :math:`G(f)` at speed :math:`v` are
@@ -29,8 +62,12 @@ ISO 8608 road
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 
+from ._frozen import Frozen, readonly
 from ._validate import check_value
 
 __all__ = [
@@ -50,16 +87,139 @@ __all__ = [
 ISO_CLASSES = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 N0 = 0.1  #: ISO 8608 reference spatial frequency, cycles/m
 
+#: Most harmonics :meth:`ISORoad.profile` generates.
+MAX_HARMONICS = 5_000_000
+#: Most memory (bytes) a generated profile may need.
+MAX_PROFILE_BYTES = 2**30
+_BYTES_PER_HARMONIC = 112   # amplitudes, phases, coefficients, frequencies, temporaries
+_BYTES_STORED = 48          # per harmonic kept by the profile (amp, phase, coef, n)
+_BYTES_PER_GRID_HARMONIC = 200  # building the grid: 8 doubles per harmonic index, x 3
+_BYTES_PER_SAMPLE = 48      # white-noise profile: x, z, their copies, temporaries
+_GRID_PER_HARMONIC = 8      # interpolation grid points per unit of the highest index
+_CALL_RTOL = 1e-14          # interpolation error bound, relative to the profile's RMS
+_MAX_ORDER = 64             # most interpolation nodes
+_CZT_BLOCK = 2**18          # harmonics and samples per Bluestein transform
+
+
+# ------------------------------------------------------------------------- validation
+
+
+def _show(value):
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _scalar(label, value, unit, *, positive=False, signed=False):
+    """A finite real scalar (a float); ``TypeError`` for arrays, bools, strings, None."""
+    try:
+        ndim = np.ndim(value)
+    except (TypeError, ValueError):  # ragged sequences
+        ndim = None
+    if ndim != 0:
+        raise TypeError(f"{label} must be a single real number in {unit}; got {_show(value)}")
+    return check_value(label, value, unit, positive=positive, signed=signed)
+
 
 def _real(label, value, unit):
     """A finite real scalar of any sign."""
-    if np.ndim(value) != 0:
-        raise TypeError(f"{label} must be a real number in {unit}; got {value!r}")
-    return check_value(label, value, unit, signed=True)
+    return _scalar(label, value, unit, signed=True)
+
+
+def _count(label, value):
+    """A non-negative integer (bool and floats rejected)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{label} must be an integer; got {_show(value)}")
+    if value < 0:
+        raise ValueError(f"{label} must be >= 0; got {value}")
+    return int(value)
 
 
 def _seed_rng(seed):
-    return np.random.default_rng(seed)
+    """``numpy.random.default_rng(seed)`` with a message naming the parameter."""
+    if isinstance(seed, (bool, np.bool_, str, bytes, float, complex, np.inexact)):
+        raise TypeError(
+            "seed must be None, a non-negative integer or a numpy.random.Generator; "
+            f"got {_show(seed)}"
+        )
+    if isinstance(seed, numbers.Integral) and seed < 0:
+        raise ValueError(f"seed must be a non-negative integer; got {seed}")
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError):
+        raise TypeError(
+            "seed must be None, a non-negative integer or a numpy.random.Generator; "
+            f"got {_show(seed)}"
+        ) from None
+
+
+def _distances(x):
+    """Distances ``x`` (m) as a float array; ``TypeError``/``ValueError`` naming ``x``."""
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError):  # ragged sequences
+        arr = np.asarray(None)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"distance x must be real numbers in m; got {_show(x)}")
+    arr = arr.astype(float, copy=False)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"distance x must be finite (m); got {_show(x)}")
+    return arr
+
+
+def _gib(nbytes):
+    return nbytes / 2**30
+
+
+# ------------------------------------------------------- error-free phase arithmetic
+
+_SPLITTER = 134217729.0  # 2**27 + 1 (Veltkamp)
+
+
+def _split(a):
+    c = _SPLITTER * a
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _two_prod(a, b):
+    """``p, e`` with ``p = fl(a b)`` and ``a b = p + e`` exactly (Dekker)."""
+    p = a * b
+    ah, al = _split(a)
+    bh, bl = _split(b)
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _frac_prod(a, b):
+    r"""The fractional part of the *exact* product ``a * b`` (in [0, 1)), to ~1e-16.
+
+    Dekker's two-product gives :math:`a b = p + e` exactly (``p = fl(a b)``), so a
+    phase of ``a b`` cycles is reduced modulo 1 without the rounding of ``p``
+    (``|a b| * 1e-16`` cycles: 6e-9 rad at 1e7 cycles).
+
+    Examples
+    --------
+    >>> a, b = 123456789.0, 0.1           # exactly 12345678.90000000068532...
+    >>> float(_frac_prod(a, b))
+    0.9000000006853228
+    >>> float(np.modf(a * b)[0])          # the rounded product keeps 9 digits
+    0.900000000372529
+    """
+    p, e = _two_prod(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    f = (p - np.floor(p)) + e
+    return f - np.floor(f)
+
+
+def _frac_iprod(q, b):
+    """``_frac_prod`` for an integer array ``q`` of any size up to 2**62 (int64)."""
+    q = np.asarray(q, dtype=np.int64)
+    hi, lo = (q >> 26).astype(float), (q & (2**26 - 1)).astype(float)
+    f = _frac_prod(hi, b * 2.0**26) + _frac_prod(lo, b)
+    return f - np.floor(f)
+
+
+def _cis(cycles):
+    """``exp(2 pi i cycles)``."""
+    return np.exp(2j * np.pi * cycles)
 
 
 # --------------------------------------------------------------------------- profiles
@@ -68,26 +228,47 @@ def _seed_rng(seed):
 class Profile:
     """A road profile :math:`z(x)` (m) evaluable at any distance ``x`` (m) in its domain.
 
-    Subclasses implement :meth:`_eval`. ``x_min``/``x_max`` bound the domain (m);
-    deterministic roads have an infinite domain.
+    An abstract interface: subclasses implement :meth:`_eval` (and may override
+    :meth:`_sample` with a faster exact algorithm for uniform grids). ``x_min``/``x_max``
+    bound the domain (m); deterministic roads have an infinite domain. The profiles of
+    this module are also :class:`~halfcar_isd._frozen.Frozen` values; a user's own
+    subclass need not be.
     """
 
     x_min = -np.inf
     x_max = np.inf
 
     def __call__(self, x):
-        """Profile height (m) at distances ``x`` (m)."""
-        x = np.asarray(x, dtype=float)
+        """Profile height (m) at distances ``x`` (m, finite, any shape)."""
+        x = _distances(x)
         self._check_domain(x)
         return self._eval(x)
 
     def sample(self, x0, dx, n):
-        """Heights on the uniform grid ``x0 + dx * arange(n)`` (m).
+        """Heights (m) on the uniform grid ``x0 + dx * arange(n)`` (m).
 
-        Equivalent to ``self(x0 + dx * np.arange(n))``; subclasses may use a faster
-        exact algorithm.
+        Equal (to rounding) to ``self(x0 + dx * np.arange(n))``; subclasses may use a
+        faster exact algorithm.
+
+        Parameters
+        ----------
+        x0 : float
+            First distance, m.
+        dx : float
+            Grid step, m (any sign).
+        n : int
+            Number of samples (>= 0).
         """
-        return self(x0 + dx * np.arange(n))
+        x0 = _real("grid start x0", x0, "m")
+        dx = _real("grid step dx", dx, "m")
+        n = _count("number of samples n", n)
+        if n == 0:
+            return np.empty(0)
+        self._check_domain(np.array([x0, x0 + dx * (n - 1)]))
+        return self._sample(x0, dx, n)
+
+    def _sample(self, x0, dx, n):
+        return self._eval(x0 + dx * np.arange(n))
 
     def _check_domain(self, x):
         if x.size and (np.min(x) < self.x_min - 1e-9 or np.max(x) > self.x_max + 1e-9):
@@ -100,8 +281,11 @@ class Profile:
         raise NotImplementedError
 
 
-class SampledProfile(Profile):
+class SampledProfile(Frozen, Profile):
     """A profile given by samples, linearly interpolated (e.g. measured data).
+
+    The arrays are stored as read-only copies: changing the arrays passed in does not
+    change the profile. Two sampled profiles are equal when their ``x`` and ``z`` are.
 
     Parameters
     ----------
@@ -122,19 +306,21 @@ class SampledProfile(Profile):
     """
 
     def __init__(self, x, z):
-        x = np.asarray(x, dtype=float)
-        z = np.asarray(z, dtype=float)
+        x = check_value("profile distances x", x, "m", signed=True)
+        z = check_value("profile heights z", z, "m", signed=True)
+        x, z = np.asarray(x), np.asarray(z)
         if x.ndim != 1 or x.shape != z.shape or x.size < 2:
             raise ValueError(
                 f"x and z must be 1-D arrays of the same length >= 2; got shapes "
                 f"{x.shape} and {z.shape}"
             )
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
-            raise ValueError("profile samples x (m) and z (m) must be finite")
         if np.any(np.diff(x) <= 0):
             raise ValueError("profile distances x (m) must be strictly increasing")
-        self.x, self.z = x, z
-        self.x_min, self.x_max = float(x[0]), float(x[-1])
+        x, z = readonly(x), readonly(z)
+        self._set(x=x, z=z, x_min=float(x[0]), x_max=float(x[-1]))
+
+    def _args(self):
+        return (self.x, self.z)
 
     def _eval(self, x):
         return np.interp(x, self.x, self.z)
@@ -143,41 +329,234 @@ class SampledProfile(Profile):
         return (f"SampledProfile({self.x.size} samples on [{self.x_min:g}, {self.x_max:g}] m)")
 
 
-class _HarmonicProfile(Profile):
-    r"""Sum of sinusoids :math:`z(x) = \sum_k A_k \cos(2\pi n_k (x - x_0) + \varphi_k)`."""
+def _node_factor(p):
+    r""":math:`\max_{0\le t\le 1}\prod_j |t - j| / p!` over the nodes
+    :math:`j = 1 - p/2, \dots, p/2` (the maximum is at :math:`t = 1/2`)."""
+    half = p // 2
+    return math.exp(2.0 * (math.lgamma(half + 0.5) - math.lgamma(0.5)) - math.lgamma(p + 1))
 
-    def __init__(self, x0, length, dn, k0, amp, phase):
-        self.x_min, self.x_max = float(x0), float(x0 + length)
-        self.dn, self.k0 = float(dn), int(k0)
-        self.coef = amp * np.exp(1j * phase)        # complex amplitudes c_k
-        self.n = (k0 + np.arange(amp.size)) * dn    # spatial frequencies, cycles/m
+
+def _lagrange_bound(amp, k, size, p):
+    r"""Bound of the central-interval Lagrange error with ``p`` nodes on ``size`` points.
+
+    For :math:`z(s) = \sum_k A_k \cos(2\pi k s / N + \varphi_k)` (``s`` in grid units),
+    :math:`|z^{(p)}| \le \sum_k A_k (2\pi k / N)^p`, times :func:`_node_factor`.
+    """
+    r = 2.0 * np.pi * np.asarray(k, dtype=float) / size
+    return float(np.sum(np.asarray(amp) * r**p)) * _node_factor(p)
+
+
+def _weights(p):
+    """Barycentric weights of ``p`` equispaced nodes: ``(-1)^j binom(p-1, j)``."""
+    return np.array([(-1.0) ** j * math.comb(p - 1, j) for j in range(p)])
+
+
+def _order(amp, k, size, target):
+    """The smallest even ``p`` (4 .. _MAX_ORDER) whose bound is <= ``target``."""
+    lo, hi = 2, _MAX_ORDER // 2      # the bound falls with p: bisect on p / 2
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if _lagrange_bound(amp, k, size, 2 * mid) <= target:
+            hi = mid
+        else:
+            lo = mid + 1
+    return 2 * lo
+
+
+class _Grid:
+    """The cached interpolation grid of a harmonic profile (see :class:`_HarmonicProfile`)."""
+
+    __slots__ = ("bound", "grid", "left", "nodes", "order", "size", "weights", "windows")
+
+    def __init__(self, amp, coef, k0, rms, order=None):
+        from numpy.lib.stride_tricks import sliding_window_view
+        from scipy import fft
+
+        k1 = k0 + coef.size - 1
+        size = max(fft.next_fast_len(_GRID_PER_HARMONIC * k1, real=True), 2 * _MAX_ORDER)
+        spec = np.zeros(size // 2 + 1, dtype=complex)
+        spec[k0:k1 + 1] = coef * (size / 2.0)
+        grid = fft.irfft(spec, n=size)          # z(x_min + j L / size), exactly (rounding)
+        del spec
+        grid.flags.writeable = False
+        k = np.arange(k0, k1 + 1)
+        p = _order(amp, k, size, _CALL_RTOL * rms) if order is None else int(order)
+        self.size, self.order, self.left = size, p, p // 2 - 1
+        self.bound = _lagrange_bound(amp, k, size, p)
+        self.grid = grid
+        self.windows = sliding_window_view(grid, p)   # windows[i] = grid[i : i + p]
+        self.weights = _weights(p)
+        self.nodes = np.arange(p, dtype=float) - self.left
+
+    def __call__(self, u):
+        """Interpolated heights at periods ``u`` (1-D; the profile at ``x_min + u L``)."""
+        size, p = self.size, self.order
+        s, err = _two_prod(u, float(size))         # s + err = u * size exactly
+        j = np.floor(s)
+        t = (s - j) + err                          # s = j + t, 0 <= t < 1
+        low, high = t < 0.0, t >= 1.0
+        j = (j - low + high).astype(np.int64) % size
+        t = t + low - high
+        first = j - self.left                      # first node
+        inside = (first >= 0) & (first <= size - p)
+        if np.all(inside):
+            vals = self.windows[first]
+        else:                                      # nodes wrap around the period
+            vals = self.grid[(first[:, None] + np.arange(p)) % size]
+        hit = t == 0.0
+        c = self.weights / (np.where(hit, 0.5, t)[:, None] - self.nodes)
+        out = np.einsum("ij,ij->i", c, vals) / np.sum(c, axis=1)
+        if np.any(hit):
+            out[hit] = self.grid[j[hit]]
+        return out
+
+
+class _HarmonicProfile(Frozen, Profile):
+    r"""Sum of harmonics :math:`z(x) = \sum_k A_k \cos(2\pi k u + \varphi_k)`,
+    :math:`u = (x - x_{min})/L`, :math:`k = k_0, \dots, k_1` (periodic with period
+    :math:`L`, the length).
+
+    Parameters
+    ----------
+    start : float
+        :math:`x_{min}`, m.
+    length : float
+        :math:`L`, m (> 0); the profile is defined on ``[start, start + length]``.
+    k0 : int
+        Index of the first harmonic (>= 1): frequencies :math:`n_k = k / L` cycles/m.
+    amp, phase : array_like
+        :math:`A_k` (m, >= 0) and :math:`\varphi_k` (rad).
+
+    Notes
+    -----
+    *Uniform grids* (:meth:`sample`): :math:`z_j = \operatorname{Re}\sum_m c_m W^{mj}`
+    (:math:`c_m = A_m e^{i\varphi_m}`, :math:`W = e^{2\pi i\,dx/L}`) is a chirp
+    z-transform, computed by Bluestein's identity :math:`mj = (m^2 + j^2 - (j-m)^2)/2`
+    with FFTs in blocks of at most :math:`2^{18}` harmonics by :math:`2^{18}` samples:
+    :math:`O((n + K)\log)` time, bounded memory. Every phase (the chirp's
+    :math:`(dx/L)\,l^2/2` cycles included) is reduced modulo 1 in error-free arithmetic
+    (:func:`_frac_prod`), so the result has the rounding of an FFT (~1e-15 of the RMS)
+    -- ``scipy.signal.czt``'s ``W ** (l**2 / 2)`` loses ``|phase| * 1e-16`` and had
+    errors of 1e-8 of the RMS on a 3 km profile. ``sample`` evaluates the exact grid
+    :math:`u_j = u_0 + j\,dx/L`; ``self(x0 + dx * arange(n))`` evaluates the rounded
+    doubles of the same positions, so the two differ by that rounding,
+    :math:`\lesssim 10^{-16}|x|\max|z'|` (1e-13 to 1e-12 of the RMS on 100 m to 1 km
+    of an ISO road), and agree to 1e-14 where the positions are exact doubles.
+
+    *Arbitrary points* (``__call__``): :math:`z` is a trigonometric polynomial of degree
+    :math:`k_1`. Its exact values :math:`g_j = z(x_{min} + jL/N)` on :math:`N \ge 8 k_1`
+    points per period are one inverse real FFT (built at the first call, cached). At
+    :math:`s = uN = j + t`, :math:`0 \le t < 1`, the profile is the Lagrange polynomial
+    through the :math:`p` nodes :math:`j + 1 - p/2, \dots, j + p/2` (barycentric form,
+    periodic indices), :math:`O(p)` per point. The Lagrange remainder,
+    :math:`\max|z^{(p)}|` in grid units and the node polynomial's maximum on the central
+    interval (at :math:`t = 1/2`) give the bound
+
+    .. math::
+
+        |z(x) - P(x)| \le \frac{\Pi_p}{p!}\sum_k A_k \left(\frac{2\pi k}{N}\right)^p,
+        \qquad \Pi_p = \prod_{i=1}^{p/2} \left(i - \tfrac12\right)^2 ,
+
+    with :math:`2\pi k/N \le \pi/4`; :math:`p` (even, about 30) is the smallest with a
+    bound :math:`\le 10^{-14}` times the RMS. The split :math:`s = j + t` is exact
+    (two-product), so ``__call__`` evaluates the same :math:`u` as the direct sum
+    (:meth:`_direct_sum`, the reference) and they differ by the bound plus rounding.
+    """
+
+    def __init__(self, start, length, k0, amp, phase):
+        start = _real("profile start", start, "m")
+        length = _scalar("profile length", length, "m", positive=True)
+        k0 = _count("first harmonic index k0", k0)
+        amp = np.asarray(check_value("harmonic amplitudes", amp, "m"))
+        phase = np.asarray(check_value("harmonic phases", phase, "rad", signed=True))
+        if amp.ndim != 1 or amp.shape != phase.shape or amp.size == 0 or k0 < 1:
+            raise ValueError(
+                "a harmonic profile needs k0 >= 1 and 1-D amplitudes and phases of one "
+                f"length >= 1; got k0 = {k0}, shapes {amp.shape} and {phase.shape}"
+            )
+        amp, phase = readonly(amp), readonly(phase)
+        coef = amp * np.exp(1j * phase)           # complex amplitudes c_k
+        coef.flags.writeable = False
+        dn = 1.0 / length
+        n = readonly((k0 + np.arange(amp.size)) * dn)   # spatial frequencies, cycles/m
+        self._set(x_min=start, x_max=start + length, length=length, dn=dn, k0=k0,
+                  amp=amp, phase=phase, coef=coef, n=n,
+                  rms=float(np.sqrt(0.5 * np.sum(amp**2))))
+
+    def _args(self):
+        return (self.x_min, self.length, self.k0, self.amp, self.phase)
+
+    @property
+    def harmonics(self):
+        """Number of harmonics :math:`K`."""
+        return self.amp.size
+
+    def _grid(self):
+        grid = self.__dict__.get("_cache_grid")
+        if grid is None:
+            grid = _Grid(self.amp, self.coef, self.k0, self.rms)
+            self._set(_cache_grid=grid)
+        return grid
 
     def _eval(self, x):
-        flat = x.ravel() - self.x_min
+        grid = self._grid()
+        flat = x.ravel()
         out = np.empty(flat.size)
-        chunk = max(1, int(2e6 // max(self.n.size, 1)))
+        chunk = max(1, 2**18 // grid.order)
         for i in range(0, flat.size, chunk):
-            xs = flat[i:i + chunk]
-            out[i:i + chunk] = np.real(np.exp(2j * np.pi * np.outer(xs, self.n)) @ self.coef)
+            out[i:i + chunk] = grid((flat[i:i + chunk] - self.x_min) * self.dn)
         return out.reshape(x.shape)
 
-    def sample(self, x0, dx, n):
-        """Exact values on a uniform grid by a chirp z-transform (O(N log N))."""
-        from scipy.signal import czt
+    def _direct_sum(self, x):
+        """Reference: the sum of harmonics at ``x`` (m), O(K) per point (phases mod 1)."""
+        x = np.asarray(x, dtype=float)
+        u = (x.ravel() - self.x_min) * self.dn
+        k = self.k0 + np.arange(self.coef.size, dtype=float)
+        out = np.empty(u.size)
+        chunk = max(1, 2**20 // k.size)
+        for i in range(0, u.size, chunk):
+            cycles = _frac_prod(u[i:i + chunk, None], k)
+            out[i:i + chunk] = np.real(_cis(cycles) @ self.coef)
+        return out.reshape(x.shape)
 
-        n = int(n)
-        self._check_domain(np.array([x0, x0 + dx * (n - 1)]))
-        if n * self.n.size < 4e6:
-            return Profile.sample(self, x0, dx, n)
-        # z_j = Re sum_m c_m exp(2 pi i n_m (x0 - xmin + j dx)),  n_m = (k0 + m) dn
-        c = self.coef * np.exp(2j * np.pi * self.n * (x0 - self.x_min))
-        w = np.exp(2j * np.pi * self.dn * dx)
-        s = czt(c, m=n, w=w, a=1.0)
-        j = np.arange(n)
-        return np.real(s * np.exp(2j * np.pi * self.k0 * self.dn * dx * j))
+    def _sample(self, x0, dx, n):
+        r"""``z`` at :math:`u_j = u_0 + j\alpha` by blocks of Bluestein transforms.
+
+        :math:`u_0 = (x_0 - x_{min})/L` and :math:`\alpha = dx/L` are rounded once; every
+        phase after that is reduced exactly (so the blocking does not change the result).
+        Harmonics and samples are split in blocks of at most ``2**18`` (bounded memory).
+        """
+        from scipy import fft
+
+        K, block = self.coef.size, _CZT_BLOCK
+        kb, mb = min(K, block), min(n, block)
+        u0, alpha = (x0 - self.x_min) * self.dn, dx * self.dn
+        ell = np.arange(max(kb, mb))
+        chirp = _cis(_frac_prod(0.5 * ell.astype(float) ** 2, alpha))   # W^(l^2/2)
+        size = fft.next_fast_len(mb + kb - 1)
+        h = np.zeros(size, dtype=complex)        # conj(chirp) at l = -(kb-1) .. mb-1
+        h[:mb] = np.conj(chirp[:mb])
+        if kb > 1:
+            h[size - kb + 1:] = np.conj(chirp[kb - 1:0:-1])
+        h = fft.fft(h)
+        out = np.zeros(n)
+        for j0 in range(0, n, mb):
+            m = min(mb, n - j0)
+            j = ell[:m]
+            for i0 in range(0, K, kb):
+                coef = self.coef[i0:i0 + kb]
+                q = ell[:coef.size]
+                k = self.k0 + i0                 # z_j = Re sum_q c e^{2 pi i (k+q) u_(j0+j)}
+                a = coef * chirp[:coef.size] * _cis(
+                    _frac_prod(q, u0) + _frac_iprod(q * j0, alpha))
+                y = fft.ifft(fft.fft(a, size) * h)[:m]
+                pre = _frac_prod(k, u0) + _frac_iprod(k * (j0 + j), alpha)
+                out[j0:j0 + m] += np.real(_cis(pre) * chirp[:m] * y)
+        return out
 
     def __repr__(self):
-        return (f"<road profile: {self.n.size} harmonics on [{self.x_min:g}, {self.x_max:g}] m>")
+        return (f"<road profile: {self.coef.size} harmonics on [{self.x_min:g}, "
+                f"{self.x_max:g}] m>")
 
 
 # ---------------------------------------------------------------------------- roads
@@ -196,10 +575,20 @@ class Road:
 
     def profile(self, length, seed=None, start=0.0, speed=None):
         """A realisation on ``[start, start + length]`` (m); deterministic roads: ``self``."""
+        _profile_args(length, seed, start, speed)
         return self
 
 
-class ISORoad(Road):
+def _profile_args(length, seed, start, speed):
+    """Validated ``(length, rng, start, speed)`` of a ``profile()`` call."""
+    length = _scalar("road length", length, "m", positive=True)
+    start = _real("road start", start, "m")
+    if speed is not None:
+        speed = _scalar("speed", speed, "m/s", positive=True)
+    return length, _seed_rng(seed), start, speed
+
+
+class ISORoad(Frozen, Road):
     r"""ISO 8608 random road with a power-law displacement PSD.
 
     .. math:: G_d(n) = G_d(n_0) \left(\frac{n}{n_0}\right)^{-w}, \qquad n_0 = 0.1
@@ -226,11 +615,20 @@ class ISORoad(Road):
         Defaults 0.011 cycles/m (the lower limit of ISO 8608's classification band) and
         50 cycles/m (2 cm wavelength, shorter than any tire contact patch).
 
+    Notes
+    -----
+    An immutable value: two ISO roads are equal (and hash alike) when ``Gd0``,
+    ``waviness``, ``n_min`` and ``n_max`` are equal. ``road_class`` is a label derived
+    from ``Gd0``: a ``Gd0`` equal to a class's geometric mean gets that letter
+    (``ISORoad(Gd0=6.4e-5).road_class == 'B'``), any other value ``None``.
+
     Examples
     --------
     >>> road = ISORoad('B')
     >>> road
     ISORoad('B', Gd0=6.4e-05 m^3, waviness=2)
+    >>> road == ISORoad(Gd0=6.4e-5)
+    True
     >>> float(road.psd(0.1))
     6.4e-05
     >>> z = road.profile(100.0, seed=1)
@@ -248,27 +646,37 @@ class ISORoad(Road):
         if (road_class is None) == (Gd0 is None):
             raise TypeError("give either an ISO class ('A'..'H') or Gd0 (m^3), not both")
         if road_class is not None:
-            key = road_class.upper() if isinstance(road_class, str) else road_class
+            if not isinstance(road_class, str):
+                raise TypeError(
+                    f"road_class must be one of 'A'..'H' (str); got {_show(road_class)}"
+                )
+            key = road_class.upper()
             if key not in ISO_CLASSES:
                 raise ValueError(
                     f"unknown ISO 8608 road class {road_class!r}; valid classes: "
                     f"{', '.join(ISO_CLASSES)}"
                 )
-            self.road_class = key
-            self.Gd0 = ISO_CLASSES[key]
+            Gd0 = ISO_CLASSES[key]
         else:
-            self.road_class = None
-            self.Gd0 = check_value("displacement PSD Gd0", Gd0, "m^3", positive=True)
-        self.waviness = check_value("waviness w", waviness, "(dimensionless)", positive=True)
-        self.n_min = check_value("lowest spatial frequency n_min", n_min, "cycles/m",
-                                 positive=True)
-        self.n_max = check_value("highest spatial frequency n_max", n_max, "cycles/m",
-                                 positive=True)
-        if self.n_max <= self.n_min:
+            Gd0 = _scalar("displacement PSD Gd0", Gd0, "m^3", positive=True)
+            key = next((c for c, g in ISO_CLASSES.items() if g == Gd0), None)
+        waviness = _scalar("waviness w", waviness, "(dimensionless)", positive=True)
+        n_min = _scalar("lowest spatial frequency n_min", n_min, "cycles/m", positive=True)
+        n_max = _scalar("highest spatial frequency n_max", n_max, "cycles/m", positive=True)
+        if n_max <= n_min:
             raise ValueError(
-                f"highest spatial frequency n_max must be > n_min = {self.n_min:g} cycles/m; "
-                f"got {self.n_max:g}"
+                f"highest spatial frequency n_max must be > n_min = {n_min:g} cycles/m; "
+                f"got {n_max:g}"
             )
+        self._set(road_class=key, Gd0=Gd0, waviness=waviness, n_min=n_min, n_max=n_max)
+
+    def _args(self):
+        # the defining values (the constructor takes them by keyword: see __reduce__)
+        return (self.Gd0, self.waviness, self.n_min, self.n_max)
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), {"Gd0": self.Gd0, "waviness": self.waviness,
+                                        "n_min": self.n_min, "n_max": self.n_max}))
 
     def __repr__(self):
         head = f"{self.road_class!r}, " if self.road_class else ""
@@ -364,24 +772,51 @@ class ISORoad(Road):
         Returns
         -------
         Profile
+            Evaluate it at arbitrary distances (``profile(x)``) or on a uniform grid
+            (``profile.sample(x0, dx, n)``); see the module docstring for the cost.
+
+        Raises
+        ------
+        ValueError
+            A length so short that no harmonic falls in ``[n_min, n_max]``, or so long
+            that the profile would need more than 5e6 harmonics
+            (:math:`(n_{max} - n_{min})\,\text{length}`) or more than 1 GiB of memory.
         """
-        length = check_value("road length", length, "m", positive=True)
-        start = _real("road start", start, "m")
+        length, rng, start, _ = _profile_args(length, seed, start, speed)
         dn = 1.0 / length
-        k0 = max(1, int(np.ceil(self.n_min / dn - 0.5)))
-        k1 = int(np.floor(self.n_max / dn + 0.5))
+        k0 = max(1, math.ceil(self.n_min / dn - 0.5))
+        k1 = math.floor(self.n_max / dn + 0.5)
         if k1 < k0:
             raise ValueError(
                 f"road length {length:g} m is too short to contain any wavelength of the band "
                 f"[{self.n_min:g}, {self.n_max:g}] cycles/m"
             )
+        self._check_size(length, k1 - k0 + 1, k1)
         k = np.arange(k0, k1 + 1)
         edges = np.clip(np.concatenate([(k - 0.5) * dn, [(k1 + 0.5) * dn]]),
                         self.n_min, self.n_max)
         var = self.band_variance(edges[:-1], edges[1:])
         amp = np.sqrt(2.0 * np.maximum(var, 0.0))
-        phase = _seed_rng(seed).uniform(0.0, 2 * np.pi, size=k.size)
-        return _HarmonicProfile(start, length, dn, k0, amp, phase)
+        phase = rng.uniform(0.0, 2 * np.pi, size=k.size)
+        return _HarmonicProfile(start, length, k0, amp, phase)
+
+    def _check_size(self, length, count, k1):
+        # peak memory: generating the profile, or later building its interpolation grid
+        nbytes = max(_BYTES_PER_HARMONIC * count,
+                     _BYTES_STORED * count + _BYTES_PER_GRID_HARMONIC * k1)
+        if count <= MAX_HARMONICS and nbytes <= MAX_PROFILE_BYTES:
+            return
+        band = self.n_max - self.n_min
+        per_metre = max(_BYTES_PER_HARMONIC * band,
+                        _BYTES_STORED * band + _BYTES_PER_GRID_HARMONIC * self.n_max)
+        longest = min(MAX_HARMONICS / band, MAX_PROFILE_BYTES / per_metre)
+        raise ValueError(
+            f"road length {length:g} m needs {count} harmonics over [{self.n_min:g}, "
+            f"{self.n_max:g}] cycles/m (about {_gib(nbytes):.3g} GiB with its interpolation "
+            "grid); the limits are "
+            f"{MAX_HARMONICS:.0e} harmonics and {_gib(MAX_PROFILE_BYTES):g} GiB: use a shorter "
+            f"run (<= {0.999 * longest:.4g} m here) or a lower n_max"
+        )
 
 
 def _sinc4_tail(u0, power=0):
@@ -400,7 +835,7 @@ def _sinc4_tail(u0, power=0):
     return body + 3.0 / (8.0 * np.pi**4 * (3 - power) * u1 ** (3 - power))
 
 
-class WhiteNoiseRoad(Road):
+class WhiteNoiseRoad(Frozen, Road):
     r"""The paper's "white Gaussian noise" road: i.i.d. heights every ``dt`` seconds.
 
     At speed :math:`v` the samples are :math:`\Delta x = v\,\Delta t` apart over distance
@@ -437,8 +872,11 @@ class WhiteNoiseRoad(Road):
     stationary = True
 
     def __init__(self, std, dt):
-        self.std = check_value("white-noise road std", std, "m", positive=True)
-        self.dt = check_value("white-noise road sample time dt", dt, "s", positive=True)
+        self._set(std=_scalar("white-noise road std", std, "m", positive=True),
+                  dt=_scalar("white-noise road sample time dt", dt, "s", positive=True))
+
+    def _args(self):
+        return (self.std, self.dt)
 
     def __repr__(self):
         return f"WhiteNoiseRoad(std={self.std:g} m, dt={self.dt:g} s)"
@@ -479,27 +917,42 @@ class WhiteNoiseRoad(Road):
         Returns
         -------
         SampledProfile
+
+        Raises
+        ------
+        ValueError
+            A profile that would need more than 1 GiB (about 2e7 samples).
         """
         if speed is None:
             raise TypeError(
                 "WhiteNoiseRoad.profile() needs the speed (m/s): its samples are speed*dt apart"
             )
-        v = check_value("speed", speed, "m/s", positive=True)
-        length = check_value("road length", length, "m", positive=True)
-        start = _real("road start", start, "m")
+        length, rng, start, v = _profile_args(length, seed, start, speed)
         dx = v * self.dt
-        k = np.arange(np.floor(start / dx), np.ceil((start + length) / dx) + 1)
-        z = _seed_rng(seed).normal(0.0, self.std, size=k.size)
+        first, last = math.floor(start / dx), math.ceil((start + length) / dx)
+        count = last - first + 1
+        if _BYTES_PER_SAMPLE * count > MAX_PROFILE_BYTES:
+            longest = (MAX_PROFILE_BYTES / _BYTES_PER_SAMPLE - 2) * dx
+            raise ValueError(
+                f"road length {length:g} m needs {count} white-noise samples {dx:g} m apart "
+                f"(about {_gib(_BYTES_PER_SAMPLE * count):.3g} GiB, limit "
+                f"{_gib(MAX_PROFILE_BYTES):g} GiB): use a shorter run (<= {longest:.4g} m "
+                "here) or a longer sample time dt"
+            )
+        k = np.arange(first, last + 1, dtype=float)
+        z = rng.normal(0.0, self.std, size=k.size)
         return SampledProfile(k * dx, z)
 
 
 # ---------------------------------------------------------------- deterministic roads
 
 
-class _Deterministic(Road, Profile):
-    def _common(self, length, start):
-        self.length = check_value("length", length, "m", positive=True)
-        self.start = _real("start", start, "m")
+class _Deterministic(Frozen, Road, Profile):
+    """A deterministic road: its own profile, defined for every ``x``; a frozen value."""
+
+    def _common(self, name, length, start):
+        self._set(length=_scalar(f"{name} length", length, "m", positive=True),
+                  start=_real(f"{name} start", start, "m"))
 
 
 class Bump(_Deterministic):
@@ -527,8 +980,11 @@ class Bump(_Deterministic):
     """
 
     def __init__(self, height=0.05, length=0.5, start=0.0):
-        self.height = _real("bump height", height, "m")
-        self._common(length, start)
+        self._set(height=_real("bump height", height, "m"))
+        self._common("bump", length, start)
+
+    def _args(self):
+        return (self.height, self.length, self.start)
 
     def _eval(self, x):
         u = (x - self.start) / self.length
@@ -550,8 +1006,12 @@ class Pothole(Bump):
     """
 
     def __init__(self, depth=0.05, length=0.5, start=0.0):
-        depth = check_value("pothole depth", depth, "m", positive=True)
-        super().__init__(height=-depth, length=length, start=start)
+        depth = _scalar("pothole depth", depth, "m", positive=True)
+        self._set(depth=depth, height=-depth)
+        self._common("pothole", length, start)
+
+    def _args(self):
+        return (self.depth, self.length, self.start)
 
     def __repr__(self):
         return (f"Pothole(depth={-self.height:g} m, length={self.length:g} m, "
@@ -571,8 +1031,11 @@ class Ramp(_Deterministic):
     """
 
     def __init__(self, height=0.05, length=1.0, start=0.0):
-        self.height = _real("ramp height", height, "m")
-        self._common(length, start)
+        self._set(height=_real("ramp height", height, "m"))
+        self._common("ramp", length, start)
+
+    def _args(self):
+        return (self.height, self.length, self.start)
 
     def _eval(self, x):
         return self.height * np.clip((x - self.start) / self.length, 0.0, 1.0)
@@ -605,9 +1068,12 @@ class Sine(_Deterministic):
     """
 
     def __init__(self, amplitude=0.01, wavelength=5.0, phase=0.0):
-        self.amplitude = check_value("sine amplitude", amplitude, "m", positive=True)
-        self.wavelength = check_value("sine wavelength", wavelength, "m", positive=True)
-        self.phase = _real("sine phase", phase, "rad")
+        self._set(amplitude=_scalar("sine amplitude", amplitude, "m", positive=True),
+                  wavelength=_scalar("sine wavelength", wavelength, "m", positive=True),
+                  phase=_real("sine phase", phase, "rad"))
+
+    def _args(self):
+        return (self.amplitude, self.wavelength, self.phase)
 
     def _eval(self, x):
         return self.amplitude * np.sin(2 * np.pi * x / self.wavelength + self.phase)
@@ -615,3 +1081,8 @@ class Sine(_Deterministic):
     def __repr__(self):
         return (f"Sine(amplitude={self.amplitude:g} m, wavelength={self.wavelength:g} m, "
                 f"phase={self.phase:g} rad)")
+
+
+def _rebuild(cls, kwargs):
+    """Unpickle a value whose constructor takes keywords."""
+    return cls(**kwargs)

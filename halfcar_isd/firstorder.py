@@ -104,6 +104,22 @@ def _groups(keys):
             for g in range(len(uniq))]
 
 
+def _definite(X):
+    """True when every matrix of the batch is clearly positive definite.
+
+    A Cholesky factorisation that succeeds with a pivot :math:`L_{ii}^2` above ``TOL``
+    times the largest diagonal entry; a rounding-level pivot (an exactly singular
+    matrix can factor with a tiny positive one) sends the batch to the eigen-analysis.
+    """
+    try:
+        L = np.linalg.cholesky(X)
+    except np.linalg.LinAlgError:
+        return False
+    piv = np.diagonal(L, axis1=-2, axis2=-1) ** 2
+    return bool(np.all(piv.min(axis=-1) > 1e3 * TOL * np.diagonal(X, axis1=-2,
+                                                                  axis2=-1).max(axis=-1)))
+
+
 def _null_count(eigvals, scale):
     return np.sum(eigvals <= TOL * scale[:, None], axis=1)
 
@@ -147,11 +163,10 @@ def first_order(mck):
         f = {k: v[None] for k, v in f.items()}
     N = M.shape[0]
     # 1. inertial split (cheap test first: Cholesky succeeds for every regular point)
-    try:
-        np.linalg.cholesky(M)
+    if _definite(M):
         nm = np.zeros(N, int)
-        mu = U = None
-    except np.linalg.LinAlgError:
+        U = None
+    else:
         mu, U = np.linalg.eigh(M)
         nm = _null_count(mu, _scale(M))
     out = []
@@ -221,11 +236,10 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
     Ca = Ca[..., :no]
     Mo, Co, Bco = Mt[..., :no, :no], Ct[..., :no, :no], Bc[..., :no, :]
     # 4. drift directions: K_o v = 0 and Cd v = 0
-    try:
-        np.linalg.cholesky(Ko)
+    if _definite(Ko):
         nq = np.zeros(len(idx), int)
         Q = None
-    except np.linalg.LinAlgError:
+    else:
         nq, Q = _drift(Ko, Cd)
     out = []
     for (q0,), g in _groups(nq[:, None]):

@@ -334,10 +334,11 @@ class Series(_Connection):
         return _rat_series([c._rational() for c in self.children])
 
     def static_stiffness(self):
-        ks = [c.static_stiffness() for c in self.children]
-        zero = np.any([np.asarray(k) == 0 for k in ks], axis=0)
+        ks = np.broadcast_arrays(*(np.asarray(c.static_stiffness(), dtype=float)
+                                   for c in self.children))
+        zero = np.any([k == 0 for k in ks], axis=0)
         with np.errstate(divide="ignore"):
-            inv = sum(1.0 / np.asarray(k, dtype=float) for k in ks)
+            inv = sum(1.0 / k for k in ks)
             k0 = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, inv))
         return float(k0) if np.ndim(k0) == 0 else k0
 

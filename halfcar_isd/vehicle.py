@@ -349,7 +349,7 @@ def paper_model(suspension="isd", **kwargs):
     >>> paper_model('conventional').system().nstates
     8
     """
-    if suspension not in LAYOUTS:
+    if not isinstance(suspension, str) or suspension not in LAYOUTS:
         raise ValueError(f"unknown suspension {suspension!r}; choose from {', '.join(LAYOUTS)}")
     keys = _SUSPENSION_KEYS[suspension]
     fields = HalfCarParams.field_names()

@@ -1,0 +1,121 @@
+"""First-order form of any second-order model against direct solves of Z(w).
+
+``first_order`` must reproduce ``H(jw) = (Cd + jw Cv - w^2 Ca) Z(w)^-1 (Bk + jw Bc) + Dd
++ jw Dv`` exactly (to rounding) for every legal strut network, singular mass matrices
+(massless damped or elastic nodes) and drifting nodes included.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import halfcar_isd as hc
+from halfcar_isd.firstorder import first_order
+from halfcar_isd.mck import MCK
+
+S, D, In = hc.Spring, hc.Damper, hc.Inerter
+W = np.array([1e-3, 0.1, 1.0, 5.0, 20.0, 80.0, 400.0, 3e3])
+
+
+def state_frf(g, w, k=0):
+    A, B, C, Dm, E = g.A[k], g.B[k], g.C[k], g.D[k], g.E[k]
+    eye = np.eye(A.shape[0])
+    return np.array([C @ np.linalg.solve(1j * wk * eye - A, B) + Dm + 1j * wk * E for wk in w])
+
+
+def check(model, w=W, rtol=1e-9):
+    mck = model.matrices()
+    ref = mck.frf(w)
+    groups = first_order(mck)
+    assert len(groups) == 1 and groups[0].index.tolist() == [0]
+    H = state_frf(groups[0], w)
+    scale = np.abs(ref).max(axis=0, keepdims=True)          # per channel
+    row = scale.max(axis=-1, keepdims=True)
+    scale = np.where(scale < 1e-8 * row, row, scale)
+    assert np.all(np.abs(H - ref) <= rtol * scale), np.max(np.abs(H - ref) / scale)
+    return groups[0]
+
+
+CASES = {
+    "paper": (hc.paper_isd(), (6, 0, 0, 0)),
+    "issue 7 reproducer": ((S(22e3) | D(1100)) | (In(100) + D(800) + S(1e4)), (3, 1, 0, 1)),
+    "Maxwell branch": (S(2e4) | (D(1e3) + S(1e4)), (2, 1, 0, 0)),
+    "elastic massless node": (S(2e4) | (S(1e4) + (D(1e3) | S(3e3))), (2, 1, 0, 0)),
+    "stiffness-less node": (S(2e4) | (D(1e3) + In(50)), (3, 0, 0, 1)),
+    "deep chain": (S(2e4) | (In(10) + S(5e3) + In(20) + D(300) + S(1e3)), (4, 1, 1, 2)),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("car", ["quarter", "half"])
+def test_first_order_matches_direct_solves(name, car):
+    strut, (nr, nd, na, nq) = CASES[name]
+    if car == "quarter":
+        model = hc.QuarterCar(hc.QuarterCarParams(ct=150.0), strut)
+        g = check(model)
+        if name != "paper":
+            assert (g.n_inertial, g.n_damped, g.n_algebraic, g.n_drift) == (nr, nd, na, nq)
+    else:
+        model = hc.HalfCar(hc.HalfCarParams(js=1250.0, lf=1.1, lr=1.4, ct_r=80.0), strut,
+                           hc.paper_isd())
+        check(model)
+
+
+def test_regular_points_are_the_paper_state_space():
+    mck = hc.paper_model(k1=np.array([2e4, 4e4])).matrices()
+    (g,) = first_order(mck)
+    assert g.regular
+    A, _, C, _ = mck.state_matrices()
+    np.testing.assert_array_equal(g.A, A)
+    np.testing.assert_allclose(g.C, C, rtol=1e-14, atol=1e-12 * np.abs(C).max())
+
+
+def test_mixed_grid_is_grouped_by_structure():
+    # b = 0 leaves the inerter node massless at that point only (arrays are not simplified)
+    mck = hc.paper_model(b=np.array([0.0, 50.0, 220.0, 0.0])).matrices()
+    groups = first_order(mck.take(np.arange(4)))
+    idx = sorted(i for g in groups for i in g.index.tolist())
+    assert idx == [0, 1, 2, 3] and len(groups) == 2
+    for g in groups:
+        for k, flat in enumerate(g.index):
+            one = hc.paper_model(b=float(mck.M[flat, 4, 4])).matrices()
+            w = W[1:]
+            ref = one.frf(w)
+            H = state_frf(g, w, k)
+            assert np.abs(H - ref).max() <= 1e-9 * np.abs(ref).max()
+
+
+def test_a_node_held_by_nothing_is_refused():
+    z = np.zeros((2, 2))
+    M = np.diag([1.0, 0.0])
+    K = np.diag([1.0, 0.0])
+    one = np.array([[1.0], [0.0]])
+    mck = MCK(M=M, C=z, K=K, Bk=one, Bc=np.zeros((2, 1)), Cd=one.T, Cv=np.zeros((1, 2)),
+              Ca=np.zeros((1, 2)), Dd=np.zeros((1, 1)), Dv=np.zeros((1, 1)), dofs=("x", "n"),
+              inputs=("F",), outputs=("x",))
+    with pytest.raises(ValueError, match="neither mass, damping nor stiffness"):
+        first_order(mck)
+
+
+def _leaf():
+    val = st.floats(1.0, 6.0).map(lambda e: float(f"{10 ** e:.3g}"))
+    return st.one_of(val.map(S), val.map(D), val.map(lambda v: In(v / 100.0)))
+
+
+NETS = st.recursive(_leaf(), lambda kids: st.lists(kids, min_size=2, max_size=4).flatmap(
+    lambda xs: st.sampled_from([hc.Series(*xs), hc.Parallel(*xs)])), max_leaves=14)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(strut=NETS)
+def test_random_networks_on_a_quarter_car(strut):
+    if strut.static_stiffness() == 0:
+        strut = strut | S(2e4)          # keep the body supported (the warning is tested apart)
+    model = hc.QuarterCar(hc.QuarterCarParams(ct=50.0), strut)
+    try:
+        first_order(model.matrices())
+    except ValueError as err:        # only the documented refusal is acceptable
+        assert "neither mass, damping nor stiffness" in str(err)
+        return
+    check(model, rtol=1e-7)

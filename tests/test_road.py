@@ -1,10 +1,14 @@
 """Road profiles: ISO 8608 PSD and realisations, white noise, deterministic roads."""
 
+import math
+from fractions import Fraction
+
 import numpy as np
 import pytest
 import scipy.integrate
 import scipy.signal
 
+import halfcar_isd.road as road_module
 from halfcar_isd.road import (
     ISO_CLASSES,
     Bump,
@@ -14,6 +18,9 @@ from halfcar_isd.road import (
     SampledProfile,
     Sine,
     WhiteNoiseRoad,
+    _Grid,
+    _HarmonicProfile,
+    _node_factor,
 )
 
 
@@ -82,7 +89,7 @@ def test_profile_reproducible_and_exact_on_grid():
     # the fast chirp-z evaluation on a grid equals the direct sum of harmonics
     zg = p1.sample(-2.5, 0.0011, 200000)
     idx = np.array([0, 1, 999, 123456, 199999])
-    np.testing.assert_allclose(zg[idx], p1(-2.5 + 0.0011 * idx), atol=1e-9 * np.std(zg))
+    np.testing.assert_allclose(zg[idx], p1(-2.5 + 0.0011 * idx), rtol=0, atol=1e-11 * np.std(zg))
 
 
 def test_profile_outside_domain():
@@ -138,3 +145,169 @@ def test_sampled_profile_validation():
         SampledProfile([0, 2, 1], [0, 0, 0])
     with pytest.raises(ValueError, match="same length"):
         SampledProfile([0, 1], [0, 0, 0])
+
+
+# ----------------------------------------------- fast evaluation of harmonic profiles
+
+EPS = np.finfo(float).eps
+
+
+def exact_heights(p, u):
+    """Independent reference: sum of harmonics at periods ``u`` (Fractions), phases
+    ``k u`` reduced modulo 1 in rational arithmetic, then summed in floats."""
+    k = [int(v) for v in p.k0 + np.arange(p.amp.size)]
+    out = []
+    for ui in u:
+        ui = Fraction(ui)
+        cycles = np.array([float((kk * ui) % 1) for kk in k])
+        out.append(float(np.sum(p.amp * np.cos(2 * np.pi * cycles + p.phase))))
+    return np.array(out)
+
+
+def periods(p, x):
+    """The periods u = (x - x_min) / L as every evaluation path computes them."""
+    return [float(v) for v in (np.asarray(x, dtype=float) - p.x_min) * p.dn]
+
+
+PROFILES = {
+    "B 100 m": lambda: ISORoad("B").profile(100.0, seed=1),
+    "D w=1.5 300 m": lambda: ISORoad("D", waviness=1.5).profile(300.0, seed=2, start=-2.5),
+    "narrow high band": lambda: ISORoad("B", n_min=5.0, n_max=7.0).profile(100.0, seed=3),
+    "10 harmonics": lambda: ISORoad("A", n_max=1.0).profile(10.0, seed=4, start=1e3),
+    "w=3.5 odd length": lambda: ISORoad(Gd0=1e-5, waviness=3.5, n_min=0.5).profile(57.3, seed=5),
+}
+
+
+@pytest.mark.parametrize("name", PROFILES)
+def test_call_equals_direct_sum_within_the_proved_bound(name):
+    p = PROFILES[name]()
+    grid = p._grid()
+    rng = np.random.default_rng(0)
+    x = np.concatenate([
+        rng.uniform(p.x_min, p.x_max, 2000),
+        [p.x_min, p.x_max, p.x_min - 5e-10, p.x_max + 5e-10],    # ends (within tolerance)
+        p.x_min + p.length * np.array([1, 2, 17, grid.size - 1]) / grid.size,   # nodes
+        p.x_min + p.length * (np.array([0.5, 3.5, grid.size - 0.5]) / grid.size),  # wrap
+    ])
+    z = p(x)
+    ref = p._direct_sum(x)
+    rounding = 32 * EPS * float(np.sum(p.amp))
+    assert grid.bound <= 1e-14 * p.rms
+    assert np.max(np.abs(z - ref)) <= grid.bound + rounding
+    assert np.max(np.abs(z - ref)) <= 1e-13 * p.rms
+    # the reference itself against rational phase reduction (independent of _frac_prod)
+    idx = np.r_[0:6, 2000:2004]
+    exact = exact_heights(p, periods(p, x[idx]))
+    np.testing.assert_allclose(ref[idx], exact, rtol=0, atol=1e-14 * p.rms)
+    np.testing.assert_allclose(z[idx], exact, rtol=0, atol=1e-13 * p.rms)
+
+
+def test_call_is_faster_than_the_direct_sum_path_and_keeps_shapes():
+    # (no wall-clock assertion: the grid is built once and reused, and shapes survive)
+    p = ISORoad("B").profile(100.0, seed=1)
+    assert "_cache_grid" not in p.__dict__
+    assert p(50.0).shape == ()
+    grid = p._grid()
+    x = np.linspace(1.0, 99.0, 12).reshape(3, 4)
+    z = p(x)
+    assert z.shape == (3, 4)
+    assert p._grid() is grid
+    np.testing.assert_allclose(z, p._direct_sum(x), rtol=0, atol=1e-13 * p.rms)
+    # a point alone or inside a batch: the same value (to rounding)
+    np.testing.assert_allclose([float(p(v)) for v in x.ravel()], z.ravel(), rtol=0,
+                               atol=1e-15 * p.rms)
+
+
+@pytest.mark.parametrize("k0", [1, 8, 40])
+@pytest.mark.parametrize("order", [4, 6, 8, 12])
+def test_interpolation_bound_holds_and_is_tight_for_one_harmonic(k0, order):
+    # a single harmonic: the Lagrange remainder bound is attained (up to the phase)
+    p = _HarmonicProfile(0.0, 1.0, k0, [1.0], [0.3])
+    grid = _Grid(p.amp, p.coef, p.k0, p.rms, order=order)
+    u = np.random.default_rng(1).uniform(0.0, 1.0, 20000)
+    err = np.max(np.abs(grid(u) - np.cos(2 * np.pi * k0 * u + 0.3)))
+    assert err <= grid.bound * (1 + 1e-6) + 64 * EPS
+    if grid.bound > 1e-12:
+        assert err >= 0.5 * grid.bound   # the bound is not loose (a wrong constant fails)
+
+
+def test_interpolation_bound_holds_for_a_road_at_low_order():
+    p = ISORoad("B").profile(100.0, seed=1)
+    u = np.random.default_rng(2).uniform(0.0, 1.0, 3000)
+    ref = p._direct_sum(p.x_min + u * p.length)
+    for order in (4, 8, 16):
+        grid = _Grid(p.amp, p.coef, p.k0, p.rms, order=order)
+        err = np.max(np.abs(grid(u) - ref))
+        assert 1e-3 * grid.bound < err <= grid.bound
+
+
+def test_node_factor_is_the_maximum_of_the_node_polynomial():
+    for p in (2, 4, 10, 30):
+        t = np.linspace(0.0, 1.0, 100001)
+        nodes = np.arange(p) - (p // 2 - 1)
+        w = np.max(np.prod(np.abs(t[:, None] - nodes), axis=1)) / math.factorial(p)
+        np.testing.assert_allclose(_node_factor(p), w, rtol=1e-9)
+
+
+def test_sample_has_exact_phases():
+    # scipy's czt (the former path) was 4e-10 of the RMS off here, 1e-8 on 3 km
+    p = ISORoad("B").profile(300.0, seed=11, start=-2.5)
+    x0, dx, n = -2.5, 0.0011, 200000
+    z = p.sample(x0, dx, n)
+    idx = np.array([0, 1, 999, 123456, 199999])
+    u0, alpha = Fraction(float((x0 - p.x_min) * p.dn)), Fraction(float(dx * p.dn))
+    exact = exact_heights(p, [u0 + int(j) * alpha for j in idx])
+    np.testing.assert_allclose(z[idx], exact, rtol=0, atol=1e-14 * p.rms)
+
+
+def test_sample_blocks_do_not_change_the_result(monkeypatch):
+    p = ISORoad("C").profile(20.0, seed=3, start=5.0)          # 1000 harmonics
+    x0, dx, n = 5.3, 0.0123, 1500
+    whole = p.sample(x0, dx, n)
+    monkeypatch.setattr(road_module, "_CZT_BLOCK", 64)        # 16 x 24 blocks
+    blocked = p.sample(x0, dx, n)
+    np.testing.assert_allclose(blocked, whole, rtol=0, atol=1e-14 * p.rms)
+    idx = np.array([0, 63, 64, 65, 1000, 1499])
+    u0, alpha = Fraction(float((x0 - p.x_min) * p.dn)), Fraction(float(dx * p.dn))
+    exact = exact_heights(p, [u0 + int(j) * alpha for j in idx])
+    np.testing.assert_allclose(blocked[idx], exact, rtol=0, atol=1e-14 * p.rms)
+
+
+def test_sample_and_call_agree():
+    # dyadic length and step: the grid positions are exact doubles, both paths see the
+    # same periods and agree to rounding
+    p = ISORoad("B").profile(128.0, seed=4)
+    n, dx = 8192, 2.0**-6
+    np.testing.assert_allclose(p.sample(0.0, dx, n), p(dx * np.arange(n)), rtol=0,
+                               atol=1e-14 * p.rms)
+    # otherwise they differ by the rounding of the positions, eps |x| max|z'|
+    p = ISORoad("B", waviness=1.5).profile(300.0, seed=5, start=3.0)
+    x0, dx, n = 3.0, 0.0123, 24000
+    slope = float(np.sum(2 * np.pi * p.n * p.amp))              # >= max |z'|
+    np.testing.assert_allclose(p.sample(x0, dx, n), p(x0 + dx * np.arange(n)), rtol=0,
+                               atol=1e-14 * p.rms + 4 * EPS * 303.0 * slope)
+
+
+def test_profile_evaluation_rejects_bad_distances():
+    p = ISORoad("B").profile(10.0, seed=0)
+    with pytest.raises(ValueError, match="distance x must be finite"):
+        p(np.nan)
+    with pytest.raises(ValueError, match="distance x must be finite"):
+        p([1.0, np.inf])
+    with pytest.raises(TypeError, match="distance x must be real numbers in m; got 'a'"):
+        p("a")
+    with pytest.raises(TypeError, match="distance x must be real numbers"):
+        p([1.0 + 2j])
+    with pytest.raises(TypeError, match=r"number of samples n must be an integer; got 10\.0"):
+        p.sample(0.0, 0.1, 10.0)
+    with pytest.raises(TypeError, match="number of samples n must be an integer; got True"):
+        p.sample(0.0, 0.1, True)
+    with pytest.raises(ValueError, match="number of samples n must be >= 0; got -1"):
+        p.sample(0.0, 0.1, -1)
+    with pytest.raises(TypeError, match="grid step dx must be a single real number in m"):
+        p.sample(0.0, [0.1], 3)
+    with pytest.raises(ValueError, match="profile shorter than the run"):
+        p.sample(0.0, 0.1, 102)
+    assert p.sample(0.0, 0.1, 0).shape == (0,)
+    np.testing.assert_array_equal(Bump(0.05, 1.0).sample(0.0, 0.25, 5),
+                                  Bump(0.05, 1.0)(0.25 * np.arange(5)))

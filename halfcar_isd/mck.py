@@ -93,7 +93,7 @@ def _outer(value, d):
     return value[..., None, None] * (d[..., :, None] * d[..., None, :])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MCK:
     r"""Second-order model :math:`M\ddot z + C\dot z + K z = B_k u + B_c \dot u`.
 

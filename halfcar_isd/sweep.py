@@ -84,6 +84,12 @@ class ResponseMap:
     omega_max: float = 50.0
     fixed: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        for name in ("x", "y", "peak", "omega_peak"):
+            arr = np.array(getattr(self, name))
+            arr.flags.writeable = False            # results cannot be edited in place
+            object.__setattr__(self, name, arr)
+
     @property
     def shape(self):
         """``(len(y), len(x))``."""

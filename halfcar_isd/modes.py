@@ -84,6 +84,7 @@ from __future__ import annotations
 import itertools
 import math
 import sys
+import textwrap
 from dataclasses import dataclass
 
 import numpy as np
@@ -201,8 +202,8 @@ class Modes:
        2     1.2048   0.1698  theta
        3    10.5422   0.1704  zu_f
        4    10.5422   0.1704  zu_r
-    note: repeated eigenvalues (equal to 1e-06) in modes 1-2, 3-4: each shape moves
-    its own DOF and keeps the other DOFs named in its group at rest
+    note: repeated eigenvalues (equal to 1e-06) in modes 1-2, 3-4: each shape moves its
+          own DOF, the group's other DOFs at rest
     """
 
     frequency: np.ndarray
@@ -255,20 +256,22 @@ class Modes:
         for i, (f, z, d, r) in enumerate(zip(self.frequency, self.damping, self.dominant(),
                                              self.real, strict=True)):
             lines.append(f"{i + 1:>4}  {f:9.4f}  {z:7.4f}  {d}" + ("  (real)" if r else ""))
+        notes = []
         if np.any(self.real):
-            lines.append("note: (real) marks real eigenvalues: non-oscillating (overdamped or "
+            notes.append("(real) marks real eigenvalues: non-oscillating (overdamped or "
                          "first-order) modes, not vibrations; f_n = |lambda|/2pi, zeta = 1")
         if self.repeated:
             groups = ", ".join(f"{g[0] + 1}-{g[-1] + 1}" for g in self.repeated)
-            lines.append(f"note: repeated eigenvalues (equal to {REPEAT_RTOL:g}) in modes "
-                         f"{groups}: each shape moves its own DOF and keeps the other DOFs "
-                         "named in its group at rest")
+            notes.append(f"repeated eigenvalues (equal to {REPEAT_RTOL:g}) in modes {groups}: "
+                         "each shape moves its own DOF, the group's other DOFs at rest")
         for g in self.defective:
             n_shapes = len(set(self.dominant()[i] for i in g))
-            lines.append(f"note: modes {g[0] + 1}-{g[-1] + 1} share a defective eigenvalue "
+            notes.append(f"modes {g[0] + 1}-{g[-1] + 1} share a defective eigenvalue "
                          f"(Jordan block): only {n_shapes} independent shape"
                          f"{'s' if n_shapes != 1 else ''}, repeated")
-        lines.extend(f"note: {d}" for d in self.dropped)
+        notes.extend(str(d) for d in self.dropped)
+        lines.extend(textwrap.fill(f"note: {n}", 90, subsequent_indent="      ",
+                                   break_on_hyphens=False) for n in notes)
         return "\n".join(lines)
 
 

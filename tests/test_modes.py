@@ -216,7 +216,8 @@ def test_defective_eigenvalue_is_reported():
     np.testing.assert_allclose(md.eigenvalues, -np.sqrt(k / m), rtol=1e-6)
     assert md.damping == pytest.approx([1, 1])
     assert md.defective == ((0, 1),)
-    assert "defective eigenvalue" in repr(md) and "only 1 independent shape" in repr(md)
+    text = " ".join(repr(md).split())
+    assert "defective eigenvalue" in text and "only 1 independent shape" in text
 
 
 # ------------------------------------------------------------------ dropped eigenvalues
@@ -233,7 +234,7 @@ def test_body_without_static_support_drift_is_recorded():
     # is a double root: 2 modes x 2 + 2 = 6 eigenvalues of the 3-DOF pencil)
     assert d.count == 2
     np.testing.assert_allclose(d.shapes[:, 0], [1, 0, 1], atol=1e-12)
-    text = repr(md)
+    text = " ".join(repr(md).split())
     assert "note: 1 rigid-body drift mode (lambda = 0, a double root" in text
     assert "'zs' left out" in text and "not statically supported" in text
 
@@ -243,7 +244,8 @@ def test_damped_drift_is_a_single_zero_eigenvalue():
     md = hc.modes(q)
     (d,) = md.dropped
     assert d.count == 1 and d.coordinates == ("zs",)
-    assert "note: 1 rigid-body drift mode (lambda = 0) of 'zs' left out" in repr(md)
+    assert "note: 1 rigid-body drift mode (lambda = 0) of 'zs' left out" in \
+        " ".join(repr(md).split())
     assert len(md) == 1 + 0.5 * np.count_nonzero(~md.real) + 0.5 * np.count_nonzero(md.real)
 
 
@@ -255,7 +257,8 @@ def test_stiffnessless_nodes_drift_is_recorded():
     assert d.coordinates == ("zn_f1", "zn_r1") and d.count == 2
     np.testing.assert_allclose(d.shapes[:4], 0, atol=1e-12)      # the nodes alone
     np.testing.assert_allclose(np.abs(d.shapes[4:]), np.eye(2), atol=1e-12)
-    assert "2 drift modes (lambda = 0) of strut nodes 'zn_f1', 'zn_r1' left out" in repr(md)
+    assert "2 drift modes (lambda = 0) of strut nodes 'zn_f1', 'zn_r1' left out" in \
+        " ".join(repr(md).split())
     # every eigenvalue of the 12-eigenvalue pencil is accounted for
     assert 2 * np.count_nonzero(~md.real) + np.count_nonzero(md.real) + d.count == 12
     poles = np.sort_complex(ct.poles(model.system()))
@@ -271,11 +274,12 @@ def test_massless_nodes_infinite_eigenvalues_are_recorded_and_real_modes_marked(
     assert d.kind == "infinite" and d.count == 2 and d.coordinates == ("zn_f1", "zn_r1")
     assert d.shapes is None
     text = repr(md)
+    rows = text.splitlines()[1:1 + len(md)]
+    text = " ".join(text.split())
     assert "note: 2 infinite eigenvalues left out: the massless strut nodes 'zn_f1', " \
            "'zn_r1'" in text
     assert md.real.sum() == 2
     np.testing.assert_array_equal(md.damping[md.real], 1.0)
-    rows = text.splitlines()[1:1 + len(md)]
     assert [r.endswith("(real)") for r in rows] == md.real.tolist()
     assert "note: (real) marks real eigenvalues" in text
     # the real modes are the first-order relaxation of the Maxwell branch: the poles
@@ -321,7 +325,7 @@ def test_statespace_integrator_is_dropped_with_a_note():
     assert md.dominant() == ["v"] and md.real.all()
     (d,) = md.dropped
     assert d.coordinates == ("x",) and d.count == 1
-    assert "1 zero eigenvalue (lambda = 0) of state 'x' left out" in repr(md)
+    assert "1 zero eigenvalue (lambda = 0) of state 'x' left out" in " ".join(repr(md).split())
 
 
 def test_statespace_discrete_time_is_refused():

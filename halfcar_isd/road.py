@@ -35,19 +35,30 @@ Evaluating a profile
     * ``profile(x)`` at arbitrary distances ``x`` (any shape);
     * ``profile.sample(x0, dx, n)`` on the uniform grid ``x0 + dx * arange(n)``.
 
-    For the ISO road's sum of :math:`K` harmonics (:meth:`ISORoad.profile`) the direct
-    sum costs :math:`O(K)` complex exponentials per point (about 0.3 ms per point for
-    :math:`K = 5000`, 1.8 ms for :math:`K = 50\,000`). Instead ``sample`` evaluates the
-    sum exactly by a chirp z-transform (Bluestein), :math:`O((n + K)\log(n + K))` in
-    blocks, with every phase reduced modulo one cycle in error-free arithmetic; and
-    ``profile(x)`` interpolates, with a local Lagrange polynomial of degree
-    :math:`p - 1` (:math:`p \approx 30`), the exact values on a uniform grid of
-    about :math:`8 k_{max}` points per period (:math:`k_{max}` the highest harmonic),
-    built once by an FFT at the first call (:math:`O(k_{max} \log k_{max})`, 64 bytes
-    per harmonic) and cached: :math:`O(p)`, well under a microsecond, per point. Its
-    error bound, proved in :class:`_HarmonicProfile` and at most
-    :math:`10^{-14}` times the profile's RMS by construction, is far below the
-    rounding of either path (about :math:`10^{-16}\,|x|\,\max|z'|`).
+    For the ISO road's sum of :math:`K` harmonics (:meth:`ISORoad.profile`, :math:`K
+    \approx 50` per metre by default) the direct sum costs :math:`K` complex
+    exponentials per point: 0.3-0.4 ms per point at :math:`K = 5000` (100 m), 2-3 ms at
+    :math:`K = 50\,000`. Neither entry point does that:
+
+    * ``sample`` evaluates the sum exactly (to FFT rounding, ~1e-15 of the RMS) by a
+      chirp z-transform (Bluestein) in blocks, :math:`O((n + K)\log(n + K))`, with every
+      phase reduced modulo one cycle in error-free arithmetic: 6 ms for
+      :math:`10^4` samples of 100 m, 40 ms for :math:`10^5` samples of 1 km;
+    * ``profile(x)`` interpolates the exact values on a uniform grid of about
+      :math:`8 k_{max}` points per period (:math:`k_{max}` the highest harmonic
+      index) by a local Lagrange polynomial through :math:`p \approx 30` nodes. The grid
+      is one inverse FFT, built at the first call and cached (8 ms at 100 m, 30 ms at
+      1 km; about 5 s and 1 GiB at the limit of 5e6 harmonics); then each point costs
+      :math:`O(p)`, about 0.2 microseconds. The interpolation error is bounded
+      (:class:`_HarmonicProfile`) by at most :math:`10^{-14}` times the profile's RMS,
+      by construction; the measured difference from the direct sum is below
+      :math:`10^{-14}` of the RMS.
+
+    ``sample`` evaluates the exact positions :math:`x_0 + j\,dx`, ``profile(x)`` the
+    doubles it is given; the rounding of those positions (:math:`\lesssim 10^{-16}
+    |x| \max|z'|`) is the only difference between ``profile.sample(x0, dx, n)`` and
+    ``profile(x0 + dx * np.arange(n))``. ``benchmarks/bench_road.py`` measures all this.
+    Profiles longer than 5e6 harmonics or 1 GiB are refused (:meth:`ISORoad.profile`).
 
 PSD conventions: all PSDs are **one-sided**, so that the variance is
 :math:`\sigma^2 = \int_0^\infty G(n)\,dn`. Spatial PSDs :math:`G_d(n)` are per
@@ -444,23 +455,29 @@ class _HarmonicProfile(Frozen, Profile):
     of an ISO road), and agree to 1e-14 where the positions are exact doubles.
 
     *Arbitrary points* (``__call__``): :math:`z` is a trigonometric polynomial of degree
-    :math:`k_1`. Its exact values :math:`g_j = z(x_{min} + jL/N)` on :math:`N \ge 8 k_1`
+    :math:`k_1`. Its exact values :math:`g_i = z(x_{min} + iL/N)` on :math:`N \ge 8 k_1`
     points per period are one inverse real FFT (built at the first call, cached). At
     :math:`s = uN = j + t`, :math:`0 \le t < 1`, the profile is the Lagrange polynomial
-    through the :math:`p` nodes :math:`j + 1 - p/2, \dots, j + p/2` (barycentric form,
-    periodic indices), :math:`O(p)` per point. The Lagrange remainder,
-    :math:`\max|z^{(p)}|` in grid units and the node polynomial's maximum on the central
-    interval (at :math:`t = 1/2`) give the bound
+    :math:`P` through the :math:`p` nodes :math:`j + 1 - p/2, \dots, j + p/2`
+    (barycentric form, periodic indices), :math:`O(p)` per point, and
 
     .. math::
 
-        |z(x) - P(x)| \le \frac{\Pi_p}{p!}\sum_k A_k \left(\frac{2\pi k}{N}\right)^p,
+        |z - P| \le \frac{\Pi_p}{p!}\sum_k A_k \left(\frac{2\pi k}{N}\right)^p,
         \qquad \Pi_p = \prod_{i=1}^{p/2} \left(i - \tfrac12\right)^2 ,
+        \qquad \frac{2\pi k}{N} \le \frac{\pi}{4}.
 
-    with :math:`2\pi k/N \le \pi/4`; :math:`p` (even, about 30) is the smallest with a
-    bound :math:`\le 10^{-14}` times the RMS. The split :math:`s = j + t` is exact
-    (two-product), so ``__call__`` evaluates the same :math:`u` as the direct sum
-    (:meth:`_direct_sum`, the reference) and they differ by the bound plus rounding.
+    Proof: the Lagrange remainder is :math:`z^{(p)}(\xi)\,\omega(s)/p!`,
+    :math:`\omega(s) = \prod_i (s - s_i)`; in grid units
+    :math:`|z^{(p)}| \le \sum_k A_k (2\pi k/N)^p`; and on the central interval
+    :math:`|\omega| \le \Pi_p`, its value at :math:`t = 1/2`, because :math:`\omega` is
+    symmetric about that point and has exactly one critical point between two
+    consecutive nodes. :math:`p` (even, :math:`\le 64`, about 30) is the smallest with a
+    bound :math:`\le 10^{-14}` times the RMS (``_grid().order``, ``_grid().bound``);
+    for a single harmonic the bound is attained to within a few per cent (tested). The
+    split :math:`s = j + t` is exact (two-product), so ``__call__`` evaluates the same
+    :math:`u` as the direct sum (:meth:`_direct_sum`, the reference) and they differ
+    by the bound plus rounding (~1e-15 of the RMS).
     """
 
     def __init__(self, start, length, k0, amp, phase):

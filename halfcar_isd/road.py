@@ -438,6 +438,20 @@ class _HarmonicProfile(Frozen, Profile):
     amp, phase : array_like
         :math:`A_k` (m, >= 0) and :math:`\varphi_k` (rad).
 
+    Attributes
+    ----------
+    x_min, x_max, length, k0, amp, phase
+        As given (``x_max = start + length``); the arrays are read-only copies.
+    dn : float
+        :math:`1/L`, cycles/m.
+    n, coef : numpy.ndarray
+        Frequencies :math:`n_k` (cycles/m) and complex amplitudes
+        :math:`A_k e^{i\varphi_k}` (m), read-only.
+    rms : float
+        Spatial RMS over one period, :math:`\sqrt{\sum_k A_k^2 / 2}` (m).
+    harmonics : int
+        :math:`K`.
+
     Notes
     -----
     *Uniform grids* (:meth:`sample`): :math:`z_j = \operatorname{Re}\sum_m c_m W^{mj}`
@@ -474,7 +488,7 @@ class _HarmonicProfile(Frozen, Profile):
     symmetric about that point and has exactly one critical point between two
     consecutive nodes. :math:`p` (even, :math:`\le 64`, about 30) is the smallest with a
     bound :math:`\le 10^{-14}` times the RMS (``_grid().order``, ``_grid().bound``);
-    for a single harmonic the bound is attained to within a few per cent (tested). The
+    for a single harmonic the error reaches 0.8 to 1 times the bound (tested). The
     split :math:`s = j + t` is exact (two-product), so ``__call__`` evaluates the same
     :math:`u` as the direct sum (:meth:`_direct_sum`, the reference) and they differ
     by the bound plus rounding (~1e-15 of the RMS).
@@ -773,7 +787,8 @@ class ISORoad(Frozen, Road):
         :math:`n_k = k\,\Delta n`, :math:`\Delta n = 1/\text{length}` over
         ``[n_min, n_max]``. The bins tile the band, so the spatial variance of a profile
         over its length is exactly :math:`\int_{n_{min}}^{n_{max}} G_d\,dn`. The profile
-        can be evaluated exactly at any ``x`` (the rear wheel's ``x - L`` included).
+        can be evaluated at any ``x`` (the rear wheel's ``x - L`` included), to within
+        1e-14 of its RMS, at a fraction of a microsecond per point (module docstring).
 
         Parameters
         ----------

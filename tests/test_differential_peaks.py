@@ -1,0 +1,869 @@
+"""Differential harness: ``hc.frf_peak`` and ``hc.response_map`` against an independent reference.
+
+The reference (:func:`reference_peak`) uses none of the package's peak code. From
+``model.matrices()`` (``M, C, K, Bk, Bc, Cd, Cv, Ca, Dd, Dv``) it
+
+1. evaluates :math:`H(i\\omega) = (C_d + i\\omega C_v - \\omega^2 C_a) Z^{-1} (B_k + i\\omega B_c)
+   + D_d + i\\omega D_v` with :math:`Z = K + i\\omega C - \\omega^2 M` by direct solves, each
+   followed by one step of iterative refinement with the residual in extended precision
+   (``np.clongdouble``), so cancellation in ``Z`` or in the output row does not matter;
+2. gets the poles from ``scipy.linalg.eig`` of the linearised pencil
+   ``[[0, I], [-K, -C]]`` vs ``[[I, 0], [0, M]]`` (works for a singular ``M``);
+3. samples ``|H|`` on a log grid, a linear grid and, around every ``|Im p|``, a cluster of
+   points spaced on fractions of ``|Re p|`` (the resonance half-width), then refines the
+   best local maxima with ``minimize_scalar(method='bounded')``;
+4. decides the infinite cases itself: a mode with (numerically) zero damping - the
+   damper forces vanish on its mode shape - whose pole is visible in ``|H|`` (it grows
+   like ``1/delta`` approaching it) is ``inf``; a stiffness matrix singular to rounding
+   (an unsupported body, a creeping strut node) is probed as ``omega -> 0``: growth over
+   decades is ``inf``, convergence gives the static limit.
+
+A case passes when the package's peak equals the reference to 1e-6 relative (and its
+``omega`` attains that peak), or when it returns ``inf`` / raises with a warning or
+message naming a cause that the reference confirms (an undamped or nearly undamped mode
+at that frequency, an unsupported body). Cases the reference cannot decide are skipped
+(``assume``), never counted as passes.
+
+Scale the hypothesis runs with ``HALFCAR_HARNESS_EXAMPLES`` (a multiplier, default 1);
+``benchmarks/harness_peaks.py`` runs thousands of cases and prints a failure table.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import HealthCheck, assume, given, note, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
+from strategies import (
+    VehicleSpec,
+    channels,
+    element_value,
+    half_car_specs,
+    omega_ranges,
+    quarter_car_params,
+    quarter_car_specs,
+    rebuild,
+    struts,
+    vehicle_specs,
+)
+
+import halfcar_isd as hc
+from halfcar_isd.mck import MCK
+
+RTOL = 1e-6            #: peak values must agree to this relative tolerance
+NEAR_UNDAMPED = 1e-9   #: damping ratio below which "inf with a warning" is also accepted
+_SCALE = float(os.environ.get("HALFCAR_HARNESS_EXAMPLES", "1") or 1)
+
+
+def _n(k):
+    return max(1, int(round(k * _SCALE)))
+
+
+def harness_settings(n):
+    return settings(max_examples=_n(n), deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                           HealthCheck.filter_too_much])
+
+
+# ================================================================== the reference ===
+class ChannelFRF:
+    """Direct-solve FRF of one channel of an :class:`MCK` (scalar model), vectorised.
+
+    ``ChannelFRF.from_arrays`` builds one from raw matrices (the deflated basis).
+    """
+
+    def __init__(self, mck, inp, out):
+        ii, oo = mck.inputs.index(inp), mck.outputs.index(out)
+        f = np.asarray
+        self._setup(f(mck.M, float), f(mck.C, float), f(mck.K, float), f(mck.Bk, float)[:, ii],
+                    f(mck.Bc, float)[:, ii], *(f(x, float)[oo] for x in (mck.Cd, mck.Cv, mck.Ca)),
+                    float(mck.Dd[oo, ii]), float(mck.Dv[oo, ii]))
+
+    @classmethod
+    def from_arrays(cls, M, C, K, bk, bc, cd, cv, ca, dd, dv):
+        obj = cls.__new__(cls)
+        obj._setup(M, C, K, bk, bc, cd, cv, ca, dd, dv)
+        return obj
+
+    def _setup(self, M, C, K, bk, bc, cd, cv, ca, dd, dv):
+        self.M, self.C, self.K = M, C, K
+        self.bk, self.bc, self.cd, self.cv, self.ca = bk, bc, cd, cv, ca
+        self.dd, self.dv = dd, dv
+        self.n = self.M.shape[0]
+        ld = np.longdouble
+        self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.bk, self.bc, self.cd,
+                                           self.cv, self.ca)]
+        self.max_correction = 0.0
+
+    def deflated(self, null_tol=1e-12):
+        """The same channel in the eigenbasis of K with its numerical null space exact.
+
+        ``K = Q diag(lam) Q^T``; eigenvalues below ``null_tol * max|lam|`` (rounding of
+        an exactly singular K: an unsupported body, a creeping node) are set to 0, so
+        ``omega -> 0`` behaves as in exact arithmetic. Accurate at low frequencies only
+        (the rotation mixes massless nodes with massive coordinates).
+        """
+        lam, Q = np.linalg.eigh(self.K)
+        lam = np.where(np.abs(lam) <= null_tol * max(np.abs(lam).max(), 1e-300), 0.0, lam)
+        T = lambda A: Q.T @ A @ Q  # noqa: E731
+        return ChannelFRF.from_arrays(T(self.M), T(self.C), np.diag(lam), Q.T @ self.bk,
+                                      Q.T @ self.bc, self.cd @ Q, self.cv @ Q, self.ca @ Q,
+                                      self.dd, self.dv)
+
+    def _solve(self, Z, rhs):
+        try:
+            return np.linalg.solve(Z, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            out = np.full(rhs.shape, np.nan + 0j)
+            for k in range(Z.shape[0]):
+                try:
+                    out[k] = np.linalg.solve(Z[k], rhs[k])
+                except np.linalg.LinAlgError:
+                    pass
+            return out
+
+    def __call__(self, w, terms=False):
+        """H(i w) for real w (array); with ``terms`` also sum |row_i x_i| + |d| (a scale)."""
+        w = np.atleast_1d(np.asarray(w, float))
+        H = np.empty(w.shape, complex)
+        T = np.empty(w.shape)
+        step = max(1, 200000 // max(self.n * self.n, 1))
+        Ml, Cl, Kl, bkl, bcl, cdl, cvl, cal = self._ld
+        for s in range(0, w.size, step):
+            ww = w[s:s + step]
+            jw = 1j * ww[:, None, None]
+            Z = self.K - (ww[:, None, None] ** 2) * self.M + jw * self.C
+            rhs = self.bk + 1j * ww[:, None] * self.bc
+            x = self._solve(Z, rhs)
+            # one step of iterative refinement, residual and result in extended precision
+            wl = ww.astype(np.longdouble)[:, None, None]
+            Zl = Kl - wl**2 * Ml + 1j * wl * Cl
+            rl = bkl + 1j * wl[:, :, 0] * bcl
+            xl = x.astype(np.clongdouble)
+            r = rl - np.einsum("kij,kj->ki", Zl, xl)
+            dx = self._solve(Z, r.astype(complex))
+            ok = np.all(np.isfinite(dx), axis=1)
+            xl[ok] += dx[ok].astype(np.clongdouble)
+            with np.errstate(all="ignore"):
+                rel = np.max(np.abs(dx), axis=1) / np.max(np.abs(x), axis=1)
+            rel = rel[np.isfinite(rel)]
+            if rel.size:
+                self.max_correction = max(self.max_correction, float(rel.max()))
+            row = cdl + 1j * wl[:, :, 0] * cvl - wl[:, :, 0] ** 2 * cal
+            prod = row * xl
+            h = prod.sum(axis=1) + self.dd + 1j * ww.astype(np.longdouble) * self.dv
+            H[s:s + step] = h.astype(complex)
+            T[s:s + step] = (np.abs(prod).sum(axis=1) + abs(self.dd)
+                             + np.abs(ww * self.dv)).astype(float)
+        return (H, T) if terms else H
+
+    def mag(self, w):
+        g = np.abs(self(w))
+        return np.where(np.isfinite(g), g, np.nan)
+
+
+class Piecewise:
+    """``lo`` below ``w_x``, ``hi`` from ``w_x`` up (the same interface as ChannelFRF)."""
+
+    def __init__(self, lo, hi, w_x):
+        self.lo, self.hi, self.w_x = lo, hi, w_x
+
+    @property
+    def max_correction(self):
+        return max(self.lo.max_correction, self.hi.max_correction)
+
+    def __call__(self, w, terms=False):
+        w = np.atleast_1d(np.asarray(w, float))
+        H, T = np.empty(w.shape, complex), np.empty(w.shape)
+        low = w < self.w_x
+        for mask, h in ((low, self.lo), (~low, self.hi)):
+            if mask.any():
+                H[mask], T[mask] = h(w[mask], terms=True)
+        return (H, T) if terms else H
+
+    def mag(self, w):
+        g = np.abs(self(w))
+        return np.where(np.isfinite(g), g, np.nan)
+
+
+def pencil_eig(mck):
+    """Finite eigenvalues (and displacement parts of the eigenvectors) of the pencil
+    ``[[0, I], [-K, -C]] - s [[I, 0], [0, M]]``, with a frequency scaling for accuracy."""
+    M, C, K = (np.asarray(x, float) for x in (mck.M, mck.C, mck.K))
+    n = M.shape[0]
+    nk, nm = np.abs(K).max(), np.abs(M).max()
+    om = math.sqrt(nk / nm) if nk > 0 and nm > 0 else 1.0
+    # s = om * sigma: [[0, I], [-K/om^2, -C/om]] - sigma [[I, 0], [0, M]]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K / om**2, -C / om]])
+    E = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+    (al, be), V = scipy.linalg.eig(A, E, homogeneous_eigvals=True)
+    fin = np.abs(be) > 1e-12 * np.abs(al)
+    p = om * al[fin] / be[fin]
+    return p, V[:n, fin]
+
+
+_OFF = np.array([0.0, 0.03, 0.07, 0.15, 0.3, 0.5, 0.75, 1.0, 1.5, 2.5, 4.0, 7.0, 12.0, 20.0,
+                 40.0, 80.0, 200.0, 500.0, 1500.0])
+_OFF = np.concatenate([-_OFF[:0:-1], _OFF])
+
+
+@dataclass
+class RefResult:
+    """Verdict of the reference on one channel and interval.
+
+    status : 'finite' | 'inf' | 'uncertain'
+    peak, omega : the supremum of |H| and where (``inf`` and the mode's frequency if
+        the status is 'inf')
+    near_undamped : frequencies of visible modes with damping ratio < NEAR_UNDAMPED
+        inside the interval ("inf with a warning" is accepted there too)
+    reason : why 'inf' or 'uncertain'
+    h : the channel's direct-solve FRF (for checking the package's omega)
+    """
+
+    status: str
+    peak: float = math.nan
+    omega: float = math.nan
+    near_undamped: list = field(default_factory=list)
+    reason: str = ""
+    h: ChannelFRF | None = None
+    scale: float = 0.0
+    undamped: list = field(default_factory=list)
+    static_singular: bool = False
+    static_limit: float | None = None
+
+
+def _static_probe(h, wmax):
+    """omega -> 0 when K is singular: ('inf'|'finite'|'uncertain', L0, h_joined, reason).
+
+    In the deflated basis (exact null space) |H| is probed 60 decades down from ``wmax``:
+    still growing by >= 5x per decade over the last five decades is a pole at 0 (inf);
+    converged to 1e-9 over them gives the static limit L0 (0 for accelerations, which
+    decay). The original-basis FRF is accurate from ``wmax`` down to where the stiffness
+    rounding starts to matter; the two are joined at the lowest frequency of the probe
+    where they agree to 1e-9 (below that the deflated one is used).
+    """
+    hd = h.deflated()
+    w = wmax * 10.0 ** -np.arange(0, 61)
+    gd, go = hd.mag(w), h.mag(w)
+    if not np.all(np.isfinite(gd[-8:])):
+        return "uncertain", None, None, "deflated FRF not finite as omega -> 0"
+    tail = gd[-6:]
+    if np.all(tail > 0) and np.all(tail[1:] >= 5.0 * tail[:-1]):
+        return "inf", None, None, "diverges as omega -> 0 (unsupported / free motion excited)"
+    scale = max(tail.max(), 1e-300)
+    if not np.all(np.abs(np.diff(tail)) <= 1e-9 * scale):
+        return "uncertain", None, None, "static limit undecided"
+    L0 = float(tail[-1])
+    agree = np.flatnonzero(np.isfinite(go) & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, 1e-300)))
+    if agree.size == 0:
+        return "uncertain", None, None, "original and deflated FRFs never agree"
+    # join at the lowest agreeing frequency of the first run of agreement from the top
+    j = agree[0]
+    while j + 1 < w.size and (j + 1) in set(agree.tolist()):
+        j += 1
+    return "finite", L0, Piecewise(hd, h, float(w[j])), ""
+
+
+def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
+    """Independent sup of |H(i w)| over [wmin, wmax] (see the module docstring)."""
+    h = ChannelFRF(mck, inp, out)
+    res = RefResult("finite", h=h)
+    p, X = pencil_eig(mck)
+    C = np.asarray(mck.C, float)
+    Cn = max(np.abs(C).max(), 1e-300)
+    # -- lightly damped / undamped modes inside the interval
+    exclude, undamped = [], []
+    pmax = np.abs(p).max() if p.size else 1.0
+    for pk, x in zip(p, X.T, strict=True):
+        wk, sig = abs(pk.imag), abs(pk.real)
+        if wk == 0 or not (wmin <= wk <= wmax):
+            continue
+        zeta = sig / abs(pk)
+        if zeta >= 1e-7:
+            continue
+        xn = max(np.abs(x).max(), 1e-300)
+        truly = zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
+        d1, d2 = 1e-5, 1e-7
+        gs = h.mag(np.array([wk * (1 - d1), wk * (1 + d1), wk * (1 - d2), wk * (1 + d2)]))
+        if not np.all(np.isfinite(gs)):
+            res.status, res.reason = "uncertain", f"solve failed next to the mode {wk:.6g}"
+            return res
+        ratio = max(gs[2], gs[3]) / max(gs[0], gs[1], 1e-300)
+        if ratio > 30:                       # the pole is visible
+            if truly:
+                undamped.append(wk)
+            elif zeta < NEAR_UNDAMPED:
+                res.near_undamped.append(wk)
+        elif ratio < 3:
+            if truly:
+                exclude.append(wk)           # hidden (cancelled) undamped mode
+        elif wk > 1e-7 * pmax:                # (rounding-level poles near 0 are ignored)
+            res.status, res.reason = "uncertain", f"mode {wk:.6g} neither visible nor hidden"
+            return res
+    if undamped:
+        res.status, res.peak, res.omega = "inf", math.inf, min(undamped)
+        res.undamped = sorted(undamped)
+        res.reason = f"undamped mode(s) at {', '.join(f'{w:.6g}' for w in res.undamped)} rad/s"
+        return res
+    # -- omega = 0
+    lower = wmin
+    static = None
+    if wmin == 0.0:
+        K = np.asarray(mck.K, float)
+        lam = np.linalg.eigvalsh(K)
+        lmax = max(np.abs(lam).max(), 1e-300)
+        if lam.min() > 1e-12 * lmax:
+            static = float(abs(h(np.array([0.0]))[0]))
+            lower = wmax * 1e-12
+        else:
+            res.static_singular = True
+            verdict, L0, joined, why = _static_probe(h, wmax)
+            if verdict == "inf":
+                res.status, res.peak, res.omega, res.reason = "inf", math.inf, 0.0, why
+                return res
+            if verdict == "uncertain":
+                res.status, res.reason = "uncertain", why
+                return res
+            static, h = L0, joined
+            res.h = h
+            lower = wmax * 1e-30
+        res.static_limit = static
+    # -- sample
+    decades = math.log10(wmax / lower) if lower > 0 else 12.0
+    pts = [np.geomspace(max(lower, 1e-300), wmax, int(min(800, max(60, 40 * decades)))),
+           np.linspace(wmin, wmax, 801)]
+    for pk in p:
+        if pk.imag < 0:
+            continue
+        c, sig = abs(pk.imag), max(abs(pk.real), 1e-12 * abs(pk))
+        if c - 1500 * sig > wmax or c + 1500 * sig < wmin:
+            continue
+        cl = c + sig * _OFF
+        if pk.imag == 0 or c < sig:
+            cl = sig * np.abs(_OFF[_OFF >= 0])         # real pole: 0 .. 1500 |p|
+        pts.append(cl)
+    S = np.unique(np.clip(np.concatenate(pts), lower, wmax))
+    for wk in exclude:
+        S = S[np.abs(S - wk) > 1e-5 * wk]
+    G = h.mag(S)
+    ok = np.isfinite(G)
+    S, G = S[ok], G[ok]
+    best_g, best_w = -1.0, math.nan
+    if static is not None:
+        best_g, best_w = static, 0.0
+    if S.size:
+        # local maxima (ends one-sided), best few refined
+        left = np.concatenate([[-np.inf], G[:-1]])
+        right = np.concatenate([G[1:], [-np.inf]])
+        loc = np.flatnonzero((G >= left) & (G >= right))
+        loc = loc[np.argsort(-G[loc])][:n_refine]
+        for k in loc:
+            cands = [(G[k], S[k])]
+            lo, hi = S[max(k - 1, 0)], S[min(k + 1, S.size - 1)]
+            if hi > lo:
+                # local coordinate u in [0, 1]: Brent's tolerance sqrt(eps)*|u| is then
+                # relative to the bracket, not to omega (a sharp peak at large omega)
+                span = hi - lo
+                r = minimize_scalar(lambda u: -float(h.mag(np.array([lo + u * span]))[0]),
+                                    bounds=(0.0, 1.0), method="bounded",
+                                    options={"xatol": 1e-12, "maxiter": 500})
+                if np.isfinite(r.fun):
+                    cands.append((-r.fun, float(min(max(lo + r.x * span, lo), hi))))
+            for g, wv in cands:
+                if g > best_g:
+                    best_g, best_w = float(g), float(wv)
+    if best_g < 0:
+        res.status, res.reason = "uncertain", "no finite sample"
+        return res
+    res.peak, res.omega = best_g, best_w
+    _, T = h(np.array([best_w if best_w > 0 else lower or wmax * 1e-12]), terms=True)
+    res.scale = float(T[0])
+    if h.max_correction > 1e-6:
+        res.status, res.reason = "uncertain", (f"direct solves ill-conditioned (refinement "
+                                               f"changed x by {h.max_correction:.1e})")
+    return res
+
+
+# ======================================================================= judging ===
+@dataclass
+class Verdict:
+    ok: bool
+    cls: str = ""              # failure class ("" when ok, "skip" when undecided)
+    detail: str = ""
+
+
+_CAUSE = re.compile(r"undamped|not statically supported|unsupported|infinite", re.I)
+_NUM = re.compile(r"[-+]?\d[\d.]*(e[-+]?\d+)?", re.I)
+
+
+def _messages(record):
+    return [str(w.message) for w in record if issubclass(w.category, Warning)]
+
+
+def _names_mode(msgs, freqs, rtol=1e-6):
+    """A warning names an undamped mode at one of ``freqs`` (rad/s)."""
+    for m in msgs:
+        if not re.search(r"undamped", m, re.I):
+            continue
+        mm = re.search(r"at ([-+]?[\d.]+(?:e[-+]?\d+)?) rad/s", m)
+        if mm is None:
+            return True                       # names the mode without a frequency
+        w = float(mm.group(1))
+        if any(abs(w - f) <= max(rtol * f, 1e-5 * f, 1e-12) for f in freqs):
+            return True
+    return False
+
+
+def _tol(ref):
+    return RTOL * ref.peak + 1e-11 * ref.scale
+
+
+def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False):
+    """Compare one package result ``got = (peak, omega)`` (or exception) with ``ref``.
+
+    ``grid``: the result is one point of a map, whose single warning names only the first
+    infinite point; any warning naming an undamped mode then counts.
+    """
+    if ref.status == "uncertain":
+        return Verdict(True, "skip", ref.reason)
+    if exc is not None:
+        text = f"{type(exc).__name__}: {exc}"
+        if not isinstance(exc, np.linalg.LinAlgError) and _CAUSE.search(str(exc)):
+            if ref.status == "inf" or ref.near_undamped:
+                return Verdict(True)
+        why = "reference inf" if ref.status == "inf" else f"reference finite {ref.peak:.6g}"
+        return Verdict(False, f"raises {type(exc).__name__}", f"{text[:200]} ({why})")
+    peak, omega = got
+    if ref.status == "inf":
+        if peak == math.inf:
+            freqs = ref.undamped or [ref.omega]
+            if grid and any(_CAUSE.search(m) for m in msgs):
+                return Verdict(True)
+            if _names_mode(msgs, freqs) or (ref.omega == 0 and any(
+                    re.search(r"undamped mode at 0 rad|not statically supported|unsupported",
+                              m, re.I) for m in msgs)):
+                return Verdict(True)
+            if any(_CAUSE.search(m) for m in msgs):
+                return Verdict(False, "inf with a warning naming another mode",
+                               f"ref: {ref.reason}; warnings: {msgs}")
+            return Verdict(False, "inf without a warning", ref.reason)
+        return Verdict(False, "finite where the reference is inf",
+                       f"got {peak!r} at {omega!r}; ref: {ref.reason}")
+    # reference finite
+    where = ("w=0" if ref.omega == 0 else "w=omega_min" if ref.omega == wmin
+             else "w=omega_max" if ref.omega == wmax else "interior")
+    if not np.isfinite(peak):
+        if peak == math.inf and ref.near_undamped and (
+                _names_mode(msgs, ref.near_undamped)
+                or (grid and any(_CAUSE.search(m) for m in msgs))):
+            return Verdict(True)
+        return Verdict(False, f"{peak!r} where the reference is finite (peak at {where})",
+                       f"ref {ref.peak:.10g} at {ref.omega:.10g} rad/s; warnings: "
+                       f"{[m[:120] for m in msgs]}")
+    err = abs(peak - ref.peak)
+    if err > _tol(ref):
+        kind = "too small" if peak < ref.peak else "too large"
+        return Verdict(False, f"peak {kind} (reference peak at {where})",
+                       f"got {peak:.10g} at {omega:.10g}, ref {ref.peak:.10g} at "
+                       f"{ref.omega:.10g} rad/s (rel err {err / max(ref.peak, 1e-300):.2e})")
+    if not (wmin <= omega <= wmax):
+        return Verdict(False, "omega outside the interval", f"omega {omega!r}")
+    if omega == 0 and ref.static_singular:
+        g = ref.static_limit
+    else:
+        g = float(ref.h.mag(np.array([omega]))[0])
+    if not (abs(g - ref.peak) <= 2 * _tol(ref)):
+        return Verdict(False, "omega does not attain the peak",
+                       f"|H({omega:.10g})| = {g:.10g}, peak {ref.peak:.10g} at {ref.omega:.10g}")
+    if any(re.search(r"infinite", m, re.I) for m in msgs):
+        return Verdict(False, "finite right peak but a warning says infinite", msgs[0][:200])
+    return Verdict(True)
+
+
+def call_frf_peak(model, inp, out, wmin, wmax):
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        try:
+            got = hc.frf_peak(model, input=inp, output=out, omega_max=wmax, omega_min=wmin)
+            exc = None
+        except Exception as e:  # noqa: BLE001 - the harness classifies every failure
+            got, exc = None, e
+    return got, exc, _messages(rec)
+
+
+def judge_case(spec, inp, out, wmin, wmax, system=False):
+    """Reference vs ``hc.frf_peak`` for one case; ``system=True`` uses ``model.system()``."""
+    model = spec.build() if isinstance(spec, VehicleSpec) else spec
+    ref = reference_peak(model.matrices(), inp, out, wmin, wmax)
+    if system:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            model = model.system()
+    got, exc, msgs = call_frf_peak(model, inp, out, wmin, wmax)
+    v = judge_values(ref, wmin, wmax, got, exc, msgs)
+    v.detail = f"{v.detail}\n  case: frf_peak({spec!r}, input={inp!r}, output={out!r}, " \
+               f"omega_max={wmax!r}, omega_min={wmin!r})"
+    return v, ref, got
+
+
+def case_code(spec, inp, out, wmin, wmax, system=False):
+    model = f"{spec!r}.system()" if system else repr(spec)
+    return (f"import halfcar_isd as hc\nmodel = {model}\nprint(hc.frf_peak(model, "
+            f"input={inp!r}, output={out!r}, omega_max={wmax!r}, omega_min={wmin!r}))")
+
+
+def assert_case(spec, inp, out, wmin, wmax, system=False):
+    note(case_code(spec, inp, out, wmin, wmax, system))
+    v, ref, got = judge_case(spec, inp, out, wmin, wmax, system)
+    if v.cls == "skip":
+        assume(False)
+    assert v.ok, f"[{v.cls}] {v.detail}"
+
+
+# ====================================================== the reference is trustworthy ===
+def sdof(m, c, k):
+    a = lambda v: np.array([[float(v)]])  # noqa: E731
+    return MCK(M=a(m), C=a(c), K=a(k), Bk=a(1), Bc=a(0), Cd=a(1), Cv=a(0), Ca=a(0),
+               Dd=a(0), Dv=a(0), dofs=("x",), inputs=("F",), outputs=("x",))
+
+
+@pytest.mark.parametrize("zeta", [1e-4, 3e-4, 1e-3, 0.01, 0.05, 0.2, 0.5, 0.7])
+@pytest.mark.parametrize("wn", [1e-2, 1.0, 37.0, 1e4])
+def test_reference_sdof_closed_form(zeta, wn):
+    m = 3.0
+    k = m * wn**2
+    c = 2 * zeta * m * wn
+    exact = 1 / (2 * zeta * math.sqrt(1 - zeta**2)) / k
+    w_exact = wn * math.sqrt(1 - 2 * zeta**2)
+    for wmax in (10 * wn, 1e6 * wn):
+        ref = reference_peak(sdof(m, c, k), "F", "x", 0.0, wmax)
+        assert ref.status == "finite"
+        assert abs(ref.peak - exact) <= 1e-9 * exact, (ref.peak, exact)
+        assert abs(ref.omega - w_exact) <= 1e-4 * wn
+    if zeta > 0.5:
+        return
+    # the peak at the upper end when the resonance is outside
+    wmax = 0.5 * wn
+    ref = reference_peak(sdof(m, c, k), "F", "x", 0.0, wmax)
+    val = 1 / abs(k - m * wmax**2 + 1j * c * wmax)
+    assert ref.omega == wmax and abs(ref.peak - val) <= 1e-12 * val
+
+
+@pytest.mark.parametrize("zeta", [0.71, 2.0, 1e3])
+def test_reference_sdof_overdamped_peak_is_static(zeta):
+    ref = reference_peak(sdof(1.0, 2 * zeta, 1.0), "F", "x", 0.0, 1e3)
+    assert ref.status == "finite" and ref.omega == 0.0 and abs(ref.peak - 1.0) <= 1e-14
+
+
+def test_reference_sdof_interval_away_from_zero():
+    # [omega_min, omega_max] above the resonance: the peak is at omega_min
+    ref = reference_peak(sdof(1.0, 0.02, 1.0), "F", "x", 2.0, 5.0)
+    assert ref.omega == 2.0 and abs(ref.peak - 1 / abs(1 - 4 + 0.04j)) <= 1e-14
+
+
+def test_reference_undamped_and_nearly_undamped():
+    ref = reference_peak(sdof(2.0, 0.0, 8.0), "F", "x", 0.0, 10.0)
+    assert ref.status == "inf" and abs(ref.omega - 2.0) <= 1e-12
+    ref = reference_peak(sdof(2.0, 0.0, 8.0), "F", "x", 0.0, 1.0)    # mode outside
+    assert ref.status == "finite" and abs(ref.peak - 1 / 6.0) <= 1e-15
+    zeta = 1e-10
+    ref = reference_peak(sdof(2.0, 2 * zeta * 2.0 * 2.0, 8.0), "F", "x", 0.0, 10.0)
+    exact = 1 / (2 * zeta * math.sqrt(1 - zeta**2)) / 8.0
+    assert ref.status == "finite" and ref.near_undamped
+    assert abs(ref.peak - exact) <= 1e-6 * exact
+
+
+def test_reference_static_cases():
+    # a slow real pole is not an undamped mode: static compliance 1/k + 1/kt
+    car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(1e-5) | hc.Damper(1100))
+    ref = reference_peak(car.matrices(), "F_s", "zs", 0.0, 50.0)
+    assert ref.status == "finite" and ref.omega == 0.0
+    assert abs(ref.peak - (1 / 1e-5 + 1 / 200e3)) <= 1e-9 * ref.peak
+    # unsupported body: the static compliance is infinite
+    with pytest.warns(RuntimeWarning, match="not statically supported"):
+        car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(2e4) + hc.Damper(1e3))
+    assert reference_peak(car.matrices(), "F_s", "zs", 0.0, 50.0).status == "inf"
+    assert reference_peak(car.matrices(), "F_s", "zs", 0.1, 50.0).status == "finite"
+    # a creeping strut node (no stiffness) with a supported body: finite static limit
+    st_ = (hc.Spring(22e3) | hc.Damper(1100)) | (hc.Inerter(100) + hc.Damper(800)
+                                                 + hc.Spring(1e4))
+    ref = reference_peak(hc.QuarterCar(hc.QuarterCarParams(), st_).matrices(), "F_s", "zs",
+                         0.0, 1e-3)
+    assert ref.status == "finite" and ref.static_singular
+    assert abs(ref.static_limit - (1 / 22e3 + 1 / 200e3)) <= 1e-10 * ref.peak
+
+
+def test_reference_agrees_with_brute_force_on_the_paper_model():
+    model = hc.paper_model(k1=30e3, b=120.0, c=900.0, lf=1.1, lr=1.4, js=1200.0)
+    mck = model.matrices()
+    for inp, out in [("F_s", "zs"), ("zr_f", "body_acc"), ("M_s", "theta"), ("zr_r", "tire_f")]:
+        ref = reference_peak(mck, inp, out, 0.0, 200.0)
+        w = np.linspace(0.0, 200.0, 400001)
+        H = mck.frf(w, inp, out)[:, 0, 0]
+        k = int(np.argmax(np.abs(H)))
+        brute = minimize_scalar(lambda x: -abs(mck.frf([x], inp, out)[0, 0, 0]),
+                                bounds=(w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]),
+                                method="bounded", options={"xatol": 1e-12})
+        assert ref.status == "finite"
+        assert abs(ref.peak - max(-brute.fun, abs(H[k]))) <= 1e-10 * ref.peak
+
+
+# ==================================================================== known reproducers ===
+ST_SINGULAR_M = ((hc.Spring(22e3) | hc.Damper(1100))
+                 | (hc.Inerter(100) + hc.Damper(800) + hc.Spring(1e4)))
+
+
+def _ref(model, inp="F_s", out="zs", wmax=50.0, wmin=0.0):
+    return reference_peak(model.matrices(), inp, out, wmin, wmax)
+
+
+def _close(a, b, rtol=RTOL):
+    return abs(a - b) <= rtol * abs(b)
+
+
+def test_singular_mass_quarter_car_equals_system_and_reference():
+    car = hc.QuarterCar(hc.QuarterCarParams(), ST_SINGULAR_M)
+    ref = _ref(car)
+    sys_peak, sys_w = hc.frf_peak(car.system())
+    assert ref.status == "finite" and _close(sys_peak, ref.peak)
+    peak, w = hc.frf_peak(car)
+    assert _close(peak, ref.peak) and _close(peak, sys_peak)
+
+
+def test_singular_mass_half_car_equals_reference():
+    car = hc.HalfCar(hc.HalfCarParams(), ST_SINGULAR_M, ST_SINGULAR_M)
+    for inp, out in [("F_s", "zs"), ("zr_f", "body_acc"), ("M_s", "theta")]:
+        ref = _ref(car, inp, out)
+        peak, _ = hc.frf_peak(car, inp, out)
+        assert _close(peak, ref.peak), (inp, out, peak, ref.peak)
+
+
+def test_singular_mass_response_map_equals_reference():
+    def build(k, c):
+        return hc.QuarterCar(hc.QuarterCarParams(), (hc.Spring(k) | hc.Damper(1100))
+                             | (hc.Inerter(100) + hc.Damper(c) + hc.Spring(1e4)))
+
+    ks, cs = np.array([1.5e4, 22e3, 4e4]), np.array([300.0, 800.0, 2000.0])
+    m = hc.response_map(build, x=("k", ks), y=("c", cs))
+    for i, c in enumerate(cs):
+        for j, k in enumerate(ks):
+            ref = _ref(build(float(k), float(c)))
+            assert _close(m.peak[i, j], ref.peak), (k, c, m.peak[i, j], ref.peak)
+
+
+def test_paper_model_wide_interval_keeps_the_resonance():
+    model = hc.paper_model()
+    ref = _ref(model, wmax=1e10)
+    assert abs(ref.peak - 1.0791e-4) <= 1e-3 * 1.0791e-4 and abs(ref.omega - 5.255) < 0.01
+    peak, w = hc.frf_peak(model, omega_max=1e10)
+    assert _close(peak, ref.peak) and abs(w - ref.omega) < 1e-3 * ref.omega
+
+
+def test_paper_model_body_acc_up_to_1e12():
+    model = hc.paper_model()
+    ref = _ref(model, "zr_f", "body_acc", wmax=1e12)
+    assert ref.status == "finite" and ref.peak > 100.0
+    peak, _ = hc.frf_peak(model, "zr_f", "body_acc", omega_max=1e12)
+    assert _close(peak, ref.peak), (peak, ref.peak)
+
+
+def test_paper_response_map_omega_max_1e9_has_no_zero_points():
+    k1 = np.linspace(20e3, 100e3, 21)
+    b = np.linspace(20.0, 220.0, 21)
+    m = hc.response_map(hc.paper_model, x=("k1", k1), y=("b", b), fixed={"c": 1100.0},
+                        omega_max=1e9)
+    assert np.count_nonzero(m.peak == 0.0) == 0
+    bad = []
+    for i in range(0, 21, 5):
+        for j in range(0, 21, 5):
+            ref = _ref(hc.paper_model(k1=k1[j], b=b[i], c=1100.0), wmax=1e9)
+            if not _close(m.peak[i, j], ref.peak):
+                bad.append((k1[j], b[i], m.peak[i, j], ref.peak))
+    assert not bad, bad
+
+
+def test_stiff_damper_is_a_lightly_damped_mode_not_inf():
+    car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(22e3) | hc.Damper(1e9))
+    ref = _ref(car)
+    assert ref.status == "finite" and not ref.near_undamped
+    assert 0.7 < ref.peak < 0.76 and abs(ref.omega - 22.36) < 0.01
+    peak, w = hc.frf_peak(car)
+    assert _close(peak, ref.peak), (peak, w, ref.peak, ref.omega)
+
+
+def test_soft_spring_slow_real_pole_gives_the_static_value():
+    car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(1e-5) | hc.Damper(1100))
+    ref = _ref(car)
+    assert ref.status == "finite" and ref.omega == 0.0
+    assert _close(ref.peak, 1 / 1e-5 + 1 / 200e3, 1e-9)
+    peak, w = hc.frf_peak(car)
+    assert _close(peak, ref.peak), (peak, w)
+
+
+def test_conventional_map_over_six_decades_matches_reference():
+    ks, cs = np.geomspace(1e2, 1e8, 25), np.geomspace(1e1, 1e7, 25)
+
+    def build(k, c):
+        return hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(k) | hc.Damper(c))
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = hc.response_map(build, x=("k", ks), y=("c", cs))
+    bad = []
+    for i, c in enumerate(cs):
+        for j, k in enumerate(ks):
+            ref = _ref(build(float(k), float(c)))
+            if ref.status == "uncertain":
+                continue
+            got = m.peak[i, j]
+            if ref.status == "inf" or ref.near_undamped:
+                if np.isinf(got) or _close(got, ref.peak):
+                    continue
+            if not (np.isfinite(got) and _close(got, ref.peak)):
+                bad.append((k, c, got, ref.peak))
+    assert not bad, f"{len(bad)} of {ks.size * cs.size} points differ, e.g. {bad[:3]}"
+
+
+def test_omega_max_string_raises_type_error():
+    with pytest.raises(TypeError, match="omega_max"):
+        hc.frf_peak(hc.paper_model(), omega_max="50")
+
+
+def test_admittance_at_huge_omega_is_not_nan():
+    m = hc.paper_model()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            Zi = hc.admittance_matrix(m, [1e300])
+    except (ValueError, OverflowError, FloatingPointError, RuntimeWarning) as err:
+        assert re.search(r"omega|overflow|large", str(err), re.I), err
+        return
+    Zi = np.asarray(Zi)
+    assert np.all(np.isfinite(Zi)), "admittance_matrix returned non-finite values"
+    assert np.abs(Zi).max() <= 1e-290          # |Z^-1| ~ 1/(w^2 m) underflows to 0
+
+
+def test_bool_grid_raises_type_error():
+    with pytest.raises(TypeError):
+        hc.response_map(hc.paper_model, x=("k1", [True, False]), y=("b", [100.0, 200.0]))
+
+
+# ============================================================ hypothesis differential ===
+@harness_settings(120)
+@given(spec=quarter_car_specs(), data=st.data())
+def test_frf_peak_quarter_cars(spec, data):
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    assert_case(spec, inp, out, wmin, wmax)
+
+
+@harness_settings(80)
+@given(spec=half_car_specs(), data=st.data())
+def test_frf_peak_half_cars(spec, data):
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    assert_case(spec, inp, out, wmin, wmax)
+
+
+@harness_settings(40)
+@given(spec=half_car_specs(params=st.just({})), data=st.data())
+def test_frf_peak_paper_half_car_random_struts(spec, data):
+    """The paper's js = ms lf lr car (repeated eigenvalues when both struts are equal)."""
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    assert_case(spec, inp, out, wmin, wmax)
+
+
+@harness_settings(25)
+@given(spec=vehicle_specs(max_leaves=12), data=st.data())
+def test_frf_peak_state_space_path(spec, data):
+    """``frf_peak(model.system())`` (block interconnection) against the same reference."""
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    E = model.rate_feedthrough()
+    assume(E[model.outputs.index(out), model.inputs.index(inp)] == 0)
+    wmin, wmax = data.draw(omega_ranges(hi=1e5), label="omega")
+    assert_case(spec, inp, out, wmin, wmax, system=True)
+
+
+def _map_case(spec, i, j, fx, fy):
+    """Builder sweeping leaves i and j of the (first) strut, and the scalar models."""
+    strut = spec.struts[0]
+    vals = [leaf.value for leaf in strut.leaves()]
+
+    def build(x, y):
+        v = list(vals)
+        v[i], v[j] = x, y
+        s = rebuild(strut, v)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if spec.kind == "quarter":
+                return hc.QuarterCar(hc.QuarterCarParams(**spec.params), s)
+            return hc.HalfCar(hc.HalfCarParams(**spec.params), s, s)
+
+    return build, vals[i] * np.asarray(fx), vals[j] * np.asarray(fy)
+
+
+@harness_settings(20)
+@given(spec=st.one_of(quarter_car_specs(struts(12)),
+                      half_car_specs(struts(8), max_leaves=8).map(
+                          lambda s: VehicleSpec("half", s.params, (s.struts[0],) * 2))),
+       data=st.data())
+def test_response_map_points_equal_reference(spec, data):
+    strut = spec.struts[0]
+    vals = [leaf.value for leaf in strut.leaves()]
+    nz = [k for k, v in enumerate(vals) if v > 0]
+    assume(len(nz) >= 2)
+    i, j = data.draw(st.permutations(nz), label="swept leaves")[:2]
+    fx = data.draw(st.sampled_from([(0.1, 1.0, 10.0), (0.5, 1.0), (1e-3, 1.0, 1e3)]))
+    fy = data.draw(st.sampled_from([(0.3, 1.0, 3.0), (1.0, 100.0)]))
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    build, xs, ys = _map_case(spec, i, j, fx, fy)
+    note(f"spec={spec!r}\nswept leaves {i}, {j}: x={xs.tolist()}, y={ys.tolist()}")
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        try:
+            m = hc.response_map(build, x=("x", xs), y=("y", ys), input=inp, output=out,
+                                omega_max=wmax, omega_min=wmin)
+            exc = None
+        except Exception as e:  # noqa: BLE001
+            exc = e
+    msgs = _messages(rec)
+    fails, skipped = [], 0
+    for a, yv in enumerate(ys):
+        for b, xv in enumerate(xs):
+            ref = reference_peak(build(float(xv), float(yv)).matrices(), inp, out, wmin, wmax)
+            got = None if exc else (float(m.peak[a, b]), float(m.omega_peak[a, b]))
+            v = judge_values(ref, wmin, wmax, got, exc, msgs, grid=True)
+            if v.cls == "skip":
+                skipped += 1
+            elif not v.ok:
+                fails.append(f"x={xv!r}, y={yv!r}: [{v.cls}] {v.detail}")
+    assume(skipped < xs.size * ys.size)
+    assert not fails, "\n".join(fails[:4])
+
+
+@harness_settings(30)
+@given(k=element_value("k", zero=False), c=element_value("c", zero=False),
+       params=st.one_of(st.just({}), quarter_car_params()), data=st.data())
+def test_frf_peak_conventional_strut_all_channels(k, c, params, data):
+    """Two-element struts ``k | c`` over the full value ranges: slow real poles, stiff
+    dampers (lightly damped locked modes), soft springs."""
+    spec = VehicleSpec("quarter", params, (hc.Spring(k) | hc.Damper(c),))
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    assert_case(spec, inp, out, wmin, wmax)

@@ -14,11 +14,18 @@ Time step
     sample time divided by :math:`m = \max(10, \lceil \Delta t_{road} / \Delta t \rceil)`,
     so that the front road samples fall on the time grid and each linear segment of
     the road is resolved by at least 10 steps.
+
+Memory
+    A run of :math:`N = T/\Delta t + 1` samples holds time, inputs, outputs and states:
+    :math:`8N(1 + n_u + n_y + n_x)` bytes. Above :data:`MAX_MEMORY` (or the
+    ``max_memory`` argument) :func:`road_response` raises before allocating anything.
+    Very stiff tires make :math:`f_{max}` (and so :math:`N`) large.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass
 
@@ -27,7 +34,44 @@ import numpy as np
 from ._validate import check_value
 from .road import Profile, Road, WhiteNoiseRoad
 
-__all__ = ["default_dt", "rms", "road_response"]
+__all__ = ["MAX_MEMORY", "default_dt", "rms", "road_response"]
+
+#: Largest memory (bytes) of a :func:`road_response` run without an explicit
+#: ``max_memory``: 2 GiB.
+MAX_MEMORY = 2 * 2**30
+
+
+def _show(value):
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _check_scalar(label, value, unit, *, positive=False):
+    """A finite real scalar; ``TypeError`` for arrays, bools, strings and None."""
+    try:
+        ndim = np.ndim(value)
+    except (TypeError, ValueError):  # ragged sequences
+        ndim = None
+    if ndim != 0 or isinstance(value, (str, bytes)):
+        raise TypeError(f"{label} must be a single real number in {unit}; got {_show(value)}")
+    return check_value(label, value, unit, positive=positive)
+
+
+def _check_bool(label, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{label} must be True or False; got {_show(value)}")
+    return bool(value)
+
+
+def _check_seed(seed):
+    if seed is None or isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral):
+        raise TypeError("seed must be None, a non-negative integer or a "
+                        f"numpy.random.Generator; got {_show(seed)}")
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer; got {seed}")
+    return int(seed)
 
 
 @dataclass(frozen=True)
@@ -53,6 +97,48 @@ class _RoadPlant:
         return bool(np.any(self.E[:, self.road_cols]))
 
 
+def _road_inputs(names, model, wheelbase):
+    """``(front, rear, L)`` from input names (road inputs start with ``zr``).
+
+    ``wheelbase`` (m) is needed for a bare system with two road inputs; for a model it
+    must agree with ``params.lf + params.lr`` if given; with one road input it must be
+    ``None``.
+    """
+    names = list(names)
+    road = [i for i, n in enumerate(names) if n.startswith("zr")]
+    if len(road) == 1:
+        if wheelbase is not None:
+            raise ValueError(f"wheelbase applies only to systems with two road inputs "
+                             f"('zr_f', 'zr_r'); this one has one ({names[road[0]]!r}); got "
+                             f"wheelbase={_show(wheelbase)}")
+        return road[0], None, 0.0
+    if len(road) == 2:
+        try:
+            front, rear = names.index("zr_f"), names.index("zr_r")
+        except ValueError:
+            raise ValueError(
+                f"a system with two road inputs must name them 'zr_f' and 'zr_r'; got "
+                f"{[names[i] for i in road]}"
+            ) from None
+        params = getattr(model, "params", None)
+        own = (float(params.lf) + float(params.lr)
+               if params is not None and hasattr(params, "lf") else None)
+        if wheelbase is None:
+            if own is None:
+                raise TypeError(
+                    "a bare StateSpace with inputs zr_f, zr_r needs wheelbase=lf+lr (m)"
+                )
+            wheelbase = own
+        wheelbase = _check_scalar("wheelbase lf+lr", wheelbase, "m", positive=True)
+        if own is not None and abs(wheelbase - own) > 1e-12 * own:
+            raise ValueError(f"wheelbase = {wheelbase:g} m contradicts the model's "
+                             f"lf + lr = {own:g} m (leave wheelbase out for models)")
+        return front, rear, wheelbase
+    raise ValueError(
+        f"the system must have one road input 'zr' or two 'zr_f', 'zr_r'; inputs: {names}"
+    )
+
+
 def _road_plant(model, wheelbase=None):
     """Identify the road inputs (names starting with ``zr``) of a model or system."""
     import control as ct
@@ -70,30 +156,8 @@ def _road_plant(model, wheelbase=None):
             f"model must be a vehicle model with .system() or a control.StateSpace; "
             f"got {type(model).__name__}"
         )
-    names = list(sys.input_labels)
-    road = [i for i, n in enumerate(names) if n.startswith("zr")]
-    if len(road) == 1:
-        return _RoadPlant(sys, road[0], None, 0.0, E)
-    if len(road) == 2:
-        try:
-            front, rear = names.index("zr_f"), names.index("zr_r")
-        except ValueError:
-            raise ValueError(
-                f"a system with two road inputs must name them 'zr_f' and 'zr_r'; got "
-                f"{[names[i] for i in road]}"
-            ) from None
-        if wheelbase is None:
-            params = getattr(model, "params", None)
-            if params is None or not hasattr(params, "lf"):
-                raise TypeError(
-                    "a bare StateSpace with inputs zr_f, zr_r needs wheelbase=lf+lr (m)"
-                )
-            wheelbase = float(params.lf) + float(params.lr)
-        wheelbase = check_value("wheelbase lf+lr", wheelbase, "m", positive=True)
-        return _RoadPlant(sys, front, rear, wheelbase, E)
-    raise ValueError(
-        f"the system must have one road input 'zr' or two 'zr_f', 'zr_r'; inputs: {names}"
-    )
+    front, rear, L = _road_inputs(sys.input_labels, model, wheelbase)
+    return _RoadPlant(sys, front, rear, L, E)
 
 
 def _fastest_mode_hz(sys):
@@ -134,12 +198,110 @@ def _check_dt(dt, sys):
         warnings.warn(
             f"time step dt = {dt:g} s does not resolve the fastest mode ({fmax:.3g} Hz): "
             f"use dt <= {1 / (10 * fmax):.3g} s (1/(10 f_max)) for accurate responses",
-            stacklevel=3,
+            stacklevel=4,
         )
 
 
+# ------------------------------------------------------------- road_response, in steps
+
+
+@dataclass(frozen=True)
+class _RunArgs:
+    speed: float            # m/s
+    duration: float         # s
+    dt: float | None        # s (None: default)
+    seed: object
+    warn: bool
+    max_memory: float       # bytes
+
+
+def _check_run_arguments(road, speed, duration, seed, dt, warn, max_memory):
+    if not isinstance(road, (Road, Profile)):
+        raise TypeError(f"road must be a Road or a Profile; got {type(road).__name__}")
+    v = _check_scalar("speed", speed, "m/s", positive=True)
+    T = _check_scalar("duration", duration, "s", positive=True)
+    if dt is not None:
+        dt = _check_scalar("time step dt", dt, "s", positive=True)
+    max_memory = MAX_MEMORY if max_memory is None else _check_scalar(
+        "max_memory", max_memory, "bytes", positive=True)
+    return _RunArgs(v, T, dt, _check_seed(seed), _check_bool("warn", warn), max_memory)
+
+
+def _time_grid(sys, road, args):
+    r"""Uniform time grid :math:`t_k = kT/(N-1)` with a step at most the chosen ``dt``."""
+    dt = args.dt
+    if dt is None:
+        dt = default_dt(sys)
+        if isinstance(road, WhiteNoiseRoad):
+            dt = road.dt / max(10, math.ceil(road.dt / dt - 1e-9))
+    else:
+        _check_dt(dt, sys)
+    n = math.ceil(args.duration / dt - 1e-9) + 1
+    return n, args.duration / (n - 1)
+
+
+def _check_memory(sys, n, dt, args):
+    r"""Refuse runs whose arrays need more than ``max_memory`` bytes (module docstring)."""
+    per_sample = 8 * (1 + sys.ninputs + sys.noutputs + sys.nstates)
+    need = n * per_sample
+    if need > args.max_memory:
+        longest = args.max_memory / per_sample * dt
+        raise ValueError(
+            f"road_response would need about {need / 2**30:.3g} GiB ({n} samples of dt = "
+            f"{dt:.3g} s x ({sys.ninputs} inputs + {sys.noutputs} outputs + {sys.nstates} "
+            f"states + time) x 8 bytes), more than max_memory = {args.max_memory / 2**30:.3g} "
+            f"GiB: use a shorter duration (<= {longest:.3g} s at this dt), a larger dt, or "
+            "a model with fewer outputs/states (very stiff tires force a small default dt), "
+            "or raise max_memory"
+        )
+
+
+def _road_samples(sys, plant, road, args, n, dt):
+    """Input array (inputs x samples): the profile at ``x = vt`` and ``x = vt - L``."""
+    v, T, L = args.speed, args.duration, plant.wheelbase
+    if isinstance(road, Road):
+        profile = road.profile(v * T + L + 2 * v * dt, seed=args.seed, start=-L - v * dt,
+                               speed=v)
+    else:
+        profile = road
+    U = np.zeros((sys.ninputs, n))
+    U[plant.front] = profile.sample(0.0, v * dt, n)
+    if plant.rear is not None:
+        U[plant.rear] = profile.sample(-L, v * dt, n)
+    return U
+
+
+def _initial_state(sys, u0, initial_state):
+    r"""``'static'``: :math:`x_0 = -A^{-1}Bu(0)`; ``'zero'``; or a state vector."""
+    if isinstance(initial_state, str):
+        if initial_state == "static":
+            return -np.linalg.solve(np.asarray(sys.A, dtype=float), sys.B @ u0)
+        if initial_state == "zero":
+            return np.zeros(sys.nstates)
+        raise ValueError(
+            f"initial_state must be 'static', 'zero' or an array; got {initial_state!r}"
+        )
+    try:
+        x0 = np.asarray(initial_state, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"initial_state must be 'static', 'zero' or an array of "
+                        f"{sys.nstates} states; got {_show(initial_state)}") from None
+    if isinstance(initial_state, (bool, np.bool_)) or x0.shape != (sys.nstates,):
+        raise ValueError(f"initial_state must be 'static', 'zero' or an array of shape "
+                         f"({sys.nstates},) (the system's states); got {_show(initial_state)}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"initial_state must be finite; got {_show(initial_state)}")
+    return x0
+
+
+def _add_rate_terms(resp, plant, U, t):
+    r"""Damped tires: add :math:`E\dot z_r` (second-order slope of the sampled road)."""
+    if plant.has_rate_terms:
+        resp.y[...] = resp.y + (plant.E @ np.gradient(U, t, axis=1)).reshape(resp.y.shape)
+
+
 def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase=None,
-                  initial_state="static", warn=True):
+                  initial_state="static", warn=True, max_memory=None):
     r"""Time response of a vehicle driving over a road, by :func:`control.forced_response`.
 
     The road profile is sampled at :math:`x = v t` (front) and :math:`x = v t - L`
@@ -149,6 +311,9 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     outputs also get the road-velocity term :math:`E\dot z_r` that the state-space
     system cannot hold (``model.rate_feedthrough()``), from the slope of the sampled
     road (second-order central differences).
+
+    Steps: argument checking, time grid, memory check, road sampling, initial state,
+    simulation, rate terms.
 
     Parameters
     ----------
@@ -161,11 +326,11 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
         ready-made :class:`~halfcar_isd.road.Profile` (e.g. measured data), which must
         cover that interval.
     speed : float
-        Vehicle speed :math:`v`, m/s (> 0).
+        Vehicle speed :math:`v`, m/s (a real scalar > 0).
     duration : float
         Simulated time :math:`T`, s (> 0).
-    seed : int, optional
-        Seed of the random road realisation.
+    seed : int or numpy.random.Generator, optional
+        Seed of the random road realisation (non-negative integer).
     dt : float, optional
         Time step, s. Default :func:`default_dt` (20 samples per period of the fastest
         mode); for a white-noise road ``road.dt/m`` with ``m >= 10`` (module docstring).
@@ -176,9 +341,12 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     initial_state : {'static', 'zero'} or array_like
         ``'static'`` (default): the static equilibrium on the initial road heights,
         :math:`x_0 = -A^{-1} B u(0)`, which removes most of the start transient;
-        ``'zero'``: all states zero.
+        ``'zero'``: all states zero; or a vector of the system's states.
     warn : bool
         Emit the white-noise-road warning (tire-load RMS depends on the sample rate).
+    max_memory : float, optional
+        Memory budget of the run in bytes (default :data:`MAX_MEMORY`, 2 GiB), see
+        the module docstring.
 
     Returns
     -------
@@ -188,8 +356,11 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
 
     Raises
     ------
+    TypeError
+        Arguments of the wrong type (e.g. an array speed).
     ValueError
-        Non-positive speed or duration, or a profile shorter than the run.
+        Non-positive speed or duration, a profile shorter than the run, or a run
+        larger than ``max_memory``.
 
     Examples
     --------
@@ -205,53 +376,24 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     """
     import control as ct
 
+    args = _check_run_arguments(road, speed, duration, seed, dt, warn, max_memory)
     plant = _road_plant(model, wheelbase)
     sys = plant.sys
-    v = check_value("speed", speed, "m/s", positive=True)
-    T = check_value("duration", duration, "s", positive=True)
-    if not isinstance(road, (Road, Profile)):
-        raise TypeError(f"road must be a Road or a Profile; got {type(road).__name__}")
-    if dt is None:
-        dt = default_dt(sys)
-        if isinstance(road, WhiteNoiseRoad):
-            dt = road.dt / max(10, math.ceil(road.dt / dt - 1e-9))
-    else:
-        dt = check_value("time step dt", dt, "s", positive=True)
-        _check_dt(dt, sys)
-    if isinstance(road, WhiteNoiseRoad) and warn:
+    n, dt = _time_grid(sys, road, args)
+    _check_memory(sys, n, dt, args)
+    if isinstance(road, WhiteNoiseRoad) and args.warn:
         warnings.warn(
             "white-noise displacement road: its spectrum decays only as f^-4 and reaches the "
             "tire load directly, so the tire-load RMS depends on the road sample time "
             f"(dt = {road.dt:g} s); body responses depend on std^2*dt",
             stacklevel=2,
         )
-    n = math.ceil(T / dt - 1e-9) + 1
-    dt = T / (n - 1)
-    t = np.linspace(0.0, T, n)
-    L = plant.wheelbase
-    if isinstance(road, Road):
-        profile = road.profile(v * T + L + 2 * v * dt, seed=seed, start=-L - v * dt, speed=v)
-    else:
-        profile = road
-    U = np.zeros((sys.ninputs, n))
-    U[plant.front] = profile.sample(0.0, v * dt, n)
-    if plant.rear is not None:
-        U[plant.rear] = profile.sample(-L, v * dt, n)
-    if isinstance(initial_state, str):
-        if initial_state == "static":
-            x0 = -np.linalg.solve(np.asarray(sys.A, dtype=float), sys.B @ U[:, 0])
-        elif initial_state == "zero":
-            x0 = np.zeros(sys.nstates)
-        else:
-            raise ValueError(
-                f"initial_state must be 'static', 'zero' or an array; got {initial_state!r}"
-            )
-    else:
-        x0 = np.asarray(initial_state, dtype=float)
+    U = _road_samples(sys, plant, road, args, n, dt)
+    x0 = _initial_state(sys, U[:, 0], initial_state)
+    t = np.linspace(0.0, args.duration, n)
     resp = ct.forced_response(sys, t, U, x0)
-    if plant.has_rate_terms:  # damped tires: add E dzr/dt (slope of the sampled road)
-        resp.y[...] = resp.y + (plant.E @ np.gradient(U, t, axis=1)).reshape(resp.y.shape)
-    resp.title = f"{road!r} at {v:g} m/s"
+    _add_rate_terms(resp, plant, U, t)
+    resp.title = f"{road!r} at {args.speed:g} m/s"
     return resp
 
 

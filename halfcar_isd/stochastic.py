@@ -3,214 +3,797 @@ r"""Exact expected RMS responses to stationary random roads.
 Front/rear split
     With road inputs :math:`z_f(t) = z(vt)` and :math:`z_r(t) = z(vt - L) = z_f(t - \tau)`,
     :math:`\tau = L/v`, every output is :math:`y(t) = y_f(t) + y_r(t - \tau)` with
-    :math:`y_f = G_f z_f` and :math:`y_r = G_r z_f`. Its variance is
+    :math:`y_f = H_f z_f` and :math:`y_r = H_r z_f`, where
+    :math:`H(s) = D + C(sI - A)^{-1}B + sE` (``E``: the road-velocity term of damped
+    tires). Its variance is
 
     .. math::
 
-        E[y^2] = \int_0^\infty \left| G_f(j\omega) + G_r(j\omega)\, e^{-j\omega\tau}
+        E[y^2] = \int_0^\infty \left| H_f(j\omega) + H_r(j\omega)\, e^{-j\omega\tau}
         \right|^2 G(f)\, df
         = E[y_f^2] + E[y_r^2] + 2\,E[y_f(t)\, y_r(t - \tau)],
 
     :math:`\omega = 2\pi f`, :math:`G(f)` the one-sided temporal road PSD. The cross term
-    (the front/rear cross-spectrum through the delay) is kept exactly; no Pade
-    approximation is used.
+    (the front/rear cross-spectrum through the delay) is kept exactly at every speed; no
+    Pade approximation is used.
 
-Lyapunov path (ISO 8608 road with waviness :math:`w = 2`)
+State space
+    Vehicle models are used in the first-order form of their direct :math:`M, C, K`
+    model (:func:`halfcar_isd.firstorder.first_order`: exact for every legal strut
+    network, no polynomial admittances); a bare ``StateSpace`` is used as given. The
+    state is balanced by an exact diagonal similarity (powers of two,
+    :func:`scipy.linalg.matrix_balance`): very stiff tires put entries of
+    :math:`10^9` next to entries of 1 in :math:`A`, and the unbalanced Lyapunov solution
+    loses every digit of the body responses.
+
+Lyapunov path (ISO 8608 road with waviness :math:`w = 2`, whole axis)
     The road *velocity* :math:`\dot z_f` is white with two-sided intensity
-    :math:`q = 2\pi^2 n_0^2 G_d(n_0) v`. Every output whose DC gain from both road
-    inputs vanishes has the proper transfer function :math:`G(s)/s =
-    C (sI - A)^{-1} \tilde B` from road velocity, :math:`\tilde B = A^{-1} B` (since
-    :math:`G(0) = D - C A^{-1} B = 0`). With :math:`A P_{ab} + P_{ab} A^T + q \tilde B_a
-    \tilde B_b^T = 0` (three Lyapunov/Sylvester solves) the stationary variances are
+    :math:`q = 2\pi^2 n_0^2 G_d(n_0) v`. Every output whose DC gains from both road
+    inputs vanish and that the road velocity does not reach directly has the proper
+    transfer function :math:`H(s)/s = C (sI - A)^{-1} \tilde B` from road velocity,
+    :math:`\tilde B = A^{-1} B`. With :math:`A P_{ab} + P_{ab} A^T + q \tilde B_a
+    \tilde B_b^T = 0` (one real Schur form, three Bartels-Stewart solves) the stationary
+    variances are
 
     .. math::
 
         E[y^2] = C (P_{ff} + P_{rr}) C^T + 2\, C\, e^{A\tau} P_{fr}\, C^T,
 
     the last term being the cross-covariance :math:`E[x_f(t) x_r(t-\tau)^T] =
-    e^{A\tau} P_{fr}` at lag :math:`\tau`. Exact, one matrix exponential.
+    e^{A\tau} P_{fr}` at lag :math:`\tau`. Each solution is checked a posteriori: the
+    residual :math:`R = AP + PA^T + Q` is propagated to every output variance by one more
+    solve (:math:`A\,\delta P + \delta P A^T + R = 0`, :math:`\delta\sigma^2 = c\,\delta
+    P\,c^T`), refined once if needed; if the estimated error stays above
+    :data:`LYAPUNOV_RTOL` the outputs go to the quadrature (``method='auto'``) or the
+    call raises (``method='lyapunov'``).
 
-Spectral quadrature (any other stationary road, and the independent check)
-    Composite 16-point Gauss-Legendre quadrature of the integral above on panels no
-    wider than a quarter period of :math:`\cos\omega\tau`, refined around every mode
-    and dyadically towards :math:`f = 0`, up to :math:`f_B = 200 f_{max}` (fastest mode);
-    beyond :math:`f_B` the transfer functions equal their feedthrough :math:`D` and
-    the tail is :math:`(D_f^2 + D_r^2)\int_{f_B}^\infty G\,df`, known in closed form.
+Spectral quadrature (any other stationary road, bands, and the pitch angle)
+    Composite 16-point Gauss-Legendre panels: geometric (ratio 2) over the whole axis,
+    graded around every lightly damped pole (edges at :math:`f_i \pm g_i 2^k`,
+    :math:`g_i` the half-bandwidth) and adaptively bisected until the Legendre-tail
+    error estimate of every output is below :data:`QUADRATURE_RTOL`. The oscillating
+    factors are integrated exactly (Filon): above :math:`f = 1/\tau` the integrand is
+    split into :math:`|H_f|^2 + |H_r|^2` and :math:`2\,\mathrm{Re}(\bar H_f H_r
+    e^{-j\omega\tau})`, the smooth amplitudes are interpolated on each panel and
+    :math:`\int_{-1}^{1} P_k(x) e^{-j\kappa x}\,dx = 2(-j)^k j_k(\kappa)` (spherical
+    Bessel functions) integrates the interpolant times the exponential exactly, so the
+    number of panels does not depend on the speed (the delay) at all. The
+    :math:`\mathrm{sinc}^4` spectrum of a :class:`~halfcar_isd.road.WhiteNoiseRoad` is
+    split the same way above :math:`f = 1/\Delta t` (:math:`\sin^4 u = (3 - 4\cos 2u +
+    \cos 4u)/8`). Below :math:`f_\epsilon` (:math:`10^{-10}` of the slowest time scale)
+    the integrand equals its leading low-frequency term :math:`|c_k|^2\omega^{2k}G(f)`
+    (Taylor coefficients of :math:`H_f + H_r e^{-s\tau}` at :math:`s = 0`), integrated
+    in closed form; above :math:`f_B = 10^8 f_{max}` the transfer functions equal their
+    asymptotic form and the tail is closed in closed form as well
+    (:math:`\int_{f_B}^\infty |H|^2 G\,df \to (\sum D^2 - 2\sum E\,CB) \int G +
+    \sum E^2 \int \omega^2 G`; the neglected terms are :math:`O((f_{max}/f_B)^2)`).
 
 Outputs with infinite RMS
-    On an ISO road with :math:`w \ge 1` the road displacement itself has no finite
-    variance: displacements with a nonzero DC gain (``zs``, ``zu_f``, ``zu_r``) have
-    infinite RMS and are reported as ``inf``. The pitch angle ``theta`` has DC gains
-    :math:`\pm 1/L` that cancel (it sees the road *difference*
-    :math:`z(x) - z(x - L)`), so it is finite for :math:`w < 3` (quadrature).
-    Similarly a direct feedthrough (the tire load :math:`k_t z_r`) needs :math:`w > 1`.
+    On an ISO road :math:`G \propto f^{-w}`: an output whose first non-zero Taylor
+    coefficient at :math:`s = 0` is :math:`c_k` has a finite RMS only if
+    :math:`2k + 1 > w`. Displacements with a nonzero DC gain (``zs``, ``zu_f``,
+    ``zu_r``) need :math:`w < 1`; the pitch angle ``theta`` (DC gains :math:`\pm 1/L`
+    that cancel: it sees the road difference :math:`z(x) - z(x - L)`) needs
+    :math:`w < 3`. At high frequency a direct feedthrough (the tire load :math:`k_t
+    z_r`) needs :math:`w > 1` and the road-velocity term of a damped tire :math:`w > 3`.
+    Such outputs are reported as ``inf``, also for a band that starts at 0.
+
+Errors instead of wrong numbers
+    A system that is not asymptotically stable, a Taylor coefficient that cannot be told
+    from zero at the accuracy of the system, a quadrature that does not converge within
+    :data:`MAX_PANELS` panels: each raises ``ValueError`` naming the cause. No warning
+    is emitted and the global warning filters are never touched (thread-safe).
 """
 
 from __future__ import annotations
 
+import math
+import numbers
+from dataclasses import dataclass
+from functools import lru_cache
+
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
+import scipy.special
 
-from ._validate import check_value
-from .response import _road_plant
+from .response import _check_scalar, _road_inputs, _road_plant
 from .road import ISORoad, Sine, WhiteNoiseRoad
-from .weighting import wk_filter, wk_response
+from .weighting import wk_filter
 
-__all__ = ["stochastic_rms"]
+__all__ = ["LYAPUNOV_RTOL", "MAX_PANELS", "QUADRATURE_RTOL", "stochastic_rms"]
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+#: Estimated relative error of a variance above which a Lyapunov solution is rejected.
+LYAPUNOV_RTOL = 1e-9
+#: Target relative error (Legendre-tail estimate) of every variance by quadrature.
+QUADRATURE_RTOL = 1e-10
+#: Most quadrature panels (16 nodes each) before the quadrature gives up with an error.
+MAX_PANELS = 100_000
+
+_NG = 16
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(_NG)
+_K = np.arange(_NG)
+_P = np.polynomial.legendre.legvander(_GL_X, _NG - 1)          # P_k(x_i), (node, k)
+_TO_LEG = (_P * _GL_W[:, None] * (2 * _K + 1) / 2).T           # values -> Legendre coefs
+_ZERO_RTOL = 1e-9   # a Taylor coefficient below this (relative to its terms) is zero ...
+_GRAY_RTOL = 1e-6   # ... above this it is not; in between the call refuses
+_F_EPS = 1e-10      # f_eps relative to the slowest time scale
+_F_B = 1e8          # f_B relative to the fastest
+_CHUNK = 4096       # quadrature nodes per resolvent evaluation
 
 
-def _arrays(sys):
-    return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+# ------------------------------------------------------------------ argument checking
 
 
-def _append_wk(A, B, C, D, row):
-    """Append the output Wk * (C[row] x) (the feedthrough D is not used)."""
+@dataclass(frozen=True)
+class _Args:
+    speed: float                 # m/s
+    band: tuple | None           # (n1, n2) cycles/m
+    weighting: str | None
+    method: str
+
+
+def _check_choice(label, value, choices):
+    if value is None and None in choices:
+        return None
+    names = [c for c in choices if c is not None]
+    allowed = " or ".join(["None"] * (None in choices) + [repr(c) for c in names])
+    if not isinstance(value, str):
+        raise TypeError(f"{label} must be {allowed}; got {value!r}")
+    if value not in names:
+        raise ValueError(f"{label} must be {allowed}; got {value!r}")
+    return value
+
+
+def _check_band(band):
+    """``None`` or a pair of finite spatial frequencies ``0 <= n1 < n2`` (cycles/m)."""
+    if band is None:
+        return None
+    if isinstance(band, (str, bytes, numbers.Number, np.generic)) or not hasattr(
+            band, "__len__"):
+        raise TypeError(f"band must be a pair (n1, n2) of spatial frequencies in cycles/m; "
+                        f"got {band!r}")
+    if len(band) != 2:
+        raise ValueError(f"band must be a pair (n1, n2) of spatial frequencies in cycles/m; "
+                         f"got {len(band)} values: {band!r}")
+    n1 = _check_scalar("band lower limit n1", band[0], "cycles/m")
+    n2 = _check_scalar("band upper limit n2", band[1], "cycles/m", positive=True)
+    if not n1 < n2:
+        raise ValueError(f"band must satisfy 0 <= n1 < n2 (cycles/m); got band={band!r}")
+    return (n1, n2)
+
+
+def _check_arguments(road, speed, weighting, band, method):
+    if not isinstance(road, (ISORoad, WhiteNoiseRoad, Sine)):
+        raise TypeError(
+            f"stochastic_rms needs a stationary road (ISORoad, WhiteNoiseRoad or Sine); got "
+            f"{road!r}: simulate it with road_response() instead"
+        )
+    v = _check_scalar("speed", speed, "m/s", positive=True)
+    weighting = _check_choice("weighting", weighting, (None, "Wk"))
+    method = _check_choice("method", method, ("auto", "lyapunov", "quadrature"))
+    band = _check_band(band)
+    lyap_ok = isinstance(road, ISORoad) and road.waviness == 2.0 and band is None
+    if method == "lyapunov" and not lyap_ok:
+        raise ValueError("method='lyapunov' needs an ISORoad with waviness 2 and band=None; "
+                         f"got road={road!r}, band={band!r}")
+    return _Args(v, band, weighting, method)
+
+
+# ------------------------------------------------------------ road-plant identification
+
+
+@dataclass(frozen=True)
+class _Problem:
+    r"""Road channels of a balanced system :math:`H(s) = D + C(sI - A)^{-1}B + sE`.
+
+    ``B``, ``D``, ``E`` hold only the road-input columns (front[, rear]); ``taus`` are
+    their delays (0, :math:`\tau`).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    E: np.ndarray
+    names: tuple
+    taus: tuple
+    poles: np.ndarray
+
+    @property
+    def tau(self):
+        return self.taus[-1]
+
+    @property
+    def nch(self):
+        return len(self.taus)
+
+
+@lru_cache(maxsize=1)
+def _wk_arrays():
     W = wk_filter()
-    Aw, Bw, Cw, Dw = _arrays(W)
+    return tuple(np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+
+
+def _append_wk(A, B, C, D, E, row):
+    r"""Append :math:`W_k` applied to output ``row`` as one more output (exact).
+
+    The filter input :math:`y_b = C_b x + D_b u + E_b\dot u` is realised with the
+    filter state shifted by :math:`B_w E_b u`, which removes :math:`\dot u` from the
+    state equation: :math:`B_2 = B_w D_b + A_w B_w E_b`, :math:`D_2 = D_w D_b +
+    C_w B_w E_b`, :math:`E_2 = D_w E_b`.
+    """
+    Aw, Bw, Cw, Dw = _wk_arrays()
     n, nw = A.shape[0], Aw.shape[0]
-    A2 = np.block([[A, np.zeros((n, nw))], [Bw @ C[[row]], Aw]])
-    B2 = np.vstack([B, np.zeros((nw, B.shape[1]))])
-    C2 = np.block([[C, np.zeros((C.shape[0], nw))], [Dw @ C[[row]], Cw]])
-    D2 = np.vstack([D, np.zeros((1, D.shape[1]))])
-    return A2, B2, C2, D2
+    cb, db, eb = C[[row]], D[[row]], E[[row]]
+    A2 = np.block([[A, np.zeros((n, nw))], [Bw @ cb, Aw]])
+    B2 = np.vstack([B, Bw @ db + Aw @ Bw @ eb])
+    C2 = np.vstack([np.hstack([C, np.zeros((C.shape[0], nw))]), np.hstack([Dw @ cb, Cw])])
+    D2 = np.vstack([D, Dw @ db + Cw @ Bw @ eb])
+    E2 = np.vstack([E, Dw @ eb])
+    return A2, B2, C2, D2, E2
 
 
-def _frf(A, B, C, D, s):
-    r"""H(s) for an array of Laplace points: shape (len(s), nout, nin).
+def _is_vehicle(model):
+    return callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")
 
-    Modal form :math:`H = D + \sum_i r_i / (s - \lambda_i)`, with a direct solve of
-    :math:`(sI - A) X = B` when the eigenvectors are ill-conditioned.
+
+def _state_arrays(model, wheelbase):
+    r"""``(A, B, C, D, E)``, output names, front/rear input indices and :math:`L`.
+
+    A vehicle model gives the exact first-order form of its direct :math:`M, C, K` model
+    (:func:`~halfcar_isd.firstorder.first_order`); a ``StateSpace`` is used as given.
     """
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
-        CV = C @ V
-        WB = np.linalg.solve(V, B)
-        G = 1.0 / (s[:, None] - lam[None, :])            # (nf, n)
-        return D + (G[:, None, :] * CV[None]) @ WB
-    n = A.shape[0]
-    M = s[:, None, None] * np.eye(n) - A
-    X = np.linalg.solve(M, np.broadcast_to(B, (s.size, *B.shape)).astype(complex))
-    return D + C @ X
+    if _is_vehicle(model):
+        from .firstorder import first_order
+
+        if not model.is_scalar:
+            raise ValueError("stochastic_rms needs a model with scalar parameters; this one "
+                             "holds arrays (a grid): evaluate one point at a time")
+        mck = model.matrices()
+        front, rear, L = _road_inputs(mck.inputs, model, wheelbase)
+        (g,) = first_order(mck)
+        mats = tuple(np.asarray(m[0], dtype=float) for m in (g.A, g.B, g.C, g.D, g.E))
+        return mats, list(mck.outputs), front, rear, L
+    plant = _road_plant(model, wheelbase)
+    sys = plant.sys
+    mats = tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    mats = mats + (np.asarray(plant.E, dtype=float),)
+    return mats, list(sys.output_labels), plant.front, plant.rear, plant.wheelbase
 
 
-def _panels(A, tau, f_lo, f_hi, extra_width=np.inf):
-    r"""Gauss-Legendre nodes and weights (Hz) on [f_lo, f_hi].
+def _identify(model, wheelbase, speed, weighting):
+    """Road inputs, delays, outputs and the balanced, checked matrices."""
+    (A, B, C, D, E), names, front, rear, L = _state_arrays(model, wheelbase)
+    cols = [front] + ([rear] if rear is not None else [])
+    B, D, E = B[:, cols], D[:, cols], E[:, cols]
+    if weighting == "Wk":
+        if "body_acc" not in names:
+            raise ValueError(f"weighting='Wk' needs an output 'body_acc'; outputs: {names}")
+        A, B, C, D, E = _append_wk(A, B, C, D, E, names.index("body_acc"))
+        names.append("body_acc_wk")
+    if A.shape[0]:
+        _, (s, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+        A = A * s[None, :] / s[:, None]
+        B, C = B / s[:, None], C * s[None, :]
+    taus = (0.0,) if rear is None else (0.0, L / speed)
+    poles = np.linalg.eigvals(A) if A.shape[0] else np.zeros(0, complex)
+    _check_stable(A, poles)
+    return _Problem(A, B, C, D, E, tuple(names), taus, poles)
 
-    Uniform panels no wider than a quarter of the fastest mode frequency and a quarter
-    period of :math:`\cos\omega\tau` up to 20 times the fastest mode, geometric
-    (ratio 1.1) beyond, dyadic towards 0 and refined around every pole; no panel wider
-    than ``extra_width``.
+
+def _check_stable(A, poles):
+    r"""Refuse poles in the closed right half plane, or within rounding of it.
+
+    A pole whose real part is below :math:`10^3\epsilon\,\|A\|_1` in magnitude cannot be
+    told from the imaginary axis (e.g. the rigid-body mode of an unsupported body).
     """
-    lam = np.linalg.eigvals(A)
-    ftop = float(np.max(np.abs(lam))) / (2 * np.pi)
-    h = min(ftop / 4, extra_width, 0.25 / tau if tau > 0 else np.inf)
-    f_mid = min(f_hi, max(f_lo, 20 * ftop))
-    pts = [np.arange(f_lo, f_mid, h), [f_mid, f_hi]]
-    if f_hi > f_mid:
-        geo = f_mid * 1.1 ** np.arange(1, int(np.log(f_hi / f_mid) / np.log(1.1)) + 1)
-        if np.isfinite(extra_width):
-            geo = np.unique(np.concatenate([geo, np.arange(f_mid, f_hi, extra_width)]))
-        pts.append(geo)
-    if f_lo <= 0:
-        pts.append(h * 2.0 ** -np.arange(1, 50))
-    for p in lam[lam.imag > 0]:
-        fi, gi = p.imag / (2 * np.pi), abs(p.real) / (2 * np.pi)
-        pts.append(fi + gi * np.array([-8, -4, -2, -1, -0.5, -0.25, 0, 0.25, 0.5, 1, 2, 4, 8]))
-    for p in lam[lam.imag == 0]:
-        pts.append(abs(p.real) / (2 * np.pi) * np.array([0.25, 0.5, 1.0, 2.0, 4.0]))
-    e = np.unique(np.concatenate(pts))
-    e = e[(e >= f_lo) & (e <= f_hi)]
-    a, b = e[:-1, None], e[1:, None]
-    f = (0.5 * (b - a) * _GL_X + 0.5 * (a + b)).ravel()
-    w = (0.5 * (b - a) * _GL_W).ravel()
-    return f, w
+    if poles.size == 0:
+        return
+    lim = 1e3 * np.finfo(float).eps * np.abs(A).sum(axis=0).max()
+    worst = poles[np.argmax(poles.real)]
+    if worst.real >= -lim:
+        raise ValueError(
+            f"the system is not asymptotically stable (pole {worst:.6g} rad/s, within "
+            f"{lim:.2g} of the imaginary axis or right of it): no stationary RMS. An "
+            "unsupported body (no static spring path from body to wheel) or an undamped "
+            "mode causes this"
+        )
 
 
-def _quadrature_var(A, B, C, D, front, rear, tau, psd, tail, band=None, wk_row=None,
-                    extra_width=np.inf, E=None, rate_tail=None):
-    r"""Variance of each output by spectral quadrature (see module docstring).
+# ------------------------------------------------------------- finiteness classification
 
-    ``E`` (rows of C by inputs) is the road-rate feedthrough of damped tires: it adds
-    :math:`s(E_f + E_r e^{-s\tau})` to the transfer function, and ``rate_tail(f)`` =
-    :math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` closes its tail.
+
+@dataclass(frozen=True)
+class _LowFreq:
+    r"""Taylor expansion of :math:`H_f(s) + H_r(s) e^{-s\tau}` at :math:`s = 0`.
+
+    ``g0``: DC gain per channel (rows x channels), zeroed where it is zero to the
+    accuracy of the system; ``k0``: index of the first non-zero coefficient per row
+    (``K + 1`` if none up to ``K``); ``ck``: that coefficient.
     """
-    cols = [front] if rear is None else [front, rear]
-    Bs, Ds = B[:, cols], D[:, cols]
-    Es = np.zeros_like(Ds) if E is None else E[:, cols]
-    lam_top = float(np.max(np.abs(np.linalg.eigvals(A)))) / (2 * np.pi)
-    if band is None:
-        f_lo, f_hi = 0.0, 200.0 * lam_top
+
+    g0: np.ndarray
+    dc_zero: np.ndarray      # per row: every channel's DC gain is zero
+    k0: np.ndarray
+    ck: np.ndarray
+    X1: np.ndarray           # A^{-1} B
+
+
+def _solve(A, B):
+    r""":math:`A^{-1}B` with two steps of iterative refinement, the residual in extended
+    precision (``np.longdouble``): forward error about :math:`\kappa(A)\epsilon_{ld}`
+    instead of :math:`\kappa(A)\epsilon` (stiff tires give :math:`\kappa \sim 10^6`)."""
+    X = np.linalg.solve(A, B)
+    Al, Bl = A.astype(np.longdouble), B.astype(np.longdouble)
+    Xl = X.astype(np.longdouble)
+    for _ in range(2):
+        R = Bl - Al @ Xl
+        Xl = Xl + np.linalg.solve(A, R.astype(float)).astype(np.longdouble)
+    return Xl.astype(float)
+
+
+def _is_zero(label, value, scale):
+    """Vectorised three-way decision: zero, non-zero, or refuse (gray zone)."""
+    scale = np.maximum(scale, np.finfo(float).tiny)
+    rel = np.abs(value) / scale
+    gray = (rel > _ZERO_RTOL) & (rel < _GRAY_RTOL)
+    if np.any(gray):
+        i = np.flatnonzero(gray.reshape(-1))[0]
+        raise ValueError(
+            f"cannot decide whether {label(i)} is zero: {np.abs(value).reshape(-1)[i]:.3g} "
+            f"against terms of size {scale.reshape(-1)[i]:.3g} (relative "
+            f"{rel.reshape(-1)[i]:.2g}, between {_ZERO_RTOL:g} and {_GRAY_RTOL:g}); the "
+            "state-space system is too ill-conditioned to classify this output (its RMS "
+            "on the road is finite or infinite depending on it)")
+    return (rel <= _ZERO_RTOL) | (np.abs(value) == 0)
+
+
+def _low_frequency(prob, K):
+    r"""Taylor coefficients :math:`c_k`, :math:`k \le K`, with a zero test each.
+
+    :math:`H(s) = D - \sum_{m \ge 0} C A^{-(m+1)} B s^m + sE` per channel, times
+    :math:`e^{-s\tau_{ch}} = \sum_j (-\tau_{ch} s)^j / j!`.
+    """
+    A, B, C, D, E = prob.A, prob.B, prob.C, prob.D, prob.E
+    names = prob.names
+    X, Xs = [], B
+    for _ in range(K + 1):
+        Xs = _solve(A, Xs) if A.shape[0] else Xs[:0]
+        X.append(Xs)
+    g = [D - C @ X[0]] + [-C @ X[m] for m in range(1, K + 1)]
+    absC = np.abs(C)
+    sg = [np.abs(D) + absC @ np.abs(X[0])] + [absC @ np.abs(X[m]) for m in range(1, K + 1)]
+    g0_zero = _is_zero(lambda i: f"the DC gain of output {names[i // prob.nch]!r} from road "
+                       f"input {i % prob.nch}", g[0], sg[0])
+    g[0] = np.where(g0_zero, 0.0, g[0])
+    nrow = C.shape[0]
+    c = np.zeros((K + 1, nrow))
+    sc = np.zeros((K + 1, nrow))
+    for k in range(K + 1):
+        for ch, tau in enumerate(prob.taus):
+            for m in range(k + 1):
+                w = (-tau) ** (k - m) / math.factorial(k - m)
+                c[k] += g[m][:, ch] * w
+                sc[k] += sg[m][:, ch] * abs(w)
+            if k >= 1:
+                w = (-tau) ** (k - 1) / math.factorial(k - 1)
+                c[k] += E[:, ch] * w
+                sc[k] += np.abs(E[:, ch]) * abs(w)
+    zero = _is_zero(lambda i: f"Taylor coefficient c_{i // nrow} of output "
+                    f"{names[i % nrow]!r} at s = 0", c, sc)
+    c = np.where(zero, 0.0, c)
+    k0 = np.full(nrow, K + 1)
+    ck = np.zeros(nrow)
+    for k in range(K, -1, -1):
+        nz = ~zero[k]
+        k0[nz], ck[nz] = k, c[k][nz]
+    return _LowFreq(g[0], np.all(g0_zero, axis=1), k0, ck, X[0])
+
+
+def _spectrum_exponent(road):
+    """Low-frequency exponent of the temporal PSD (G ~ f^-w): waviness, or 0."""
+    return road.waviness if isinstance(road, ISORoad) else 0.0
+
+
+def _finite_outputs(prob, road, band, low):
+    """Which outputs have a finite RMS (module docstring, *Outputs with infinite RMS*)."""
+    n = len(prob.names)
+    finite = np.ones(n, bool)
+    if band is not None and band[0] > 0:
+        return finite
+    w = _spectrum_exponent(road)
+    finite &= 2 * low.k0 + 1 > w
+    if band is None and isinstance(road, ISORoad):
+        has_d = np.any(prob.D != 0, axis=1)
+        has_e = np.any(prob.E != 0, axis=1)
+        finite &= (~has_d | (w > 1)) & (~has_e | (w > 3))
+    return finite
+
+
+# ---------------------------------------------------------------------- Lyapunov path
+
+
+class _LyapunovFailure(Exception):
+    pass
+
+
+def _lyap(T, U, Q):
+    """Solve :math:`A X + X A^T + Q = 0` with :math:`A = U T U^T` (real Schur form)."""
+    F = U.T @ Q @ U
+    Y, scale, info = scipy.linalg.lapack.dtrsyl(T, T, -F, trana="N", tranb="T", isgn=1)
+    if info != 0:
+        raise _LyapunovFailure(
+            "the Bartels-Stewart solver had to perturb the problem (two eigenvalues of A "
+            "with a sum near zero)")
+    return U @ (Y / scale) @ U.T
+
+
+def _lyapunov_variances(prob, rows, q):
+    r"""Variances of ``rows`` by Lyapunov equations (module docstring), checked.
+
+    Each solution gets up to two steps of iterative refinement with the residual
+    :math:`R = AP + PA^T + Q` computed in extended precision; the last correction
+    :math:`c\,\delta P\,c^T` estimates the error of every variance. Raises
+    :class:`_LyapunovFailure` (with the reason) if it exceeds :data:`LYAPUNOV_RTOL`.
+    """
+    A, C = prob.A, prob.C[rows]
+    Bt = _solve(A, prob.B)
+    T, U = scipy.linalg.schur(A, output="real")
+    pairs = [(0, 0)] + ([(1, 1), (0, 1)] if prob.nch == 2 else [])
+    Qs = {p: q * np.outer(Bt[:, p[0]], Bt[:, p[1]]) for p in pairs}
+    Ps = {p: _lyap(T, U, Qs[p]) for p in pairs}
+    Phi = None
+    if prob.nch == 2:
+        with np.errstate(under="ignore"):
+            Phi = scipy.linalg.expm(A * prob.tau)
+    Al = A.astype(np.longdouble)
+
+    def variances(P, Cm=C):
+        var = np.einsum("ij,jk,ik->i", Cm, P[(0, 0)], Cm)
+        if Phi is not None:
+            var = var + np.einsum("ij,jk,ik->i", Cm, P[(1, 1)], Cm)
+            var = var + 2 * np.einsum("ij,jk,ik->i", Cm, Phi @ P[(0, 1)], Cm)
+        return var
+
+    def correction(p):
+        Pl = Ps[p].astype(np.longdouble)
+        R = Al @ Pl + Pl @ Al.T + Qs[p].astype(np.longdouble)
+        return _lyap(T, U, R.astype(float))
+
+    absC = np.abs(C)
+    for _ in range(2):
+        dP = {p: correction(p) for p in pairs}
+        Ps = {p: Ps[p] + dP[p] for p in pairs}
+        var = variances(Ps)
+        scale = variances({p: np.abs(Ps[p]) for p in pairs}, absC)
+        err = np.abs(variances(dP)) / np.maximum(np.abs(var), 1e-14 * scale + 1e-300)
+        if np.all(err <= LYAPUNOV_RTOL * 1e-2) or (_ == 1 and np.all(err <= LYAPUNOV_RTOL)):
+            break
     else:
-        f_lo, f_hi = band
-    f, w = _panels(A, tau, f_lo, f_hi, extra_width)
-    var = np.zeros(C.shape[0] + (wk_row is not None))
-    # H(s) = H(0) + s C (sI - A)^{-1} A^{-1} B: no cancellation at low frequency, and
-    # DC gains that vanish in theory are set to exactly zero
-    Xs = np.linalg.solve(A, Bs)
-    g0 = Ds - C @ Xs
-    scale = np.abs(Ds).sum(axis=1) + np.abs(C) @ np.abs(Xs).sum(axis=1)
-    g0[np.abs(g0) <= 1e-9 * scale[:, None]] = 0.0
-    c0 = g0.sum(axis=1)
-    c0[np.abs(c0) <= 1e-9 * scale] = 0.0
-    chunk = 20000
-    for i in range(0, f.size, chunk):
-        fs, ws = f[i:i + chunk], w[i:i + chunk]
-        s = 2j * np.pi * fs
-        Hs = s[:, None, None] * _frf(A, Xs, C, np.zeros_like(Ds), s)
-        if rear is None:
-            Ht = g0[:, 0] + Hs[:, :, 0] + s[:, None] * Es[:, 0]
+        i = int(np.argmax(err))
+        raise _LyapunovFailure(
+            f"the Lyapunov solution is inaccurate: estimated relative error {err[i]:.2g} of "
+            f"the variance of {prob.names[rows[i]]!r} after two refinements (pole magnitudes "
+            f"from {np.abs(prob.poles).min():.3g} to {np.abs(prob.poles).max():.3g} rad/s)")
+    if not np.all(np.isfinite(var)):
+        raise _LyapunovFailure("a variance is not finite (overflow)")
+    if np.any(var < -1e-12 * scale):
+        i = int(np.argmin(var))
+        raise _LyapunovFailure(f"the variance of {prob.names[rows[i]]!r} came out negative "
+                               f"({var[i]:.3g})")
+    return var
+
+
+# ----------------------------------------------------------------------- quadrature path
+
+
+@dataclass(frozen=True)
+class _Spectrum:
+    """Temporal road PSD G(f) (m^2/Hz) at one speed, with what the quadrature needs."""
+
+    psd: object              # callable f -> G(f), f > 0
+    w: float                 # G ~ f^-w near 0 (0: flat) and, for ISO roads, everywhere
+    dt: float | None         # white-noise sample time (sinc^4 split above 1/dt)
+    var_scale: float         # sigma^2 dt of a white-noise road (m^2 s)
+
+
+def _spectrum(road, v):
+    if isinstance(road, ISORoad):
+        return _Spectrum(lambda f: road.psd_temporal(f, v), float(road.waviness), None, 0.0)
+    dt, std = float(road.dt), float(road.std)
+    f = np.array([0.1, 0.7, 1.9]) / dt        # the split form assumes this PSD exactly
+    ref = 2.0 * std**2 * dt * np.sinc(f * dt) ** 4
+    if not np.allclose(road.psd_temporal(f), ref, rtol=1e-12, atol=0.0):
+        raise NotImplementedError("WhiteNoiseRoad.psd_temporal is not 2 std^2 dt sinc^4(f dt)")
+    return _Spectrum(road.psd_temporal, 0.0, dt, std**2 * dt)
+
+
+class _Resolvent:
+    r""":math:`C (sI - A)^{-1} [X_1, B]` at arrays of Laplace points.
+
+    Modal form :math:`\sum_i r_i / (s - \lambda_i)` when the eigenvectors are
+    well-conditioned and it agrees with direct solves at test points to
+    :math:`10^{-12}`; direct batched solves otherwise.
+    """
+
+    def __init__(self, A, X, C, test_s):
+        self.A, self.X, self.C = A, X, C
+        self.modal = None
+        n = A.shape[0]
+        if n == 0:
+            return
+        lam, V = np.linalg.eig(A)
+        if np.linalg.cond(V) < 1e8:
+            M = (C @ V)[:, :, None] * np.linalg.solve(V, X)[None, :, :]   # (p, n, m)
+            self.modal = (lam, np.moveaxis(M, 1, 0).reshape(n, -1))
+            ref = self._direct(test_s)
+            mod = self._modal(test_s)
+            tol = 1e-12 * np.maximum(np.abs(ref).max(axis=0, keepdims=True), 1e-300)
+            if not np.all(np.abs(mod - ref) <= tol * 1e3):
+                self.modal = None
+
+    def _modal(self, s):
+        lam, M = self.modal
+        G = 1.0 / (s[:, None] - lam[None, :])
+        return (G @ M).reshape(s.size, self.C.shape[0], self.X.shape[1])
+
+    def _direct(self, s):
+        n = self.A.shape[0]
+        Z = s[:, None, None] * np.eye(n) - self.A
+        Y = np.linalg.solve(Z, np.broadcast_to(self.X.astype(complex), (s.size, *self.X.shape)))
+        return self.C @ Y
+
+    def __call__(self, s):
+        if self.A.shape[0] == 0:
+            return np.zeros((s.size, self.C.shape[0], self.X.shape[1]), complex)
+        return self._modal(s) if self.modal is not None else self._direct(s)
+
+
+def _edges(prob, spec, f_lo, f_hi):
+    """Initial panel edges on [f_lo, f_hi] (Hz), module docstring."""
+    f_bot = _time_scales(prob, spec)[1]
+    start = min(_F_EPS * f_bot, f_hi / 2) if f_lo == 0 else f_lo
+    e0 = 2.0 ** np.floor(np.log2(start))
+    pts = [[start, f_hi], e0 * 2.0 ** np.arange(0, np.log2(f_hi / e0) + 2)]
+    for T in (prob.tau, spec.dt):
+        if T:                 # resolve cos(2 pi f T) below the split at 1/T (_split_at)
+            pts.append([0.25 / T, 0.5 / T, 0.75 / T, _split_at(T)])
+    for p in prob.poles[prob.poles.imag > 0]:
+        fi, gi = p.imag / (2 * np.pi), abs(p.real) / (2 * np.pi)
+        if gi < fi:
+            k = 2.0 ** np.arange(-3, np.ceil(np.log2(fi / gi)) + 2)
+            pts.append(fi + gi * np.concatenate([-k, [0.0], k]))
+    e = np.unique(np.concatenate([np.asarray(x, float).ravel() for x in pts]))
+    e = e[(e >= start) & (e <= f_hi)]
+    keep = np.concatenate([[True], np.diff(e) > 1e-12 * e[1:]])
+    e = e[keep]
+    e[-1] = f_hi
+    return e
+
+
+def _split_at(T):
+    """Frequency (Hz) above which the factor with period 1/T is integrated by Filon."""
+    return 1.0 / T
+
+
+def _time_scales(prob, spec):
+    """Fastest and slowest frequencies (Hz) of the problem: poles, delay, road."""
+    mags = np.abs(prob.poles) / (2 * np.pi)
+    scales = list(mags[mags > 0])
+    for T in (prob.tau, spec.dt):
+        if T:
+            scales.append(1.0 / T)
+    if not scales:
+        scales = [1.0]
+    return max(scales), min(scales)
+
+
+class _Integrand:
+    r"""Amplitudes of the integrand on a set of panels, as ``(T, alpha)`` terms.
+
+    The integrand is :math:`\mathrm{Re}\sum_T \alpha_T(f) e^{-j2\pi fT}` with smooth
+    :math:`\alpha_T` (module docstring); below the split frequencies the oscillating
+    factors are kept inside :math:`\alpha_0`.
+    """
+
+    def __init__(self, prob, rows, spec, low):
+        self.prob, self.spec = prob, spec
+        self.C, self.D, self.E = prob.C[rows], prob.D[rows], prob.E[rows]
+        self.g0 = low.g0[rows]
+        self.names = [prob.names[r] for r in rows]
+        mags = np.abs(prob.poles)
+        self.w_top = float(mags.max()) if mags.size else 0.0     # fastest pole, rad/s
+        w_bot = float(mags.min()) if mags.size else 1.0
+        test = 1j * np.concatenate([np.geomspace(w_bot * 1e-3, max(self.w_top, 1.0) * 10, 7),
+                                    np.abs(prob.poles.imag)])
+        self.res = _Resolvent(prob.A, np.hstack([low.X1, prob.B]), self.C, test)
+
+    def transfer(self, f):
+        r"""Per-channel :math:`H(j2\pi f)`, shape (nodes, rows, channels).
+
+        :math:`g_0 + sC(sI - A)^{-1}A^{-1}B + sE` below the fastest mode (no cancellation
+        at low frequency, exact zero DC gains), :math:`D + C(sI-A)^{-1}B + sE` above.
+        """
+        s = 2j * np.pi * f
+        out = np.empty((f.size, self.C.shape[0], self.prob.nch), complex)
+        m = self.prob.nch
+        for i in range(0, f.size, _CHUNK):
+            ss = s[i:i + _CHUNK]
+            R = self.res(ss)
+            low = self.g0 + ss[:, None, None] * R[:, :, :m]
+            high = self.D + R[:, :, m:]
+            hi = (np.abs(ss) > self.w_top)[:, None, None]
+            out[i:i + _CHUNK] = np.where(hi, high, low) + ss[:, None, None] * self.E
+        return out
+
+    def terms(self, f, delay_split, sinc_split):
+        """``[(T, alpha)]`` at nodes ``f`` (all in one mode), alpha (nodes, rows)."""
+        H = self.transfer(f)
+        tau = self.prob.tau
+        if self.prob.nch == 1:
+            delay = [(0.0, np.abs(H[:, :, 0]) ** 2)]
+        elif delay_split:
+            delay = [(0.0, np.abs(H[:, :, 0]) ** 2 + np.abs(H[:, :, 1]) ** 2),
+                     (tau, 2 * np.conj(H[:, :, 0]) * H[:, :, 1])]
         else:
-            e = np.exp(-s * tau)[:, None]
-            Ht = c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + Hs[:, :, 0] + Hs[:, :, 1] * e
-            Ht = Ht + s[:, None] * (Es[:, 0] + Es[:, 1] * e)
-        if wk_row is not None:
-            Ht = np.concatenate([Ht, (Ht[:, wk_row] * wk_response(s))[:, None]], axis=1)
-        var += (np.abs(Ht) ** 2 * (psd(fs) * ws)[:, None]).sum(axis=0)
-    if band is None:
-        d2 = np.sum(Ds**2, axis=1)
-        if wk_row is not None:
-            d2 = np.append(d2, 0.0)
-        e2 = np.sum(Es**2, axis=1)
-        if wk_row is not None:
-            e2 = np.append(e2, 0.0)
-        with np.errstate(invalid="ignore"):
-            var = var + np.where(d2 > 0, d2 * tail(f_hi), 0.0)
-            if np.any(e2 > 0):
-                var = var + np.where(e2 > 0, e2 * rate_tail(f_hi), 0.0)
+            delay = [(0.0, np.abs(self._combined(H, f)) ** 2)]
+        spec = self.spec
+        if sinc_split:
+            b = spec.var_scale / (4 * (np.pi * f * spec.dt) ** 4)
+            dt = spec.dt
+            road = [(0.0, 3 * b), (dt, -2 * b), (-dt, -2 * b), (2 * dt, b / 2),
+                    (-2 * dt, b / 2)]
+        else:
+            road = [(0.0, spec.psd(f))]
+        return [(T1 + T2, a1 * a2[:, None]) for T1, a1 in delay for T2, a2 in road]
+
+    def _combined(self, H, f):
+        r""":math:`H_f + H_r e^{-s\tau}` without cancellation of the DC gains."""
+        s = 2j * np.pi * f
+        tau = self.prob.tau
+        g0 = self.g0
+        c0 = g0[:, 0] + g0[:, 1]
+        c0 = np.where(np.abs(c0) <= _ZERO_RTOL * (np.abs(g0[:, 0]) + np.abs(g0[:, 1])), 0.0,
+                      c0)
+        e = np.exp(-s * tau)[:, None]
+        return (c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + (H[:, :, 0] - g0[:, 0])
+                + (H[:, :, 1] - g0[:, 1]) * e)
+
+
+def _filon_weights(a, b, T):
+    r"""Weights :math:`W_{pi}` with :math:`\int_a^b \alpha(f) e^{-j2\pi fT} df \approx
+    \sum_i W_{pi}\alpha(f_{pi})` (exact for the degree-15 interpolant of
+    :math:`\alpha`), shape (panels, nodes)."""
+    c, h = (a + b) / 2, (b - a) / 2
+    if T == 0:
+        return (h[:, None] * _GL_W[None, :]).astype(complex)
+    kappa = 2 * np.pi * h * T
+    J = scipy.special.spherical_jn(_K[None, :], np.abs(kappa)[:, None])
+    sign = np.sign(kappa)[:, None] ** _K[None, :]
+    coef = (2 * _K + 1) * (-1j) ** _K * sign * J                  # (panels, k)
+    W = (coef @ _P.T) * _GL_W[None, :]                            # (panels, nodes)
+    return W * (h * np.exp(-2j * np.pi * c * T))[:, None]
+
+
+def _panel_integrals(integrand, a, b):
+    """Integral and Legendre-tail error estimate of every panel, shapes (panels, rows)."""
+    spec, tau = integrand.spec, integrand.prob.tau
+    f = ((b - a)[:, None] / 2 * _GL_X + (a + b)[:, None] / 2)
+    nrow = integrand.C.shape[0]
+    val = np.zeros((a.size, nrow))
+    err = np.zeros((a.size, nrow))
+    dsplit = (a >= _split_at(tau)) if tau else np.zeros(a.size, bool)
+    ssplit = (a >= _split_at(spec.dt)) if spec.dt else np.zeros(a.size, bool)
+    for ds in (False, True):
+        for sp in (False, True):
+            sel = np.flatnonzero((dsplit == ds) & (ssplit == sp))
+            if sel.size == 0:
+                continue
+            fs = f[sel].ravel()
+            for T, alpha in integrand.terms(fs, ds, sp):
+                al = alpha.reshape(sel.size, _NG, nrow)
+                W = _filon_weights(a[sel], b[sel], T)
+                val[sel] += np.real(np.einsum("pi,pir->pr", W, al))
+                leg = np.einsum("ki,pir->pkr", _TO_LEG, al)
+                tail = np.abs(leg[:, -1]) + np.abs(leg[:, -2])
+                err[sel] += (b[sel] - a[sel])[:, None] * tail
+    return val, err
+
+
+def _quadrature_body(integrand, edges):
+    """Adaptive composite integral over the panels of ``edges`` (bisection)."""
+    a, b = edges[:-1], edges[1:]
+    val, err = _panel_integrals(integrand, a, b)
+    for _ in range(40):
+        total = val.sum(axis=0)
+        tol = QUADRATURE_RTOL * np.maximum(np.abs(total), np.finfo(float).tiny)
+        if np.all(err.sum(axis=0) <= tol):
+            return total
+        bad = np.any(err > 0.5 * tol / a.size, axis=1)
+        if a.size + bad.sum() > MAX_PANELS:
+            break
+        mid = (a[bad] + b[bad]) / 2
+        na = np.concatenate([a[bad], mid])
+        nb = np.concatenate([mid, b[bad]])
+        nv, ne = _panel_integrals(integrand, na, nb)
+        a, b = np.concatenate([a[~bad], na]), np.concatenate([b[~bad], nb])
+        val, err = np.concatenate([val[~bad], nv]), np.concatenate([err[~bad], ne])
+    total = val.sum(axis=0)
+    rel = err.sum(axis=0) / np.maximum(np.abs(total), np.finfo(float).tiny)
+    i = int(np.argmax(rel))
+    raise ValueError(
+        f"the spectral quadrature did not converge: estimated relative error {rel[i]:.2g} of "
+        f"output {integrand.names[i]!r} with {a.size} panels (limit {MAX_PANELS}); the "
+        "system is too ill-conditioned for an exact RMS")
+
+
+def _head(integrand, low, rows, spec, f_eps):
+    r""":math:`\int_0^{f_\epsilon}` by the leading term :math:`|c_k|^2\omega^{2k}G(f)`."""
+    k0, ck = low.k0[rows], low.ck[rows]
+    expo = 2 * k0 + 1 - spec.w
+    G = float(spec.psd(np.array([f_eps]))[0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        head = ck**2 * (2 * np.pi) ** (2 * k0) * G * f_eps ** (2 * k0 + 1) / expo
+    return np.where(ck == 0, 0.0, head)
+
+
+def _tail(integrand, spec, f_b, rows):
+    r""":math:`\int_{f_B}^\infty` of the asymptotic integrand (module docstring)."""
+    prob = integrand.prob
+    D, E, C = integrand.D, integrand.E, integrand.C
+    CB = C @ prob.B
+    const = np.sum(D**2, axis=1) - 2 * np.sum(E * CB, axis=1)
+    rate = (2 * np.pi) ** 2 * np.sum(E**2, axis=1)
+    if spec.dt is None:
+        w = spec.w
+        G = float(spec.psd(np.array([f_b]))[0])
+        t0 = G * f_b / (w - 1) if w > 1 else np.inf
+        t2 = G * f_b**3 / (w - 3) if w > 3 else np.inf
+    else:                               # mean of sin^4 = 3/8; relative error O(1/(f_B dt))
+        amp = 2 * spec.var_scale * 3 / (8 * np.pi**4 * spec.dt**4)
+        t0, t2 = amp / (3 * f_b**3), amp / f_b
+    with np.errstate(invalid="ignore"):
+        return np.where(const != 0, const * t0, 0.0) + np.where(rate != 0, rate * t2, 0.0)
+
+
+def _quadrature_variances(prob, rows, road, spec, band_hz, low):
+    """Variances of ``rows`` by the spectral quadrature (module docstring)."""
+    integrand = _Integrand(prob, rows, spec, low)
+    f_top = _time_scales(prob, spec)[0]
+    if band_hz is None:
+        f_lo = 0.0
+        f_hi = _F_B * f_top * (1.0 if spec.dt is None else max(1.0, 10.0 / (f_top * spec.dt)))
+    else:
+        f_lo, f_hi = band_hz
+    edges = _edges(prob, spec, f_lo, f_hi)
+    var = _quadrature_body(integrand, edges)
+    if f_lo == 0:
+        var = var + _head(integrand, low, rows, spec, edges[0])
+    if band_hz is None:
+        var = var + _tail(integrand, spec, f_hi, rows)
     return var
 
 
-def _dc_terms(A, B, C, D, front, rear, tau):
-    """Low-frequency expansion of G_f(s) + G_r(s) e^{-s tau} = c0 + c1 s + O(s^2)."""
-    X = np.linalg.solve(A, B)
-    X2 = np.linalg.solve(A, X)
-    g0 = D - C @ X          # DC gains
-    g1 = -C @ X2            # first derivatives at s = 0
-    scale = np.abs(D).sum(axis=1) + np.abs(C) @ np.abs(X).sum(axis=1)
-    c0 = g0[:, front] + (g0[:, rear] if rear is not None else 0.0)
-    c1 = g1[:, front] + (g1[:, rear] - tau * g0[:, rear] if rear is not None else 0.0)
-    tol = 1e-9 * np.maximum(scale, np.finfo(float).tiny)
-    zero_dc = np.all(np.abs(g0[:, [front] + ([rear] if rear is not None else [])])
-                     <= tol[:, None], axis=1)
-    return np.abs(c0) <= tol, np.abs(c1) <= 1e-9 * np.maximum(
-        np.abs(C) @ np.abs(X2).sum(axis=1) + tau * scale, np.finfo(float).tiny), zero_dc
+# ------------------------------------------------------------------ Sine road, assembly
 
 
-def _lyapunov_var(A, B, C, front, rear, tau, q):
-    X = np.linalg.solve(A, B)
-    bf = X[:, [front]]
-    P = scipy.linalg.solve_continuous_lyapunov(A, -q * (bf @ bf.T))
-    var = np.einsum("ij,jk,ik->i", C, P, C)
-    if rear is not None:
-        br = X[:, [rear]]
-        Prr = scipy.linalg.solve_continuous_lyapunov(A, -q * (br @ br.T))
-        Pfr = scipy.linalg.solve_continuous_lyapunov(A, -q * (bf @ br.T))
-        E = scipy.linalg.expm(A * tau)
-        var = var + np.einsum("ij,jk,ik->i", C, Prr, C)
-        var = var + 2 * np.einsum("ij,jk,ik->i", C, E @ Pfr, C)
-    return var
+def _sine_variances(prob, road, v, band):
+    r"""Steady-state variance :math:`\frac{A^2}{2}|H_f + H_r e^{-j\omega_0\tau}|^2`."""
+    n0 = 1.0 / road.wavelength
+    if band is not None and not band[0] <= n0 <= band[1]:
+        return np.zeros(len(prob.names))
+    s = 2j * np.pi * v * n0
+    n = prob.A.shape[0]
+    X = np.linalg.solve(s * np.eye(n) - prob.A, prob.B.astype(complex)) if n else prob.B[:0]
+    H = prob.D + prob.C @ X + s * prob.E
+    h = H[:, 0] + (H[:, 1] * np.exp(-s * prob.tau) if prob.nch == 2 else 0.0)
+    return road.amplitude**2 / 2 * np.abs(h) ** 2
+
+
+def _result(names, var):
+    """Output name -> RMS; tiny negative rounding of a zero variance becomes 0."""
+    return {n: float(np.sqrt(max(x, 0.0))) for n, x in zip(names, var, strict=True)}
 
 
 def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=None,
@@ -226,28 +809,39 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         A stationary road. For :class:`~halfcar_isd.road.WhiteNoiseRoad` the result is
         the time average over its (cyclostationary) sample period; for
         :class:`~halfcar_isd.road.Sine` it is the steady-state RMS
-        :math:`\frac{A}{\sqrt2}|G_f(j\omega_0) + G_r(j\omega_0) e^{-j\omega_0\tau}|`,
+        :math:`\frac{A}{\sqrt2}|H_f(j\omega_0) + H_r(j\omega_0) e^{-j\omega_0\tau}|`,
         :math:`\omega_0 = 2\pi v/\lambda`.
     speed : float
-        Vehicle speed, m/s (> 0).
+        Vehicle speed, m/s (a real scalar > 0).
     weighting : {None, 'Wk'}
         ``'Wk'`` adds ``'body_acc_wk'``: the ISO 2631-1 :math:`W_k`-weighted body
         acceleration (:mod:`halfcar_isd.weighting`), m/s^2.
     wheelbase : float, optional
         :math:`L` in m for a bare ``StateSpace`` with two road inputs.
     band : (float, float), optional
-        Spatial-frequency band (cycles/m) to integrate over instead of the whole
-        axis, e.g. the band of a generated profile (quadrature).
+        Spatial-frequency band :math:`0 \le n_1 < n_2` (cycles/m) to integrate over
+        instead of the whole axis, e.g. the band of a generated profile (quadrature;
+        a band from 0 keeps the infinite outputs infinite). A Sine road counts if its
+        spatial frequency :math:`1/\lambda` lies in the band.
     method : {'auto', 'lyapunov', 'quadrature'}
         ``'auto'``: Lyapunov for ISO roads with waviness 2 (whole axis), quadrature
-        otherwise.
+        otherwise and for outputs the Lyapunov path cannot take (the pitch angle) or
+        cannot solve to :data:`LYAPUNOV_RTOL`. ``'lyapunov'`` raises instead of falling
+        back.
 
     Returns
     -------
     dict
         Output name -> expected RMS (SI unit of the output); ``inf`` for outputs whose
-        RMS is infinite on this road (displacements with a nonzero DC gain on an ISO
-        road, see the module docstring).
+        RMS is infinite on this road (see the module docstring).
+
+    Raises
+    ------
+    TypeError
+        A road that is not stationary, a non-scalar speed, arguments of the wrong type.
+    ValueError
+        Invalid values; a system that is not asymptotically stable; a result that
+        cannot be computed exactly (the message names the cause).
 
     Examples
     --------
@@ -266,105 +860,30 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     >>> round(out['acc'] / (q * wn**3 / (4 * zeta)) ** 0.5, 6)
     1.0
     """
-    plant = _road_plant(model, wheelbase)
-    v = check_value("speed", speed, "m/s", positive=True)
-    if weighting not in (None, "Wk"):
-        raise ValueError(f"weighting must be None or 'Wk'; got {weighting!r}")
-    if method not in ("auto", "lyapunov", "quadrature"):
-        raise ValueError(f"method must be 'auto', 'lyapunov' or 'quadrature'; got {method!r}")
-    if not isinstance(road, (ISORoad, WhiteNoiseRoad, Sine)):
-        raise TypeError(
-            f"stochastic_rms needs a stationary road (ISORoad, WhiteNoiseRoad or Sine); got "
-            f"{road!r}: simulate it with road_response() instead"
-        )
-    A, B, C, D = _arrays(plant.sys)
-    E = np.asarray(plant.E, dtype=float)
-    rate = np.any(E[:, plant.road_cols] != 0, axis=1)   # outputs fed by the road velocity
-    names = list(plant.sys.output_labels)
-    if np.max(np.linalg.eigvals(A).real) >= 0:
-        raise ValueError("the system is not asymptotically stable: no stationary RMS")
-    front, rear, tau = plant.front, plant.rear, plant.delay(v)
-    wk_row = None
-    if weighting == "Wk":
-        if "body_acc" not in names:
-            raise ValueError(f"weighting='Wk' needs an output 'body_acc'; outputs: {names}")
-        wk_row = names.index("body_acc")
-    out_names = names + (["body_acc_wk"] if wk_row is not None else [])
-
+    args = _check_arguments(road, speed, weighting, band, method)
+    prob = _identify(model, wheelbase, args.speed, args.weighting)
     if isinstance(road, Sine):
-        w0 = 2 * np.pi * v / road.wavelength
-        s = np.array([1j * w0])
-        H = _frf(A, B, C, D, s)[0] + s[0] * E
-        h = H[:, front] + (H[:, rear] * np.exp(-s[0] * tau) if rear is not None else 0.0)
-        if wk_row is not None:
-            h = np.append(h, h[wk_row] * wk_response(s)[0])
-        return dict(zip(out_names, map(float, road.amplitude / np.sqrt(2) * np.abs(h)),
-                        strict=True))
-
-    nband = None
-    if band is not None:
-        n1 = check_value("band lower limit", band[0], "cycles/m")
-        n2 = check_value("band upper limit", band[1], "cycles/m", positive=True)
-        if n2 <= n1:
-            raise ValueError(f"band must satisfy n1 < n2 (cycles/m); got {band!r}")
-        nband = (n1 * v, n2 * v)
-
-    use_lyap = (isinstance(road, ISORoad) and road.waviness == 2.0 and band is None
-                and method != "quadrature")
-    if method == "lyapunov" and not use_lyap:
-        raise ValueError("method='lyapunov' needs an ISORoad with waviness 2 and band=None")
-
-    # which outputs are finite?
-    c0_zero, c1_zero, dc_zero = _dc_terms(A, B, C, D, front, rear, tau)
-    finite = np.ones(len(names), bool)
-    if isinstance(road, ISORoad) and band is None:
-        w = road.waviness
-        low_ok = np.where(c0_zero, np.where(c1_zero, w < 5, w < 3), w < 1)
-        cols = [front] + ([rear] if rear is not None else [])
-        high_ok = (w > 1) | np.all(D[:, cols] == 0, axis=1)
-        finite = low_ok & high_ok & ((w > 3) | ~rate)   # |s E|^2 G(f) ~ f^(2-w)
-    if wk_row is not None:
-        finite = np.append(finite, finite[wk_row])
-
-    if isinstance(road, WhiteNoiseRoad):
-        psd = road.psd_temporal
-        tail = road.temporal_tail
-        rate_tail = road.temporal_rate_tail
-        width = 0.5 / road.dt
-    else:
-        def psd(f):
-            return road.psd_temporal(f, v)
-
-        def tail(f):
-            return road.temporal_tail(f, v)
-
-        def rate_tail(f):
-            return road.temporal_rate_tail(f, v)
-        width = np.inf
-
-    var = np.full(len(out_names), np.inf)
-    need_quad = finite.copy()
+        return _result(prob.names, _sine_variances(prob, road, args.speed, args.band))
+    spec = _spectrum(road, args.speed)
+    K = max(1, math.ceil((spec.w - 1) / 2))
+    low = _low_frequency(prob, K)
+    finite = _finite_outputs(prob, road, args.band, low)
+    var = np.full(len(prob.names), np.inf)
+    todo = finite.copy()
+    use_lyap = (isinstance(road, ISORoad) and road.waviness == 2.0 and args.band is None
+                and args.method != "quadrature")
     if use_lyap:
-        sel = dc_zero & ~rate
-        Ay, By, Cy = A, B, C
-        if wk_row is not None:
-            Ay, By, Cy, _ = _append_wk(A, B, C, D, wk_row)
-            sel = np.append(sel, sel[wk_row])
-        lv = _lyapunov_var(Ay, By, Cy, front, rear, tau, road.velocity_intensity(v))
-        var[sel & finite] = lv[sel & finite]
-        need_quad = finite & ~sel
-    if np.any(need_quad):
-        rows = np.flatnonzero(need_quad[:len(names)])
-        wk_sel = None
-        if wk_row is not None and need_quad[-1]:
-            rows = np.union1d(rows, [wk_row])
-            wk_sel = int(np.flatnonzero(rows == wk_row)[0])
-        qv = _quadrature_var(A, B, C[rows], D[rows], front, rear, tau, psd, tail, band=nband,
-                             wk_row=wk_sel, extra_width=width, E=E[rows],
-                             rate_tail=rate_tail)
-        full = np.full(len(out_names), np.nan)
-        full[rows] = qv[:rows.size]
-        if wk_sel is not None:
-            full[-1] = qv[-1]
-        var[need_quad] = full[need_quad]
-    return {n: float(np.sqrt(max(x, 0.0))) for n, x in zip(out_names, var, strict=True)}
+        rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.E != 0, axis=1))
+        if rows.size:
+            try:
+                var[rows] = _lyapunov_variances(prob, rows, road.velocity_intensity(args.speed))
+                todo[rows] = False
+            except _LyapunovFailure as exc:
+                if args.method == "lyapunov":
+                    raise ValueError(f"method='lyapunov': {exc}") from None
+    rows = np.flatnonzero(todo)
+    if rows.size:
+        band_hz = None if args.band is None else (args.band[0] * args.speed,
+                                                  args.band[1] * args.speed)
+        var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low)
+    return _result(prob.names, var)

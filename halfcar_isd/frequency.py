@@ -62,6 +62,8 @@ _OFFSETS = np.array([0.0, 0.35, 0.8, 1.6, 3.5, 8.0, 20.0])
 _OFFSETS = np.concatenate([-_OFFSETS[:0:-1], _OFFSETS])
 #: number of local maxima of the samples refined per point
 _N_CAND = 3
+#: samples closer than this (relative) are merged into one
+_MERGE = 1e-11
 #: eigenvector condition number above which a point is solved directly
 _COND_MAX = 1e8
 #: default number of grid points per chunk (bounded memory)
@@ -285,20 +287,29 @@ def _samples(p, wmin, wmax, width):
         top = np.take_along_axis(p, order, axis=1)
         sig = np.take_along_axis(width, order, axis=1)
         parts.append((np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS).reshape(N, -1))
-    S = np.concatenate(parts, axis=1)
-    return np.sort(np.clip(S, wmin, wmax), axis=1)
+    S = np.sort(np.clip(np.concatenate(parts, axis=1), wmin, wmax), axis=1)
+    # samples within 1e-11 of each other become one value (the largest of the run, so
+    # that wmax itself survives the rounding of the grids): brackets then span distinct
+    # frequencies and equal samples have equal magnitudes
+    K = S.shape[1]
+    new = np.ones(S.shape, bool)
+    new[:, 1:] = S[:, 1:] > S[:, :-1] * (1 + _MERGE)
+    J = np.where(new, np.arange(K), K)
+    nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
+    last = np.concatenate([nxt[:, 1:], np.full((S.shape[0], 1), K)], axis=1) - 1
+    return np.take_along_axis(S, last, axis=1)
 
 
 def _neighbours(S):
     """Indices of the previous smaller and next larger sample (S sorted along axis 1).
 
-    Samples closer than 1e-11 of their own size are one sample (repeated poles, a
-    symmetric half car has every pole twice); brackets must span distinct frequencies.
+    Equal samples (merged by :func:`_samples`: repeated poles, a symmetric half car has
+    every pole twice) are one sample; brackets span distinct frequencies.
     """
     N, K = S.shape
     ar = np.arange(K)
     new = np.ones((N, K), bool)
-    new[:, 1:] = S[:, 1:] > S[:, :-1] * (1 + 1e-11)
+    new[:, 1:] = S[:, 1:] > S[:, :-1]
     first = np.maximum.accumulate(np.where(new, ar, 0), axis=1)     # start of each run
     J = np.where(new, ar, K)
     nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
@@ -449,7 +460,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     static = zero & visible & (wmin == 0.0)
     r = np.where(zero & ~visible, 0.0, r)
     width = np.maximum(np.abs(p.real), delta)
-    return r, undamped, static, width
+    return r, undamped, static, width, delta
 
 
 def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
@@ -471,61 +482,140 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
     ok = np.isfinite(cond) & (cond < _COND_MAX)
     if ok.any():
         k = np.flatnonzero(ok)
-        r, und, static, width = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k], wmin, wmax)
-        pk, wk = _search_modal(p[k], np.where(und, 0.0, r), d[k], e[k], wmin, wmax, width)
+        r, und, static, width, delta = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k], wmin,
+                                                 wmax)
+        r0 = np.where(und, 0.0, r)
+        pk, wk = _search_modal(p[k], r0, d[k], e[k], wmin, wmax, width)
+        # points whose modal value may have lost digits: re-evaluate by refined solves
+        for j in np.flatnonzero(_inaccurate(p[k], r0, d[k], e[k], wk, delta)):
+            kj = k[j]
+            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
+            pk[j] = abs(h(np.array([wk[j]]))[0])
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
+            kj = k[j]
             if static[j].any():
-                i = int(np.flatnonzero(static[j])[0])
                 pk[j], wk[j] = np.inf, 0.0
-                out.undamped.append((int(flat[k[j]]), 0.0, "static"))
+                out.undamped.append((int(flat[kj]), 0.0, "static"))
                 continue
-            i = int(np.flatnonzero(und[j])[np.argmin(np.abs(p[k[j], und[j]].imag))])
-            pk[j], wk[j] = np.inf, abs(p[k[j], i].imag)
-            out.undamped.append((int(flat[k[j]]), wk[j], _dominant(V[k[j], :, i], labels)))
+            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
+            for i in np.flatnonzero(und[j])[np.argsort(np.abs(p[kj, und[j]].imag))]:
+                w0 = abs(p[kj, i].imag)
+                finite, g_res, w_res = _resonance(h, w0, delta[j, i], wmin, wmax)
+                if not finite:
+                    pk[j], wk[j] = np.inf, w0
+                    out.undamped.append((int(flat[kj]), w0, _dominant(V[kj, :, i], labels)))
+                    break
+                if g_res > pk[j]:           # a barely damped resonance: its exact peak
+                    pk[j], wk[j] = g_res, w_res
         out.peak[flat[k]], out.omega[flat[k]] = pk, wk
     for j in np.flatnonzero(~ok):
         _peak_direct(A[j], B[j], C[j], d[j], e[j], p[j], V[j], wmin, wmax, out, int(flat[j]),
                      labels)
 
 
-def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels):
-    """One point whose eigenvectors are ill-conditioned: direct solves of (jw I - A)."""
+def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
+    r"""Rows whose modal value at ``w`` may be off by more than ``rtol`` (relative).
+
+    Two error sources: cancellation in the modal sum (``eps`` times the sum of the term
+    magnitudes, e.g. far above the last pole of a strictly proper channel) and the
+    rounding level ``delta`` of the poles, amplified by :math:`|i\omega - p_i|^{-1}` near a
+    lightly damped resonance whose pole sits on a large state matrix.
+    """
+    jw = 1j * w[:, None]
+    with np.errstate(all="ignore"):
+        q = np.abs(jw - p)
+        terms = np.abs(r) / q
+        H = np.abs(d + 1j * w * e + np.sum(r / (jw - p), axis=1))
+        bound = (p.shape[1] * _EPS * (np.abs(d) + np.abs(w * e) + terms.sum(axis=1))
+                 + np.sum(terms * delta / q, axis=1))
+        return ~(bound <= rtol * H)
+
+
+def _direct_h(A, B, C, d, e, rounds=2):
+    r"""``h(w) = C (i w I - A)^{-1} B + d + i w e`` by solves refined in extended precision.
+
+    Each refinement round computes the residual :math:`B - (i\omega I - A)x` with
+    ``numpy.longdouble`` arithmetic (64-bit mantissa on x86) and corrects ``x`` with a
+    double-precision solve, so the result is accurate well beyond the ``eps * cond``
+    of a plain solve next to a lightly damped pole on a stiff system.
+    """
     n = A.shape[0]
     eye = np.eye(n)
-    scale = max(np.linalg.norm(A), _TINY)
+    Al = A.astype(np.longdouble)
+    Bl = B.astype(np.longdouble)
+    Cl = C.astype(np.longdouble)
 
     def h(w):
-        w = np.asarray(w, float)
+        w = np.asarray(w, float).reshape(-1)
         res = np.empty(w.shape, complex)
         nz = w != 0.0
         if nz.any():
+            wn = w[nz]
+            Mw = 1j * wn[:, None, None] * eye - A
             with np.errstate(all="ignore"):
                 try:
-                    X = np.linalg.solve(1j * w[nz, None, None] * eye - A, B[:, None])[..., 0]
-                    res[nz] = X @ C + d + 1j * w[nz] * e
-                except np.linalg.LinAlgError:     # exactly on a pole: evaluate one by one
-                    res[nz] = [_h1(wi) for wi in w[nz]]
+                    x = np.linalg.solve(Mw, np.broadcast_to(B, (wn.size, n))[..., None])[..., 0]
+                except np.linalg.LinAlgError:          # exactly on a pole
+                    x = np.full((wn.size, n), np.inf + 0j)
+                xl = x.astype(np.clongdouble)
+                wl = wn.astype(np.longdouble)[:, None]
+                for _ in range(rounds):
+                    resid = Bl - (1j * wl * xl - xl @ Al.T)
+                    try:
+                        xl = xl + np.linalg.solve(Mw, resid.astype(complex)[..., None])[..., 0]
+                    except np.linalg.LinAlgError:
+                        break
+                res[nz] = (xl @ Cl).astype(complex) + d + 1j * wn * e
         if not nz.all():            # static: least squares copes with unobservable drift
             x, *_ = np.linalg.lstsq(-A, B, rcond=1e-13)
             ok = np.linalg.norm(A @ x + B) <= 1e-8 * max(np.linalg.norm(B), _TINY)
-            res[~nz] = C @ x + d if ok else np.inf
+            xl = x.astype(np.longdouble)
+            for _ in range(rounds if ok else 0):
+                resid = Bl + Al @ xl
+                xl = xl + np.linalg.lstsq(-A, resid.astype(float), rcond=1e-13)[0]
+            res[~nz] = complex(xl @ Cl) + d if ok else np.inf
         return res
 
-    def _h1(wi):
-        try:
-            return C @ np.linalg.solve(1j * wi * eye - A, B) + d + 1j * wi * e
-        except np.linalg.LinAlgError:
-            return np.inf
+    return h
+
+
+def _resonance(h, w0, delta, wmin, wmax):
+    """Is the pole near ``w0`` (rounding level ``delta``) undamped, or barely damped?
+
+    The maximum of :math:`|h|^2` near ``w0`` is located by :func:`_zoom` with refined
+    solves; a damped resonance then has a half-power half-width of at least ~1e-13 of
+    its frequency, an undamped one keeps growing down to the last bits of ``omega``.
+
+    Returns
+    -------
+    finite : bool
+    peak, omega : float
+        The resonance's peak magnitude and frequency (when finite).
+    """
+    span = max(1e3 * delta, 1e-9 * w0)
+    lo, hi = max(wmin, w0 - span), min(wmax, w0 + span)
+    g0 = abs(h(np.array([w0]))[0]) ** 2
+    g, w = _zoom(h, lo, hi, g0 if np.isfinite(g0) else -np.inf, w0, rounds=40)
+    if not np.isfinite(g):
+        return False, np.inf, w0
+    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 1e3 * _EPS * w)
+    gp = np.abs(h(probe)) ** 2
+    # half-power points closer than the probe distance: not a resolvable damping
+    finite = bool(np.all(gp >= 0.5 * g))
+    return finite, math.sqrt(g), w
+
+
+def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels):
+    """One point whose eigenvectors are ill-conditioned: direct solves of (jw I - A)."""
+    scale = max(np.linalg.norm(A), _TINY)
+    h = _direct_h(A, B, C, d, e)
 
     delta = 1e3 * _EPS * scale
     for lk, vk in zip(p, V.T, strict=True):
         wk = abs(lk.imag)
         if abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax:
-            # resonant if |h| grows like 1/distance approaching the pole
-            wa = np.array([wk * (1 + 1e-9), wk * (1 + 1e-6)])
-            with np.errstate(all="ignore"):
-                ga = np.abs(h(wa))
-            if not np.isfinite(ga[0]) or ga[0] > 300 * ga[1]:
+            finite, _, _ = _resonance(h, wk, delta, wmin, wmax)
+            if not finite:
                 out.peak[flat], out.omega[flat] = np.inf, wk
                 out.undamped.append((flat, wk, _dominant(vk, labels)))
                 return

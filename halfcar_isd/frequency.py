@@ -487,10 +487,10 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
         r0 = np.where(und, 0.0, r)
         pk, wk = _search_modal(p[k], r0, d[k], e[k], wmin, wmax, width)
         # points whose modal value may have lost digits: re-evaluate by refined solves
-        for j in np.flatnonzero(_inaccurate(p[k], r0, d[k], e[k], wk, delta)):
-            kj = k[j]
-            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
-            pk[j] = abs(h(np.array([wk[j]]))[0])
+        bad = np.flatnonzero(_inaccurate(p[k], r0, d[k], e[k], wk, delta) & (wk > 0))
+        if bad.size:
+            kb = k[bad]
+            pk[bad] = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
             if static[j].any():
@@ -529,6 +529,25 @@ def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
         bound = (p.shape[1] * _EPS * (np.abs(d) + np.abs(w * e) + terms.sum(axis=1))
                  + np.sum(terms * delta / q, axis=1))
         return ~(bound <= rtol * H)
+
+
+def _refined_values(A, B, C, d, e, w, rounds=2):
+    """``C (i w I - A)^{-1} B + d + i w e`` per row (one ``w > 0`` each), refined solves.
+
+    The batched counterpart of :func:`_direct_h` (same extended-precision residuals).
+    """
+    n = A.shape[-1]
+    Mw = 1j * w[:, None, None] * np.eye(n) - A
+    with np.errstate(all="ignore"):
+        x = np.linalg.solve(Mw, B[..., None].astype(complex))[..., 0]
+        xl = x.astype(np.clongdouble)
+        Al, Bl = A.astype(np.longdouble), B.astype(np.longdouble)
+        wl = w.astype(np.longdouble)[:, None]
+        for _ in range(rounds):
+            resid = Bl - (1j * wl * xl - np.einsum("kij,kj->ki", Al, xl))
+            xl = xl + np.linalg.solve(Mw, resid.astype(complex)[..., None])[..., 0]
+        return (np.einsum("ki,ki->k", C.astype(np.longdouble), xl).astype(complex) + d
+                + 1j * w * e)
 
 
 def _direct_h(A, B, C, d, e, rounds=2):

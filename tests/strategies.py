@@ -43,8 +43,8 @@ import halfcar_isd as hc
 __all__ = [
     "RANGES",
     "VehicleSpec",
-    "channels",
     "chains",
+    "channels",
     "dampers",
     "element_value",
     "elements",

@@ -64,7 +64,7 @@ _SCALE = float(os.environ.get("HALFCAR_HARNESS_EXAMPLES", "1") or 1)
 
 
 def _n(k):
-    return max(1, int(round(k * _SCALE)))
+    return max(1, round(k * _SCALE))
 
 
 def harness_settings(n):
@@ -112,11 +112,33 @@ class ChannelFRF:
         (the rotation mixes massless nodes with massive coordinates).
         """
         lam, Q = np.linalg.eigh(self.K)
-        lam = np.where(np.abs(lam) <= null_tol * max(np.abs(lam).max(), 1e-300), 0.0, lam)
+        null = np.abs(lam) <= null_tol * max(np.abs(lam).max(), 1e-300)
+        lam = np.where(null, 0.0, lam)
+        # inside the null space, rotate to the eigenbasis of C as well: directions with no
+        # damping either (free floating, inerters only) get exact zero rows in C
+        Cn = Q.T @ self.C @ Q
+        N = np.flatnonzero(null)
+        cfree = np.zeros(lam.size, bool)
+        if N.size:
+            mu, P = np.linalg.eigh(Cn[np.ix_(N, N)])
+            Q[:, N] = Q[:, N] @ P
+            cfree[N] = np.abs(mu) <= null_tol * max(np.abs(self.C).max(), 1e-300)
         T = lambda A: Q.T @ A @ Q  # noqa: E731
-        return ChannelFRF.from_arrays(T(self.M), T(self.C), np.diag(lam), Q.T @ self.bk,
-                                      Q.T @ self.bc, self.cd @ Q, self.cv @ Q, self.ca @ Q,
-                                      self.dd, self.dv)
+        Ct = T(self.C)
+        Ct[cfree, :] = 0.0
+        Ct[:, cfree] = 0.0
+
+        def clean(v):
+            # an input or output with only rounding-level components along the null space
+            # (a road input acts on the tire-supported wheel) does not excite or see it
+            v = v.copy()
+            tiny = null & (np.abs(v) <= 1e-12 * max(np.abs(v).max(), 1e-300))
+            v[tiny] = 0.0
+            return v
+
+        return ChannelFRF.from_arrays(T(self.M), Ct, np.diag(lam), clean(Q.T @ self.bk),
+                                      clean(Q.T @ self.bc), clean(self.cd @ Q),
+                                      clean(self.cv @ Q), clean(self.ca @ Q), self.dd, self.dv)
 
     def _solve(self, Z, rhs):
         try:
@@ -131,7 +153,7 @@ class ChannelFRF:
             return out
 
     def __call__(self, w, terms=False):
-        """H(i w) for real w (array); with ``terms`` also sum |row_i x_i| + |d| (a scale)."""
+        """H(i w) for real w (array); with ``terms`` also |row| |x| + |d| (a scale)."""
         w = np.atleast_1d(np.asarray(w, float))
         H = np.empty(w.shape, complex)
         T = np.empty(w.shape)
@@ -143,26 +165,37 @@ class ChannelFRF:
             Z = self.K - (ww[:, None, None] ** 2) * self.M + jw * self.C
             rhs = self.bk + 1j * ww[:, None] * self.bc
             x = self._solve(Z, rhs)
-            # one step of iterative refinement, residual and result in extended precision
+            # iterative refinement, residual and result in extended precision: each step
+            # contracts the error by about cond(Z) * eps; max_correction keeps the last
+            # step's relative size (the remaining error is far below it)
             wl = ww.astype(np.longdouble)[:, None, None]
             Zl = Kl - wl**2 * Ml + 1j * wl * Cl
             rl = bkl + 1j * wl[:, :, 0] * bcl
             xl = x.astype(np.clongdouble)
-            r = rl - np.einsum("kij,kj->ki", Zl, xl)
-            dx = self._solve(Z, r.astype(complex))
-            ok = np.all(np.isfinite(dx), axis=1)
-            xl[ok] += dx[ok].astype(np.clongdouble)
             with np.errstate(all="ignore"):
-                rel = np.max(np.abs(dx), axis=1) / np.max(np.abs(x), axis=1)
-            rel = rel[np.isfinite(rel)]
-            if rel.size:
-                self.max_correction = max(self.max_correction, float(rel.max()))
+                xmax = np.max(np.abs(x), axis=1)
+            last = 0.0
+            for _ in range(3):
+                r = rl - np.einsum("kij,kj->ki", Zl, xl)
+                dx = self._solve(Z, r.astype(complex))
+                ok = np.all(np.isfinite(dx), axis=1)
+                xl[ok] += dx[ok].astype(np.clongdouble)
+                with np.errstate(all="ignore"):
+                    rel = np.max(np.abs(dx), axis=1) / xmax
+                rel = rel[np.isfinite(rel)]
+                last = float(rel.max()) if rel.size else 0.0
+                if last < 1e-13:
+                    break
+            self.max_correction = max(self.max_correction, last)
             row = cdl + 1j * wl[:, :, 0] * cvl - wl[:, :, 0] ** 2 * cal
             prod = row * xl
             h = prod.sum(axis=1) + self.dd + 1j * ww.astype(np.longdouble) * self.dv
             H[s:s + step] = h.astype(complex)
-            T[s:s + step] = (np.abs(prod).sum(axis=1) + abs(self.dd)
-                             + np.abs(ww * self.dv)).astype(float)
+            # rounding scale of H: |row| |x| (a relative error eps in x moves H by about
+            # eps |row| |x|; an identically zero channel is then compared against it)
+            nrow = np.sqrt((np.abs(row) ** 2).sum(axis=1))
+            nx = np.sqrt((np.abs(xl) ** 2).sum(axis=1))
+            T[s:s + step] = (nrow * nx + abs(self.dd) + np.abs(ww * self.dv)).astype(float)
         return (H, T) if terms else H
 
     def mag(self, w):
@@ -243,7 +276,7 @@ class RefResult:
 def _static_probe(h, wmax):
     """omega -> 0 when K is singular: ('inf'|'finite'|'uncertain', L0, h_joined, reason).
 
-    In the deflated basis (exact null space) |H| is probed 60 decades down from ``wmax``:
+    In the deflated basis (exact null space) |H| is probed 40 decades down from ``wmax``:
     still growing by >= 5x per decade over the last five decades is a pole at 0 (inf);
     converged to 1e-9 over them gives the static limit L0 (0 for accelerations, which
     decay). The original-basis FRF is accurate from ``wmax`` down to where the stiffness
@@ -251,17 +284,24 @@ def _static_probe(h, wmax):
     where they agree to 1e-9 (below that the deflated one is used).
     """
     hd = h.deflated()
-    w = wmax * 10.0 ** -np.arange(0, 61)
+    w = wmax * 10.0 ** -np.arange(0, 41)
     gd, go = hd.mag(w), h.mag(w)
-    if not np.all(np.isfinite(gd[-8:])):
+    if not np.all(np.isfinite(gd)):
         return "uncertain", None, None, "deflated FRF not finite as omega -> 0"
+    L0 = None
+    for j in range(w.size - 4):                     # first plateau (4 flat decades)
+        seg = gd[j:j + 5]
+        if seg.max() > 0 and np.all(np.abs(np.diff(seg)) <= 1e-9 * seg.max()):
+            L0 = float(seg[-1])
+            break
     tail = gd[-6:]
-    if np.all(tail > 0) and np.all(tail[1:] >= 5.0 * tail[:-1]):
-        return "inf", None, None, "diverges as omega -> 0 (unsupported / free motion excited)"
-    scale = max(tail.max(), 1e-300)
-    if not np.all(np.abs(np.diff(tail)) <= 1e-9 * scale):
-        return "uncertain", None, None, "static limit undecided"
-    L0 = float(tail[-1])
+    if L0 is None:
+        if np.all(tail > 0) and np.all(tail[1:] >= 5.0 * tail[:-1]):
+            return "inf", None, None, "diverges as omega -> 0 (unsupported / free motion excited)"
+        if np.all(tail[1:] <= 0.2 * tail[:-1]) or not tail.any():
+            L0 = 0.0
+        else:
+            return "uncertain", None, None, "static limit undecided"
     agree = np.flatnonzero(np.isfinite(go) & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, 1e-300)))
     if agree.size == 0:
         return "uncertain", None, None, "original and deflated FRFs never agree"
@@ -372,7 +412,8 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
                 # local coordinate u in [0, 1]: Brent's tolerance sqrt(eps)*|u| is then
                 # relative to the bracket, not to omega (a sharp peak at large omega)
                 span = hi - lo
-                r = minimize_scalar(lambda u: -float(h.mag(np.array([lo + u * span]))[0]),
+                r = minimize_scalar(lambda u, lo=lo, span=span: -float(
+                                        h.mag(np.array([lo + u * span]))[0]),
                                     bounds=(0.0, 1.0), method="bounded",
                                     options={"xatol": 1e-12, "maxiter": 500})
                 if np.isfinite(r.fun):
@@ -386,10 +427,58 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
     res.peak, res.omega = best_g, best_w
     _, T = h(np.array([best_w if best_w > 0 else lower or wmax * 1e-12]), terms=True)
     res.scale = float(T[0])
-    if h.max_correction > 1e-6:
+    if h.max_correction > 1e-8:
         res.status, res.reason = "uncertain", (f"direct solves ill-conditioned (refinement "
                                                f"changed x by {h.max_correction:.1e})")
     return res
+
+
+def exact_frf(mck, inp, out, w):
+    """|H(i w)| in exact rational arithmetic (``fractions``): the float model's matrices
+    and ``w`` are exact binary fractions, so this is the true value of the float model
+    (slow; for checking the reference on small systems)."""
+    from fractions import Fraction as F
+
+    ii, oo = mck.inputs.index(inp), mck.outputs.index(out)
+    n = mck.ndof
+    w = F(float(w))
+    M, C, K = ([[F(float(v)) for v in row] for row in np.asarray(x)] for x in (mck.M, mck.C,
+                                                                             mck.K))
+    # complex numbers as (re, im) pairs
+    Z = [[(K[i][j] - w * w * M[i][j], w * C[i][j]) for j in range(n)] for i in range(n)]
+    b = [(F(float(mck.Bk[i, ii])), w * F(float(mck.Bc[i, ii]))) for i in range(n)]
+
+    def mul(a, c):
+        return (a[0] * c[0] - a[1] * c[1], a[0] * c[1] + a[1] * c[0])
+
+    def div(a, c):
+        d = c[0] * c[0] + c[1] * c[1]
+        return ((a[0] * c[0] + a[1] * c[1]) / d, (a[1] * c[0] - a[0] * c[1]) / d)
+
+    def sub(a, c):
+        return (a[0] - c[0], a[1] - c[1])
+
+    A = [row[:] + [b[i]] for i, row in enumerate(Z)]
+    for k in range(n):
+        piv = next(i for i in range(k, n) if A[i][k] != (0, 0))
+        A[k], A[piv] = A[piv], A[k]
+        for i in range(k + 1, n):
+            if A[i][k] != (0, 0):
+                f = div(A[i][k], A[k][k])
+                A[i] = [sub(A[i][j], mul(f, A[k][j])) if j >= k else A[i][j]
+                        for j in range(n + 1)]
+    x = [None] * n
+    for i in reversed(range(n)):
+        acc = A[i][n]
+        for j in range(i + 1, n):
+            acc = sub(acc, mul(A[i][j], x[j]))
+        x[i] = div(acc, A[i][i])
+    H = (F(float(mck.Dd[oo, ii])), w * F(float(mck.Dv[oo, ii])))
+    for i in range(n):
+        r = (F(float(mck.Cd[oo, i])) - w * w * F(float(mck.Ca[oo, i])),
+             w * F(float(mck.Cv[oo, i])))
+        H = (H[0] + mul(r, x[i])[0], H[1] + mul(r, x[i])[1])
+    return math.sqrt(float(H[0] * H[0] + H[1] * H[1]))
 
 
 # ======================================================================= judging ===
@@ -422,11 +511,26 @@ def _names_mode(msgs, freqs, rtol=1e-6):
     return False
 
 
-def _tol(ref):
-    return RTOL * ref.peak + 1e-11 * ref.scale
+#: absolute tolerance in units of the rounding scale |row| |x| of H: the tests use 1e-8
+#: (identically zero channels of a symmetric car, FRFs of 1e-30 at 1e9 rad/s are not
+#: compared beyond that), the benchmark 1e-12 and reports those as their own class
+ATOL_SCALE = 1e-8
 
 
-def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False):
+def _scale(ref, omega=None):
+    scale = ref.scale
+    if omega is not None and np.isfinite(omega) and omega > 0:
+        _, T = ref.h(np.array([omega]), terms=True)
+        scale = max(scale, float(T[0]) if np.isfinite(T[0]) else 0.0)
+    return scale
+
+
+def _tol(ref, omega=None, atol_scale=None):
+    a = ATOL_SCALE if atol_scale is None else atol_scale
+    return RTOL * ref.peak + a * _scale(ref, omega)
+
+
+def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
     """Compare one package result ``got = (peak, omega)`` (or exception) with ``ref``.
 
     ``grid``: the result is one point of a map, whose single warning names only the first
@@ -469,9 +573,12 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False):
                        f"ref {ref.peak:.10g} at {ref.omega:.10g} rad/s; warnings: "
                        f"{[m[:120] for m in msgs]}")
     err = abs(peak - ref.peak)
-    if err > _tol(ref):
+    tol = _tol(ref, omega, atol_scale)
+    if err > tol:
         kind = "too small" if peak < ref.peak else "too large"
-        return Verdict(False, f"peak {kind} (reference peak at {where})",
+        tiny = ("near-zero channel (|H| < 1e-8 |row||x|): "
+                if max(peak, ref.peak) < 1e-8 * _scale(ref, omega) else "")
+        return Verdict(False, f"{tiny}peak {kind} (reference peak at {where})",
                        f"got {peak:.10g} at {omega:.10g}, ref {ref.peak:.10g} at "
                        f"{ref.omega:.10g} rad/s (rel err {err / max(ref.peak, 1e-300):.2e})")
     if not (wmin <= omega <= wmax):
@@ -480,10 +587,10 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False):
         g = ref.static_limit
     else:
         g = float(ref.h.mag(np.array([omega]))[0])
-    if not (abs(g - ref.peak) <= 2 * _tol(ref)):
+    if not (abs(g - ref.peak) <= 2 * tol):
         return Verdict(False, "omega does not attain the peak",
                        f"|H({omega:.10g})| = {g:.10g}, peak {ref.peak:.10g} at {ref.omega:.10g}")
-    if any(re.search(r"infinite", m, re.I) for m in msgs):
+    if not grid and any(re.search(r"infinite", m, re.I) for m in msgs):
         return Verdict(False, "finite right peak but a warning says infinite", msgs[0][:200])
     return Verdict(True)
 
@@ -494,7 +601,7 @@ def call_frf_peak(model, inp, out, wmin, wmax):
         try:
             got = hc.frf_peak(model, input=inp, output=out, omega_max=wmax, omega_min=wmin)
             exc = None
-        except Exception as e:  # noqa: BLE001 - the harness classifies every failure
+        except Exception as e:  # the harness classifies every failure
             got, exc = None, e
     return got, exc, _messages(rec)
 
@@ -522,7 +629,7 @@ def case_code(spec, inp, out, wmin, wmax, system=False):
 
 def assert_case(spec, inp, out, wmin, wmax, system=False):
     note(case_code(spec, inp, out, wmin, wmax, system))
-    v, ref, got = judge_case(spec, inp, out, wmin, wmax, system)
+    v, _, _ = judge_case(spec, inp, out, wmin, wmax, system)
     if v.cls == "skip":
         assume(False)
     assert v.ok, f"[{v.cls}] {v.detail}"
@@ -609,11 +716,33 @@ def test_reference_agrees_with_brute_force_on_the_paper_model():
         w = np.linspace(0.0, 200.0, 400001)
         H = mck.frf(w, inp, out)[:, 0, 0]
         k = int(np.argmax(np.abs(H)))
-        brute = minimize_scalar(lambda x: -abs(mck.frf([x], inp, out)[0, 0, 0]),
+        brute = minimize_scalar(lambda x, i=inp, o=out: -abs(mck.frf([x], i, o)[0, 0, 0]),
                                 bounds=(w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]),
                                 method="bounded", options={"xatol": 1e-12})
         assert ref.status == "finite"
         assert abs(ref.peak - max(-brute.fun, abs(H[k]))) <= 1e-10 * ref.peak
+
+
+def test_reference_frf_equals_exact_rational_arithmetic():
+    """The direct solves (with refinement) against exact rational arithmetic, including
+    next to a lightly damped resonance and where the FRF is 1e-20 (cancellation)."""
+    cases = [
+        (hc.QuarterCar(hc.QuarterCarParams(ms=100.0, mu=1.0, kt=1e4),
+                       hc.Spring(10.0) | ((hc.Spring(1e4) | hc.Damper(10.0)) + hc.Inerter(100.0))),
+         "zr", "zs", [0.2235509168, 0.22355091686676581, 3.0]),
+        (hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(22e3) | hc.Damper(1e9)), "F_s", "zs",
+         [22.360679775507226, 22.3607, 1e-3]),
+        (hc.QuarterCar(hc.QuarterCarParams(ct=300.0), ST_SINGULAR_M), "zr", "tire",
+         [0.0, 1e-4, 8.0, 1e7]),
+        (hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(10.0) | hc.Damper(1.0)), "zr", "zs",
+         [1e7, 1e8]),
+    ]
+    for car, inp, out, ws in cases:
+        mck = car.matrices()
+        h = ChannelFRF(mck, inp, out)
+        for w in ws:
+            exact = exact_frf(mck, inp, out, w)
+            assert abs(h.mag([w])[0] - exact) <= 2e-9 * exact, (inp, out, w)
 
 
 # ==================================================================== known reproducers ===
@@ -632,9 +761,9 @@ def _close(a, b, rtol=RTOL):
 def test_singular_mass_quarter_car_equals_system_and_reference():
     car = hc.QuarterCar(hc.QuarterCarParams(), ST_SINGULAR_M)
     ref = _ref(car)
-    sys_peak, sys_w = hc.frf_peak(car.system())
+    sys_peak, _ = hc.frf_peak(car.system())
     assert ref.status == "finite" and _close(sys_peak, ref.peak)
-    peak, w = hc.frf_peak(car)
+    peak, _ = hc.frf_peak(car)
     assert _close(peak, ref.peak) and _close(peak, sys_peak)
 
 
@@ -839,7 +968,7 @@ def test_response_map_points_equal_reference(spec, data):
             m = hc.response_map(build, x=("x", xs), y=("y", ys), input=inp, output=out,
                                 omega_max=wmax, omega_min=wmin)
             exc = None
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:
             exc = e
     msgs = _messages(rec)
     fails, skipped = [], 0

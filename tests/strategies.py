@@ -53,6 +53,7 @@ __all__ = [
     "inerters",
     "ladders",
     "leaf_count",
+    "log_uniform",
     "net_code",
     "networks",
     "omega_ranges",
@@ -363,13 +364,12 @@ def vehicle_channels(specs=None):
     specs = vehicle_specs() if specs is None else specs
 
     @st.composite
-    def draw(d):
-        spec = d.draw(specs)
-        model = spec.build()
-        inp, out = d.draw(channels(model))
+    def make(draw):
+        spec = draw(specs)
+        inp, out = draw(channels(spec.build()))
         return spec, inp, out
 
-    return draw()
+    return make()
 
 
 def omega_ranges(lo=1.0, hi=1e9, zero_min=0.5):

@@ -270,6 +270,7 @@ class RefResult:
     scale: float = 0.0
     undamped: list = field(default_factory=list)
     static_singular: bool = False
+    static_inf: bool = False
     static_limit: float | None = None
 
 
@@ -285,31 +286,46 @@ def _static_probe(h, wmax):
     """
     hd = h.deflated()
     w = wmax * 10.0 ** -np.arange(0, 41)
-    gd, go = hd.mag(w), h.mag(w)
+    Hd, Td = hd(w, terms=True)
+    Ho, To = h(w, terms=True)
+    gd, go = np.abs(Hd), np.abs(Ho)
+    gd = np.where(gd <= 1e-11 * Td, 0.0, gd)       # rounding level: an exact zero
+    go = np.where(go <= 1e-11 * To, 0.0, go)
     if not np.all(np.isfinite(gd)):
         return "uncertain", None, None, "deflated FRF not finite as omega -> 0"
-    L0 = None
+    L0, w_plateau = None, None
     for j in range(w.size - 4):                     # first plateau (4 flat decades)
         seg = gd[j:j + 5]
         if seg.max() > 0 and np.all(np.abs(np.diff(seg)) <= 1e-9 * seg.max()):
-            L0 = float(seg[-1])
+            L0, w_plateau = float(seg[-1]), float(w[j + 4])
             break
     tail = gd[-6:]
     if L0 is None:
         if np.all(tail > 0) and np.all(tail[1:] >= 5.0 * tail[:-1]):
             return "inf", None, None, "diverges as omega -> 0 (unsupported / free motion excited)"
-        if np.all(tail[1:] <= 0.2 * tail[:-1]) or not tail.any():
-            L0 = 0.0
+        if (np.all(tail[1:] <= 0.2 * tail[:-1]) or not tail.any()
+                or (tail.max() <= 1e-12 * gd.max() and tail[-1] <= 1e-3 * tail[0])):
+            L0 = 0.0                         # decays to 0 (accelerations, tire loads)
+            nz = np.flatnonzero(gd <= 1e-9 * gd.max())
+            w_plateau = float(w[nz[0]]) if nz.size else float(w[-1])
         else:
             return "uncertain", None, None, "static limit undecided"
-    agree = np.flatnonzero(np.isfinite(go) & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, 1e-300)))
+    agree = np.flatnonzero(np.isfinite(go) & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, go)
+                                              + 1e-11 * To))
     if agree.size == 0:
         return "uncertain", None, None, "original and deflated FRFs never agree"
     # join at the lowest agreeing frequency of the first run of agreement from the top
     j = agree[0]
     while j + 1 < w.size and (j + 1) in set(agree.tolist()):
         j += 1
-    return "finite", L0, Piecewise(hd, h, float(w[j])), ""
+    joined = Piecewise(hd, h, float(w[j]))
+    joined.w_plateau = w_plateau
+    return "finite", L0, joined, ""
+
+
+def _k_regular(mck):
+    lam = np.linalg.eigvalsh(np.asarray(mck.K, float))
+    return lam.min() > 1e-12 * max(np.abs(lam).max(), 1e-300)
 
 
 def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
@@ -330,37 +346,47 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
         if zeta >= 1e-7:
             continue
         xn = max(np.abs(x).max(), 1e-300)
-        truly = zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
-        d1, d2 = 1e-5, 1e-7
-        gs = h.mag(np.array([wk * (1 - d1), wk * (1 + d1), wk * (1 - d2), wk * (1 + d2)]))
+        # numerically undamped: the damping ratio is below what double precision resolves,
+        # or the dampers do no work on the mode shape
+        truly = zeta < 1e-12 or (zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn)
+        if not truly and zeta >= NEAR_UNDAMPED:
+            continue                         # an ordinary (if light) resonance
+        # visibility: |H| grows like 1/delta approaching a pole with a residue; offsets
+        # well above the accuracy of a repeated eigenvalue (~sqrt(eps) |p|)
+        ds = np.array([1e-3, 1e-5, 1e-7, 1e-9])
+        gs = h.mag(np.concatenate([wk * (1 - ds), wk * (1 + ds)])).reshape(2, -1).max(axis=0)
         if not np.all(np.isfinite(gs)):
+            if wk < 1e-6 * pmax:
+                continue                     # a rounding-level pole near 0 (static part)
             res.status, res.reason = "uncertain", f"solve failed next to the mode {wk:.6g}"
             return res
-        ratio = max(gs[2], gs[3]) / max(gs[0], gs[1], 1e-300)
-        if ratio > 30:                       # the pole is visible
+        ratios = gs[1:] / np.maximum(gs[:-1], 1e-300)
+        if ratios.max() > 30:                # the pole is visible
             if truly:
                 undamped.append(wk)
-            elif zeta < NEAR_UNDAMPED:
+            else:
                 res.near_undamped.append(wk)
-        elif ratio < 3:
+        elif ratios[-2:].max() < 3:          # flat next to it (a close pole may be not)
             if truly:
                 exclude.append(wk)           # hidden (cancelled) undamped mode
-        elif wk > 1e-7 * pmax:                # (rounding-level poles near 0 are ignored)
+        elif not truly:
+            res.near_undamped.append(wk)     # some residue: accept inf with a warning too
+        elif wk > 1e-6 * pmax:               # (rounding-level poles near 0 are ignored)
             res.status, res.reason = "uncertain", f"mode {wk:.6g} neither visible nor hidden"
             return res
     if undamped:
         res.status, res.peak, res.omega = "inf", math.inf, min(undamped)
         res.undamped = sorted(undamped)
         res.reason = f"undamped mode(s) at {', '.join(f'{w:.6g}' for w in res.undamped)} rad/s"
+        if wmin == 0.0 and not _k_regular(mck):
+            res.static_singular = True
+            res.static_inf = _static_probe(h, wmax)[0] == "inf"
         return res
     # -- omega = 0
     lower = wmin
     static = None
     if wmin == 0.0:
-        K = np.asarray(mck.K, float)
-        lam = np.linalg.eigvalsh(K)
-        lmax = max(np.abs(lam).max(), 1e-300)
-        if lam.min() > 1e-12 * lmax:
+        if _k_regular(mck):
             static = float(abs(h(np.array([0.0]))[0]))
             lower = wmax * 1e-12
         else:
@@ -368,13 +394,15 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
             verdict, L0, joined, why = _static_probe(h, wmax)
             if verdict == "inf":
                 res.status, res.peak, res.omega, res.reason = "inf", math.inf, 0.0, why
+                res.static_inf = True
                 return res
             if verdict == "uncertain":
                 res.status, res.reason = "uncertain", why
                 return res
             static, h = L0, joined
             res.h = h
-            lower = wmax * 1e-30
+            # sample down to where the limit L0 holds (below it |H| = L0 to 1e-9)
+            lower = min(joined.w_plateau, wmax * 1e-12)
         res.static_limit = static
     # -- sample
     decades = math.log10(wmax / lower) if lower > 0 else 12.0
@@ -425,11 +453,14 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
         res.status, res.reason = "uncertain", "no finite sample"
         return res
     res.peak, res.omega = best_g, best_w
+    # conditioning at the peak: the last refinement step must be negligible there
+    for hh in (h.lo, h.hi) if isinstance(h, Piecewise) else (h,):
+        hh.max_correction = 0.0
     _, T = h(np.array([best_w if best_w > 0 else lower or wmax * 1e-12]), terms=True)
     res.scale = float(T[0])
     if h.max_correction > 1e-8:
-        res.status, res.reason = "uncertain", (f"direct solves ill-conditioned (refinement "
-                                               f"changed x by {h.max_correction:.1e})")
+        res.status, res.reason = "uncertain", (f"direct solves ill-conditioned at the peak "
+                                               f"(refinement step {h.max_correction:.1e})")
     return res
 
 
@@ -548,12 +579,12 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
     peak, omega = got
     if ref.status == "inf":
         if peak == math.inf:
-            freqs = ref.undamped or [ref.omega]
+            freqs = (ref.undamped + ref.near_undamped) or [ref.omega]
             if grid and any(_CAUSE.search(m) for m in msgs):
                 return Verdict(True)
-            if _names_mode(msgs, freqs) or (ref.omega == 0 and any(
-                    re.search(r"undamped mode at 0 rad|not statically supported|unsupported",
-                              m, re.I) for m in msgs)):
+            if _names_mode(msgs, freqs) or (ref.static_inf and any(
+                    re.search(r"undamped mode at 0 rad|not statically supported|unsupported"
+                              r"|static response .* infinite", m, re.I) for m in msgs)):
                 return Verdict(True)
             if any(_CAUSE.search(m) for m in msgs):
                 return Verdict(False, "inf with a warning naming another mode",

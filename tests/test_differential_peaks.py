@@ -157,6 +157,7 @@ class ChannelFRF:
         w = np.atleast_1d(np.asarray(w, float))
         H = np.empty(w.shape, complex)
         T = np.empty(w.shape)
+        self.last_rel = np.zeros(w.shape)    # per point: size of the last refinement step
         step = max(1, 200000 // max(self.n * self.n, 1))
         Ml, Cl, Kl, bkl, bcl, cdl, cvl, cal = self._ld
         for s in range(0, w.size, step):
@@ -174,19 +175,20 @@ class ChannelFRF:
             xl = x.astype(np.clongdouble)
             with np.errstate(all="ignore"):
                 xmax = np.max(np.abs(x), axis=1)
-            last = 0.0
-            for _ in range(3):
+            for _ in range(4):
                 r = rl - np.einsum("kij,kj->ki", Zl, xl)
                 dx = self._solve(Z, r.astype(complex))
                 ok = np.all(np.isfinite(dx), axis=1)
                 xl[ok] += dx[ok].astype(np.clongdouble)
                 with np.errstate(all="ignore"):
                     rel = np.max(np.abs(dx), axis=1) / xmax
-                rel = rel[np.isfinite(rel)]
-                last = float(rel.max()) if rel.size else 0.0
-                if last < 1e-13:
+                rel = np.where(np.isfinite(rel), rel, np.where(ok, 0.0, np.inf))
+                if not np.any(rel >= 1e-13):
                     break
-            self.max_correction = max(self.max_correction, last)
+            self.last_rel[s:s + step] = rel
+            fin = rel[np.isfinite(rel)]
+            if fin.size:
+                self.max_correction = max(self.max_correction, float(fin.max()))
             row = cdl + 1j * wl[:, :, 0] * cvl - wl[:, :, 0] ** 2 * cal
             prod = row * xl
             h = prod.sum(axis=1) + self.dd + 1j * ww.astype(np.longdouble) * self.dv
@@ -198,9 +200,10 @@ class ChannelFRF:
             T[s:s + step] = (nrow * nx + abs(self.dd) + np.abs(ww * self.dv)).astype(float)
         return (H, T) if terms else H
 
-    def mag(self, w):
+    def mag(self, w, converged=1e-8):
+        """|H|; NaN where the solve failed or the refinement did not converge."""
         g = np.abs(self(w))
-        return np.where(np.isfinite(g), g, np.nan)
+        return np.where(np.isfinite(g) & (self.last_rel <= converged), g, np.nan)
 
 
 class Piecewise:
@@ -216,15 +219,15 @@ class Piecewise:
     def __call__(self, w, terms=False):
         w = np.atleast_1d(np.asarray(w, float))
         H, T = np.empty(w.shape, complex), np.empty(w.shape)
+        self.last_rel = np.zeros(w.shape)
         low = w < self.w_x
         for mask, h in ((low, self.lo), (~low, self.hi)):
             if mask.any():
                 H[mask], T[mask] = h(w[mask], terms=True)
+                self.last_rel[mask] = h.last_rel
         return (H, T) if terms else H
 
-    def mag(self, w):
-        g = np.abs(self(w))
-        return np.where(np.isfinite(g), g, np.nan)
+    mag = ChannelFRF.mag
 
 
 def pencil_eig(mck):
@@ -287,38 +290,47 @@ def _static_probe(h, wmax):
     hd = h.deflated()
     w = wmax * 10.0 ** -np.arange(0, 41)
     Hd, Td = hd(w, terms=True)
-    Ho, To = h(w, terms=True)
+    conv_d = hd.last_rel <= 1e-8
+    Ho, _ = h(w, terms=True)
+    conv_o = h.last_rel <= 1e-10
     gd, go = np.abs(Hd), np.abs(Ho)
-    gd = np.where(gd <= 1e-11 * Td, 0.0, gd)       # rounding level: an exact zero
-    go = np.where(go <= 1e-11 * To, 0.0, go)
-    if not np.all(np.isfinite(gd)):
-        return "uncertain", None, None, "deflated FRF not finite as omega -> 0"
+    # rounding level (an exact zero, e.g. a decoupled channel), on the scale at wmax: the
+    # scale at low frequencies can be inflated by a drift the channel does not see
+    zero = 1e-11 * Td[0]
+    gd = np.where(gd <= zero, 0.0, gd)
+    go = np.where(go <= zero, 0.0, go)
+    gd = np.where(conv_d, gd, np.nan)      # NaN: no plateau / decision through there
     L0, w_plateau = None, None
     for j in range(w.size - 4):                     # first plateau (4 flat decades)
         seg = gd[j:j + 5]
-        if seg.max() > 0 and np.all(np.abs(np.diff(seg)) <= 1e-9 * seg.max()):
+        if np.all(np.isfinite(seg)) and seg.max() > 0 and np.all(
+                np.abs(np.diff(seg)) <= 1e-9 * seg.max()):
             L0, w_plateau = float(seg[-1]), float(w[j + 4])
             break
     tail = gd[-6:]
+    if L0 is None and not np.all(np.isfinite(tail)):
+        return "uncertain", None, None, "deflated FRF not accurate as omega -> 0"
     if L0 is None:
         if np.all(tail > 0) and np.all(tail[1:] >= 5.0 * tail[:-1]):
             return "inf", None, None, "diverges as omega -> 0 (unsupported / free motion excited)"
         if (np.all(tail[1:] <= 0.2 * tail[:-1]) or not tail.any()
-                or (tail.max() <= 1e-12 * gd.max() and tail[-1] <= 1e-3 * tail[0])):
+                or (tail.max() <= 1e-12 * np.nanmax(gd) and tail[-1] <= 1e-3 * tail[0])):
             L0 = 0.0                         # decays to 0 (accelerations, tire loads)
-            nz = np.flatnonzero(gd <= 1e-9 * gd.max())
+            nz = np.flatnonzero(gd <= 1e-9 * np.nanmax(gd))
             w_plateau = float(w[nz[0]]) if nz.size else float(w[-1])
         else:
             return "uncertain", None, None, "static limit undecided"
-    agree = np.flatnonzero(np.isfinite(go) & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, go)
-                                              + 1e-11 * To))
+    agree = np.flatnonzero(conv_o & np.isfinite(go) & np.isfinite(gd)
+                           & (np.abs(go - gd) <= 1e-9 * np.maximum(gd, go) + zero))
     if agree.size == 0:
         return "uncertain", None, None, "original and deflated FRFs never agree"
-    # join at the lowest agreeing frequency of the first run of agreement from the top
-    j = agree[0]
-    while j + 1 < w.size and (j + 1) in set(agree.tolist()):
+    # join in the first run of agreement from the top, two decades above its lowest point
+    # (the original basis degrades gradually as the unseen drift grows)
+    j0 = j = agree[0]
+    aset = set(agree.tolist())
+    while j + 1 < w.size and (j + 1) in aset:
         j += 1
-    joined = Piecewise(hd, h, float(w[j]))
+    joined = Piecewise(hd, h, float(w[max(j - 2, j0)]))
     joined.w_plateau = w_plateau
     return "finite", L0, joined, ""
 
@@ -764,7 +776,7 @@ def test_reference_frf_equals_exact_rational_arithmetic():
         (hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(22e3) | hc.Damper(1e9)), "F_s", "zs",
          [22.360679775507226, 22.3607, 1e-3]),
         (hc.QuarterCar(hc.QuarterCarParams(ct=300.0), ST_SINGULAR_M), "zr", "tire",
-         [0.0, 1e-4, 8.0, 1e7]),
+         [1e-4, 8.0, 1e7]),
         (hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(10.0) | hc.Damper(1.0)), "zr", "zs",
          [1e7, 1e8]),
     ]

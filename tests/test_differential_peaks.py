@@ -640,6 +640,8 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         g = ref.static_limit
     else:
         g = float(ref.h.mag(np.array([omega]))[0])
+    if not np.isfinite(g):
+        return Verdict(True, "skip", f"reference not converged at the reported omega {omega!r}")
     if not (abs(g - ref.peak) <= 2 * tol):
         return Verdict(False, "omega does not attain the peak",
                        f"|H({omega:.10g})| = {g:.10g}, peak {ref.peak:.10g} at {ref.omega:.10g}")

@@ -273,7 +273,8 @@ def _samples(p, wmin, wmax, width):
     """
     N, ns = p.shape
     lin = np.linspace(wmin, wmax, _N_COARSE)
-    mag = np.where(np.abs(p) > 0, np.abs(p), np.inf)
+    # zero poles (at their rounding level: a free drift) set no frequency scale
+    mag = np.where(np.abs(p) > 1.01 * width, np.abs(p), np.inf)
     slow = np.min(mag, axis=1, initial=np.inf) if ns else np.full(N, np.inf)
     lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, 1e-300 * wmax),
                  wmax)
@@ -286,7 +287,11 @@ def _samples(p, wmin, wmax, width):
         order = np.argsort(-p.imag, axis=1)[:, :h]
         top = np.take_along_axis(p, order, axis=1)
         sig = np.take_along_axis(width, order, axis=1)
-        parts.append((np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS).reshape(N, -1))
+        cl = np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS
+        # no cluster at the rounding level around a zero pole: there the FRF is only
+        # known through its limit at w = 0
+        cl = np.where((np.abs(top) > 1.01 * sig)[:, :, None], cl, wmax)
+        parts.append(cl.reshape(N, -1))
     S = np.sort(np.clip(np.concatenate(parts, axis=1), wmin, wmax), axis=1)
     # samples within 1e-11 of each other become one value (the largest of the run, so
     # that wmax itself survives the rounding of the grids): brackets then span distinct
@@ -493,11 +498,16 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
             pk[bad] = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
+            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
             if static[j].any():
+                if np.isfinite(h(np.zeros(1))[0]):      # the drift is not seen after all
+                    _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax,
+                                 out, int(flat[kj]), labels)
+                    pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
+                    continue
                 pk[j], wk[j] = np.inf, 0.0
                 out.undamped.append((int(flat[kj]), 0.0, "static"))
                 continue
-            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
             for i in np.flatnonzero(und[j])[np.argsort(np.abs(p[kj, und[j]].imag))]:
                 w0 = abs(p[kj, i].imag)
                 finite, g_res, w_res = _resonance(h, w0, delta[j, i], wmin, wmax)
@@ -539,15 +549,31 @@ def _refined_values(A, B, C, d, e, w, rounds=2):
     n = A.shape[-1]
     Mw = 1j * w[:, None, None] * np.eye(n) - A
     with np.errstate(all="ignore"):
-        x = np.linalg.solve(Mw, B[..., None].astype(complex))[..., 0]
+        x = _solve_each(Mw, B.astype(complex))
+        hit = ~np.all(np.isfinite(x), axis=1)          # exactly on a pole
         xl = x.astype(np.clongdouble)
         Al, Bl = A.astype(np.longdouble), B.astype(np.longdouble)
         wl = w.astype(np.longdouble)[:, None]
         for _ in range(rounds):
             resid = Bl - (1j * wl * xl - np.einsum("kij,kj->ki", Al, xl))
-            xl = xl + np.linalg.solve(Mw, resid.astype(complex)[..., None])[..., 0]
-        return (np.einsum("ki,ki->k", C.astype(np.longdouble), xl).astype(complex) + d
-                + 1j * w * e)
+            xl = xl + _solve_each(Mw, resid.astype(complex))
+        val = (np.einsum("ki,ki->k", C.astype(np.longdouble), xl).astype(complex) + d
+               + 1j * w * e)
+        return np.where(hit, np.inf, val)
+
+
+def _solve_each(Mw, rhs):
+    """Batched ``Mw x = rhs`` (rows); a singular matrix gives a row of inf, not an error."""
+    try:
+        return np.linalg.solve(Mw, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.empty(rhs.shape, complex)
+        for k in range(len(Mw)):
+            try:
+                out[k] = np.linalg.solve(Mw[k], rhs[k])
+            except np.linalg.LinAlgError:
+                out[k] = np.inf
+        return out
 
 
 def _direct_h(A, B, C, d, e, rounds=2):
@@ -572,28 +598,37 @@ def _direct_h(A, B, C, d, e, rounds=2):
             wn = w[nz]
             Mw = 1j * wn[:, None, None] * eye - A
             with np.errstate(all="ignore"):
-                try:
-                    x = np.linalg.solve(Mw, np.broadcast_to(B, (wn.size, n))[..., None])[..., 0]
-                except np.linalg.LinAlgError:          # exactly on a pole
-                    x = np.full((wn.size, n), np.inf + 0j)
-                xl = x.astype(np.clongdouble)
+                sol = _solve_each(Mw, np.broadcast_to(B, (wn.size, n)).astype(complex))
+                hit = ~np.all(np.isfinite(sol), axis=1)     # exactly on a pole
+                xl = sol.astype(np.clongdouble)
                 wl = wn.astype(np.longdouble)[:, None]
                 for _ in range(rounds):
                     resid = Bl - (1j * wl * xl - xl @ Al.T)
-                    try:
-                        xl = xl + np.linalg.solve(Mw, resid.astype(complex)[..., None])[..., 0]
-                    except np.linalg.LinAlgError:
-                        break
-                res[nz] = (xl @ Cl).astype(complex) + d + 1j * wn * e
-        if not nz.all():            # static: least squares copes with unobservable drift
-            x, *_ = np.linalg.lstsq(-A, B, rcond=1e-13)
-            ok = np.linalg.norm(A @ x + B) <= 1e-8 * max(np.linalg.norm(B), _TINY)
+                    xl = xl + _solve_each(Mw, resid.astype(complex))
+                val = (xl @ Cl).astype(complex) + d + 1j * wn * e
+                res[nz] = np.where(hit, np.inf, val)
+        if not nz.all():
+            res[~nz] = static()
+        return res
+
+    def static():
+        """h(0): least squares copes with an unobservable drift (A singular, B in its
+        range); otherwise the limit w -> 0, finite only if the drift is not seen."""
+        x, *_ = np.linalg.lstsq(-A, B, rcond=1e-13)
+        if np.linalg.norm(A @ x + B) <= 1e-8 * max(np.linalg.norm(B), _TINY):
             xl = x.astype(np.longdouble)
-            for _ in range(rounds if ok else 0):
+            for _ in range(rounds):
                 resid = Bl + Al @ xl
                 xl = xl + np.linalg.lstsq(-A, resid.astype(float), rcond=1e-13)[0]
-            res[~nz] = complex(xl @ Cl) + d if ok else np.inf
-        return res
+            return complex(xl @ Cl) + d
+        mags = np.abs(np.linalg.eigvals(A))
+        slow = mags[mags > 1e3 * _EPS * max(mags.max(initial=0.0), _TINY)]
+        w1 = 1e-6 * (slow.min() if slow.size else 1.0)
+        ws = w1 * 10.0 ** -np.arange(0, 7)
+        hs = np.abs(h(ws))
+        if not np.all(np.isfinite(hs)) or hs[-1] > 10 * hs[0] + _TINY:
+            return np.inf                     # grows as w -> 0: the drift is excited
+        return h(ws[-1:])[0]
 
     return h
 
@@ -612,9 +647,10 @@ def _resonance(h, w0, delta, wmin, wmax):
         The resonance's peak magnitude and frequency (when finite).
     """
     span = max(1e3 * delta, 1e-9 * w0)
-    lo, hi = max(wmin, w0 - span), min(wmax, w0 + span)
-    g0 = abs(h(np.array([w0]))[0]) ** 2
-    g, w = _zoom(h, lo, hi, g0 if np.isfinite(g0) else -np.inf, w0, rounds=40)
+    # an asymmetric bracket: no sample falls exactly on the computed pole, where a hidden
+    # (unobservable) mode would make the solve singular although |h| is smooth there
+    lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
+    g, w = _zoom(h, lo, hi, -np.inf, w0, rounds=40)
     if not np.isfinite(g):
         return False, np.inf, w0
     probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 1e3 * _EPS * w)
@@ -671,7 +707,7 @@ def _zoom(h, lo, hi, g0, w0, n=41, rounds=14):
         w = np.linspace(lo, hi, n)
         with np.errstate(all="ignore"):
             g = np.abs(h(w)) ** 2
-        g = np.where(np.isfinite(g), g, -np.inf)
+        g = np.where(np.isnan(g), -np.inf, g)          # inf: a sample exactly on a pole
         k = int(np.argmax(g))
         if g[k] > best_g:
             best_g, best_w = g[k], w[k]

@@ -449,8 +449,9 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     A pole is *undamped* when :math:`|\mathrm{Re}\,p_i| \le \delta_i < |\mathrm{Im}\,p_i|`
     (zero within rounding, oscillating), a *zero pole* when :math:`|p_i| \le \delta_i`
     (a free drift); its residue is *visible* when it exceeds 1000 times its rounding
-    level. Invisible residues of zero poles are set to 0 (an unobservable drift). A slow
-    real pole is neither: it is a creep, with a finite response.
+    level. Invisible residues are set to 0 (an unobservable drift, a mode hidden by
+    symmetry: noise that would otherwise make a spurious peak next to an undamped pole).
+    A slow real pole is neither: it is a creep, with a finite response.
     """
     ns = p.shape[1]
     kap = np.linalg.norm(V, axis=1) * np.linalg.norm(Vi, axis=2)
@@ -463,7 +464,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     osc = (np.abs(p.real) <= delta) & ~zero
     undamped = osc & visible & (np.abs(p.imag) >= wmin) & (np.abs(p.imag) <= wmax)
     static = zero & visible & (wmin == 0.0)
-    r = np.where(zero & ~visible, 0.0, r)
+    r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
     width = np.maximum(np.abs(p.real), delta)
     return r, undamped, static, width, delta
 
@@ -495,7 +496,16 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
         bad = np.flatnonzero(_inaccurate(p[k], r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:
             kb = k[bad]
-            pk[bad] = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            # a refined value far from the modal one: the modal location is not to be
+            # trusted either; solve that point directly
+            far = ~(np.abs(refined - pk[bad]) <= 1e-3 * np.abs(refined))
+            pk[bad] = refined
+            for j in bad[far]:
+                kj = k[j]
+                _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
+                             int(flat[kj]), labels)
+                pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
             h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
@@ -634,21 +644,34 @@ def _direct_h(A, B, C, d, e, rounds=2):
 
 
 def _resonance(h, w0, delta, wmin, wmax):
-    """Is the pole near ``w0`` (rounding level ``delta``) undamped, or barely damped?
+    """Is the pole near ``w0`` (rounding level ``delta``) undamped, barely damped, hidden?
 
-    The maximum of :math:`|h|^2` near ``w0`` is located by :func:`_zoom` with refined
-    solves; a damped resonance then has a half-power half-width of at least ~1e-13 of
-    its frequency, an undamped one keeps growing down to the last bits of ``omega``.
+    1. A ladder of distances ``w0 * 10**-k`` (k = 3..9) from the computed pole: if
+       :math:`|h|` does not grow approaching it, the mode is hidden (no resonance in
+       this channel; rounding makes the pole look visible) and nothing is added.
+    2. Otherwise the maximum of :math:`|h|^2` near ``w0`` is located by :func:`_zoom`
+       with refined solves; a damped resonance then has a half-power half-width of at
+       least ~1e-13 of its frequency, an undamped one keeps growing down to the last
+       bits of ``omega``.
 
     Returns
     -------
     finite : bool
     peak, omega : float
-        The resonance's peak magnitude and frequency (when finite).
+        The resonance's peak magnitude and frequency (``-inf`` when there is none).
     """
+    dist = w0 * 10.0 ** -np.arange(3, 10)
+    sides = []
+    for sgn in (-1.0, 1.0):
+        w = w0 + sgn * dist
+        if np.all((w >= wmin) & (w <= wmax)):
+            sides.append(np.abs(h(w)))
+    if sides:
+        g = np.max(sides, axis=0)
+        if np.all(np.isfinite(g)) and g[-1] <= 3.0 * g[0]:
+            return True, -np.inf, w0                   # hidden: |h| is smooth there
     span = max(1e3 * delta, 1e-9 * w0)
-    # an asymmetric bracket: no sample falls exactly on the computed pole, where a hidden
-    # (unobservable) mode would make the solve singular although |h| is smooth there
+    # an asymmetric bracket: no sample falls exactly on the computed pole
     lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
     g, w = _zoom(h, lo, hi, -np.inf, w0, rounds=40)
     if not np.isfinite(g):

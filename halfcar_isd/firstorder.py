@@ -215,13 +215,21 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
     Ko, Bko = Kt[..., :no, :no], Bk[..., :no, :]
     if na:
         Kaa = Kt[..., no:, no:]
+        Kao, Ba = Kt[..., no:, :no], Bk[..., no:, :]
+        rhs = np.concatenate([Kao, Ba], axis=-1)
         ev = np.linalg.eigvalsh(Kaa)
         if np.any(ev[:, 0] <= TOL * _scale(K)):
-            raise ValueError(
-                "a strut node has neither mass, damping nor stiffness (it is held by "
-                "nothing): the network is not a well-posed mechanical system")
-        Kao, Ba = Kt[..., no:, :no], Bk[..., no:, :]
-        X = np.linalg.solve(Kaa, np.concatenate([Kao, Ba], axis=-1))   # Kaa^-1 [Kao, Ba]
+            # a coordinate with neither mass, damping nor stiffness: harmless only when it
+            # is also decoupled (an open branch of a grid point, e.g. Spring(0) + Spring(0)),
+            # then the pseudo-inverse condenses exactly
+            X = np.linalg.pinv(Kaa, rcond=1e3 * TOL) @ rhs
+            resid = np.abs(Kaa @ X - rhs).max(axis=(-1, -2))
+            if np.any(resid > 1e-9 * np.maximum(np.abs(rhs).max(axis=(-1, -2)), _scale(K))):
+                raise ValueError(
+                    "a strut node has neither mass, damping nor stiffness (it is held by "
+                    "nothing): the network is not a well-posed mechanical system")
+        else:
+            X = np.linalg.solve(Kaa, rhs)                  # Kaa^-1 [Kao, Ba]
         Xo, Xu = X[..., :no], X[..., no:]
         Koa = Kt[..., :no, no:]
         Ko = Ko - Koa @ Xo

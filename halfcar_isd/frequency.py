@@ -635,6 +635,12 @@ def _direct_h(A, B, C, d, e, rounds=2):
         slow = mags[mags > 1e3 * _EPS * max(mags.max(initial=0.0), _TINY)]
         w1 = 1e-6 * (slow.min() if slow.size else 1.0)
         ws = w1 * 10.0 ** -np.arange(0, 7)
+        with np.errstate(all="ignore"):
+            X = _solve_each(1j * ws[:, None, None] * eye - A,
+                            np.broadcast_to(B, (ws.size, n)).astype(complex))
+            seen = np.abs(X @ C) > 1e-10 * np.linalg.norm(C) * np.linalg.norm(X, axis=1)
+        if not seen.any():
+            return d                          # the channel does not see the drift at all
         hs = np.abs(h(ws))
         if not np.all(np.isfinite(hs)) or hs[-1] > 10 * hs[0] + _TINY:
             return np.inf                     # grows as w -> 0: the drift is excited
@@ -697,8 +703,22 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels):
                 out.peak[flat], out.omega[flat] = np.inf, wk
                 out.undamped.append((flat, wk, _dominant(vk, labels)))
                 return
-    width = np.maximum(np.abs(p.real), delta)[None]
-    S = _samples(p[None], wmin, wmax, width)[0]
+    # ill-conditioned eigenvectors: a defective zero eigenvalue splits by ~sqrt(eps)
+    zero_level = 10 * math.sqrt(_EPS) * scale
+    width = np.where(np.abs(p) <= zero_level, zero_level, np.maximum(np.abs(p.real), delta))
+    # far below every resolvable pole the FRF is its w -> 0 limit (to ~1e-8); solves
+    # there only amplify rounding along free drifts
+    slow = np.abs(p)[np.abs(p) > zero_level]
+    floor = 1e-4 * slow.min() if slow.size else 0.0
+    h0 = h(np.zeros(1))[0]
+    h_raw = h
+
+    def h(w):
+        w = np.asarray(w, float)
+        out_ = h_raw(np.maximum(w, floor))
+        return np.where(w < floor, h0, out_)
+
+    S = _samples(p[None], wmin, wmax, width[None])[0]
     with np.errstate(all="ignore"):
         G = np.abs(h(S)) ** 2
     if wmin == 0.0 and not np.isfinite(G[0]):

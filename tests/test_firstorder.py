@@ -86,16 +86,41 @@ def test_mixed_grid_is_grouped_by_structure():
             assert np.abs(H - ref).max() <= 1e-9 * np.abs(ref).max()
 
 
-def test_a_node_held_by_nothing_is_refused():
+def _two_dof(load_on_node):
     z = np.zeros((2, 2))
     M = np.diag([1.0, 0.0])
     K = np.diag([1.0, 0.0])
-    one = np.array([[1.0], [0.0]])
-    mck = MCK(M=M, C=z, K=K, Bk=one, Bc=np.zeros((2, 1)), Cd=one.T, Cv=np.zeros((1, 2)),
-              Ca=np.zeros((1, 2)), Dd=np.zeros((1, 1)), Dv=np.zeros((1, 1)), dofs=("x", "n"),
-              inputs=("F",), outputs=("x",))
+    Bk = np.array([[1.0], [1.0 if load_on_node else 0.0]])
+    return MCK(M=M, C=z + np.diag([0.1, 0.0]), K=K, Bk=Bk, Bc=np.zeros((2, 1)),
+               Cd=np.array([[1.0, 0.0]]), Cv=np.zeros((1, 2)), Ca=np.zeros((1, 2)),
+               Dd=np.zeros((1, 1)), Dv=np.zeros((1, 1)), dofs=("x", "n"), inputs=("F",),
+               outputs=("x",))
+
+
+def test_a_loaded_node_held_by_nothing_is_refused():
     with pytest.raises(ValueError, match="neither mass, damping nor stiffness"):
-        first_order(mck)
+        first_order(_two_dof(load_on_node=True))
+
+
+def test_a_decoupled_empty_node_is_condensed_away():
+    # an open branch of a grid point (Spring(0) + Spring(0) is not simplified in arrays)
+    (g,) = first_order(_two_dof(load_on_node=False))
+    H = state_frf(g, W)[:, 0, 0]
+    ref = 1.0 / (1.0 - W**2 + 0.1j * W)
+    np.testing.assert_allclose(H, ref, rtol=1e-12)
+
+
+def test_grid_with_open_series_springs():
+    k = np.array([0.0, 1e4])
+    model = hc.QuarterCar(hc.QuarterCarParams(), (S(k) + S(k)) | S(2e4) | D(1e3))
+    groups = first_order(model.matrices().take(np.arange(2)))
+    for g in groups:
+        for row, flat in enumerate(g.index):
+            one = hc.QuarterCar(hc.QuarterCarParams(),
+                                (S(float(k[flat])) + S(float(k[flat]))) | S(2e4) | D(1e3))
+            ref = one.matrices().frf(W)
+            H = state_frf(g, W, row)
+            assert np.abs(H - ref).max() <= 1e-9 * np.abs(ref).max()
 
 
 def _leaf():

@@ -491,9 +491,12 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
         r, und, static, width, delta = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k], wmin,
                                                  wmax)
         r0 = np.where(und, 0.0, r)
-        pk, wk = _search_modal(p[k], r0, d[k], e[k], wmin, wmax, width)
+        # a term with a zero residue is no term: move its pole out of the way, so that
+        # 0/0 cannot arise exactly on it (a free drift at w = 0)
+        pe = np.where(r0 == 0, -np.abs(p[k]) - 1.0, p[k])
+        pk, wk = _search_modal(pe, r0, d[k], e[k], wmin, wmax, width)
         # points whose modal value may have lost digits: re-evaluate by refined solves
-        bad = np.flatnonzero(_inaccurate(p[k], r0, d[k], e[k], wk, delta) & (wk > 0))
+        bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:
             kb = k[bad]
             refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
@@ -622,19 +625,19 @@ def _direct_h(A, B, C, d, e, rounds=2):
         return res
 
     def static():
-        """h(0): least squares copes with an unobservable drift (A singular, B in its
-        range); otherwise the limit w -> 0, finite only if the drift is not seen."""
-        x, *_ = np.linalg.lstsq(-A, B, rcond=1e-13)
-        if np.linalg.norm(A @ x + B) <= 1e-8 * max(np.linalg.norm(B), _TINY):
-            xl = x.astype(np.longdouble)
+        """h(0): a refined solve when A is safely invertible; otherwise (a free drift,
+        A singular) the limit w -> 0 from a ladder of small frequencies below every
+        resolvable pole: finite when it settles, inf when it keeps growing."""
+        if np.linalg.cond(A) < 1e12:
+            x = np.linalg.solve(-A, B).astype(np.longdouble)
             for _ in range(rounds):
-                resid = Bl + Al @ xl
-                xl = xl + np.linalg.lstsq(-A, resid.astype(float), rcond=1e-13)[0]
-            return complex(xl @ Cl) + d
+                x = x + np.linalg.solve(-A, (Bl + Al @ x).astype(float))
+            return complex(x @ Cl) + d
         mags = np.abs(np.linalg.eigvals(A))
-        slow = mags[mags > 1e3 * _EPS * max(mags.max(initial=0.0), _TINY)]
-        w1 = 1e-6 * (slow.min() if slow.size else 1.0)
-        ws = w1 * 10.0 ** -np.arange(0, 7)
+        zero_level = 10 * math.sqrt(_EPS) * max(np.linalg.norm(A), _TINY)
+        slow = mags[mags > zero_level]
+        w1 = 1e-4 * (slow.min() if slow.size else 1.0)
+        ws = w1 * 10.0 ** -np.arange(0, 4)
         with np.errstate(all="ignore"):
             X = _solve_each(1j * ws[:, None, None] * eye - A,
                             np.broadcast_to(B, (ws.size, n)).astype(complex))
@@ -642,7 +645,7 @@ def _direct_h(A, B, C, d, e, rounds=2):
         if not seen.any():
             return d                          # the channel does not see the drift at all
         hs = np.abs(h(ws))
-        if not np.all(np.isfinite(hs)) or hs[-1] > 10 * hs[0] + _TINY:
+        if not np.all(np.isfinite(hs)) or hs[-1] > 3 * hs[0] + _TINY:
             return np.inf                     # grows as w -> 0: the drift is excited
         return h(ws[-1:])[0]
 
@@ -682,9 +685,10 @@ def _resonance(h, w0, delta, wmin, wmax):
     g, w = _zoom(h, lo, hi, -np.inf, w0, rounds=40)
     if not np.isfinite(g):
         return False, np.inf, w0
-    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 1e3 * _EPS * w)
+    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 0.1 * delta)
     gp = np.abs(h(probe)) ** 2
-    # half-power points closer than the probe distance: not a resolvable damping
+    # half-power points closer than the probe distance (a tenth of the pole's rounding
+    # level, at least 1e-12 of its frequency): not a resolvable damping
     finite = bool(np.all(gp >= 0.5 * g))
     return finite, math.sqrt(g), w
 

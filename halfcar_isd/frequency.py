@@ -633,8 +633,14 @@ def _direct_h(A, B, C, d, e, rounds=2):
             for _ in range(rounds):
                 x = x + np.linalg.solve(-A, (Bl + Al @ x).astype(float))
             return complex(x @ Cl) + d
-        mags = np.abs(np.linalg.eigvals(A))
-        zero_level = 10 * math.sqrt(_EPS) * max(np.linalg.norm(A), _TINY)
+        lam, vec = np.linalg.eig(A)
+        with np.errstate(all="ignore"):
+            kap = np.linalg.cond(vec)
+        # well-conditioned eigenvectors: poles are exact to ~eps ||A||; a defective zero
+        # eigenvalue splits by ~sqrt(eps) ||A||
+        scale = max(np.linalg.norm(A), _TINY)
+        zero_level = 1e3 * _EPS * scale if kap < _COND_MAX else 10 * math.sqrt(_EPS) * scale
+        mags = np.abs(lam)
         slow = mags[mags > zero_level]
         w1 = 1e-4 * (slow.min() if slow.size else 1.0)
         ws = w1 * 10.0 ** -np.arange(0, 4)
@@ -685,10 +691,9 @@ def _resonance(h, w0, delta, wmin, wmax):
     g, w = _zoom(h, lo, hi, -np.inf, w0, rounds=40)
     if not np.isfinite(g):
         return False, np.inf, w0
-    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 0.1 * delta)
+    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 1e3 * _EPS * w)
     gp = np.abs(h(probe)) ** 2
-    # half-power points closer than the probe distance (a tenth of the pole's rounding
-    # level, at least 1e-12 of its frequency): not a resolvable damping
+    # half-power points closer than 1e-12 of the frequency: not a resolvable damping
     finite = bool(np.all(gp >= 0.5 * g))
     return finite, math.sqrt(g), w
 

@@ -120,6 +120,7 @@ _GRAY_RTOL = 1e-6   # ... above this it is not; in between the call refuses
 _F_EPS = 1e-10      # f_eps relative to the slowest time scale
 _F_B = 1e8          # f_B relative to the fastest
 _CHUNK = 4096       # quadrature nodes per resolvent evaluation
+_EPS = np.finfo(float).eps
 
 
 # ------------------------------------------------------------------ argument checking
@@ -510,14 +511,19 @@ def _spectrum(road, v):
 
 
 class _Resolvent:
-    r""":math:`C (sI - A)^{-1} [X_1, B]` at arrays of Laplace points.
+    r""":math:`C (j2\pi f I - A)^{-1} [X_1, B]` at arrays of frequencies ``f`` (Hz).
 
     Modal form :math:`\sum_i r_i / (s - \lambda_i)` when the eigenvectors are
     well-conditioned and it agrees with direct solves at test points to
-    :math:`10^{-12}`; direct batched solves otherwise.
+    :math:`10^{-9}`; direct batched solves otherwise. In the modal form
+    :math:`s - \lambda_i = j2\pi(f - \varphi_i) + (j2\pi\varphi_i - \lambda_i)`,
+    :math:`\varphi_i = \mathrm{Im}\,\lambda_i/2\pi`: the difference :math:`f - \varphi_i`
+    is exact, so a lightly damped resonance is not blurred by the rounding of
+    :math:`2\pi f` (which is :math:`\epsilon f`, not small against a half-width
+    :math:`\zeta f`).
     """
 
-    def __init__(self, A, X, C, test_s):
+    def __init__(self, A, X, C, test_f):
         self.A, self.X, self.C = A, X, C
         self.modal = None
         n = A.shape[0]
@@ -526,28 +532,29 @@ class _Resolvent:
         lam, V = np.linalg.eig(A)
         if np.linalg.cond(V) < 1e8:
             M = (C @ V)[:, :, None] * np.linalg.solve(V, X)[None, :, :]   # (p, n, m)
-            self.modal = (lam, np.moveaxis(M, 1, 0).reshape(n, -1))
-            ref = self._direct(test_s)
-            mod = self._modal(test_s)
-            tol = 1e-12 * np.maximum(np.abs(ref).max(axis=0, keepdims=True), 1e-300)
-            if not np.all(np.abs(mod - ref) <= tol * 1e3):
+            phi = lam.imag / (2 * np.pi)
+            self.modal = (phi, 2j * np.pi * phi - lam, np.moveaxis(M, 1, 0).reshape(n, -1))
+            ref = self._direct(test_f)
+            mod = self._modal(test_f)
+            tol = 1e-9 * np.maximum(np.abs(ref).max(axis=0, keepdims=True), 1e-300)
+            if not np.all(np.abs(mod - ref) <= tol):
                 self.modal = None
 
-    def _modal(self, s):
-        lam, M = self.modal
-        G = 1.0 / (s[:, None] - lam[None, :])
-        return (G @ M).reshape(s.size, self.C.shape[0], self.X.shape[1])
+    def _modal(self, f):
+        phi, c, M = self.modal
+        G = 1.0 / (2j * np.pi * (f[:, None] - phi[None, :]) + c[None, :])
+        return (G @ M).reshape(f.size, self.C.shape[0], self.X.shape[1])
 
-    def _direct(self, s):
+    def _direct(self, f):
         n = self.A.shape[0]
-        Z = s[:, None, None] * np.eye(n) - self.A
-        Y = np.linalg.solve(Z, np.broadcast_to(self.X.astype(complex), (s.size, *self.X.shape)))
+        Z = (2j * np.pi * f)[:, None, None] * np.eye(n) - self.A
+        Y = np.linalg.solve(Z, np.broadcast_to(self.X.astype(complex), (f.size, *self.X.shape)))
         return self.C @ Y
 
-    def __call__(self, s):
+    def __call__(self, f):
         if self.A.shape[0] == 0:
-            return np.zeros((s.size, self.C.shape[0], self.X.shape[1]), complex)
-        return self._modal(s) if self.modal is not None else self._direct(s)
+            return np.zeros((f.size, self.C.shape[0], self.X.shape[1]), complex)
+        return self._modal(f) if self.modal is not None else self._direct(f)
 
 
 def _edges(prob, spec, f_lo, f_hi):
@@ -605,8 +612,8 @@ class _Integrand:
         mags = np.abs(prob.poles)
         self.w_top = float(mags.max()) if mags.size else 0.0     # fastest pole, rad/s
         w_bot = float(mags.min()) if mags.size else 1.0
-        test = 1j * np.concatenate([np.geomspace(w_bot * 1e-3, max(self.w_top, 1.0) * 10, 7),
-                                    np.abs(prob.poles.imag)])
+        test = np.concatenate([np.geomspace(w_bot * 1e-3, max(self.w_top, 1.0) * 10, 7),
+                               np.abs(prob.poles.imag) * (1 + 1e-3)]) / (2 * np.pi)
         self.res = _Resolvent(prob.A, np.hstack([low.X1, prob.B]), self.C, test)
 
     def transfer(self, f):
@@ -620,7 +627,7 @@ class _Integrand:
         m = self.prob.nch
         for i in range(0, f.size, _CHUNK):
             ss = s[i:i + _CHUNK]
-            R = self.res(ss)
+            R = self.res(f[i:i + _CHUNK])
             low = self.g0 + ss[:, None, None] * R[:, :, :m]
             high = self.D + R[:, :, m:]
             hi = (np.abs(ss) > self.w_top)[:, None, None]
@@ -677,12 +684,18 @@ def _filon_weights(a, b, T):
 
 
 def _panel_integrals(integrand, a, b):
-    """Integral and Legendre-tail error estimate of every panel, shapes (panels, rows)."""
+    r"""Integral, Legendre-tail error estimate and node-rounding error of every panel.
+
+    Shapes (panels, rows). The node-rounding error :math:`4\epsilon b\max|\alpha|`
+    bounds :math:`\sum_i W_i|\alpha'(f_i)|\,\epsilon f_i` (the nodes are only known
+    to :math:`\epsilon f`); bisection does not reduce it.
+    """
     spec, tau = integrand.spec, integrand.prob.tau
     f = ((b - a)[:, None] / 2 * _GL_X + (a + b)[:, None] / 2)
     nrow = integrand.C.shape[0]
     val = np.zeros((a.size, nrow))
     err = np.zeros((a.size, nrow))
+    nerr = np.zeros((a.size, nrow))
     dsplit = (a >= _split_at(tau)) if tau else np.zeros(a.size, bool)
     ssplit = (a >= _split_at(spec.dt)) if spec.dt else np.zeros(a.size, bool)
     for ds in (False, True):
@@ -698,34 +711,66 @@ def _panel_integrals(integrand, a, b):
                 leg = np.einsum("ki,pir->pkr", _TO_LEG, al)
                 tail = np.abs(leg[:, -1]) + np.abs(leg[:, -2])
                 err[sel] += (b[sel] - a[sel])[:, None] * tail
-    return val, err
+                nerr[sel] += 4 * _EPS * b[sel][:, None] * np.abs(al).max(axis=1)
+    return val, err, nerr
 
 
 def _quadrature_body(integrand, edges):
-    """Adaptive composite integral over the panels of ``edges`` (bisection)."""
+    """Adaptive composite integral over the panels of ``edges`` (bisection).
+
+    Panels whose Legendre-tail estimate exceeds their share of the tolerance are
+    bisected until the total is below :data:`QUADRATURE_RTOL` of every variance; the call
+    refuses if the estimate stagnates, the panels exceed :data:`MAX_PANELS`, or the
+    irreducible node-rounding error is too large (a resonance narrower than the
+    resolution of double-precision frequencies).
+    """
     a, b = edges[:-1], edges[1:]
-    val, err = _panel_integrals(integrand, a, b)
-    for _ in range(40):
+    val, err, nerr = _panel_integrals(integrand, a, b)
+    history = []
+    reason = None
+    while True:
         total = val.sum(axis=0)
         tol = QUADRATURE_RTOL * np.maximum(np.abs(total), np.finfo(float).tiny)
-        if np.all(err.sum(axis=0) <= tol):
-            return total
+        rel = err.sum(axis=0) / tol
+        if np.all(rel <= 1):
+            break
+        history.append(rel.max())
+        if len(history) > 4 and history[-1] > 0.5 * history[-5]:
+            reason = "the error estimate stopped decreasing"
+            break
         bad = np.any(err > 0.5 * tol / a.size, axis=1)
         if a.size + bad.sum() > MAX_PANELS:
+            reason = f"it needs more than {MAX_PANELS} panels"
             break
         mid = (a[bad] + b[bad]) / 2
         na = np.concatenate([a[bad], mid])
         nb = np.concatenate([mid, b[bad]])
-        nv, ne = _panel_integrals(integrand, na, nb)
+        nv, ne, nn = _panel_integrals(integrand, na, nb)
         a, b = np.concatenate([a[~bad], na]), np.concatenate([b[~bad], nb])
         val, err = np.concatenate([val[~bad], nv]), np.concatenate([err[~bad], ne])
-    total = val.sum(axis=0)
-    rel = err.sum(axis=0) / np.maximum(np.abs(total), np.finfo(float).tiny)
+        nerr = np.concatenate([nerr[~bad], nn])
+    node = nerr.sum(axis=0) / np.maximum(np.abs(total), np.finfo(float).tiny)
+    if reason is None and np.all(node <= QUADRATURE_RTOL):
+        return total
+    rel = np.maximum(err.sum(axis=0) / np.maximum(np.abs(total), np.finfo(float).tiny), node)
     i = int(np.argmax(rel))
     raise ValueError(
-        f"the spectral quadrature did not converge: estimated relative error {rel[i]:.2g} of "
-        f"output {integrand.names[i]!r} with {a.size} panels (limit {MAX_PANELS}); the "
-        "system is too ill-conditioned for an exact RMS")
+        f"the spectral quadrature cannot reach {QUADRATURE_RTOL:g}: estimated relative error "
+        f"{rel[i]:.2g} of the variance of {integrand.names[i]!r} with {a.size} panels "
+        f"({reason or 'the frequencies themselves are rounded'}); "
+        f"{_narrowest_mode(integrand.prob)}")
+
+
+def _narrowest_mode(prob):
+    """A description of the most lightly damped mode (the usual cause of a refusal)."""
+    p = prob.poles[prob.poles.imag > 0]
+    if p.size == 0:
+        return "the system is too ill-conditioned for an exact RMS"
+    zeta = np.abs(p.real) / np.abs(p)
+    i = int(np.argmin(zeta))
+    return (f"the most lightly damped mode, at {p[i].imag / (2 * np.pi):.6g} Hz, has damping "
+            f"ratio {zeta[i]:.2g} (a resonance that narrow is not resolved in double "
+            "precision below about 1e-7)")
 
 
 def _head(integrand, low, rows, spec, f_eps):

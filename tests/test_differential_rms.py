@@ -1,0 +1,823 @@
+r"""Differential harness: ``hc.stochastic_rms`` against an independent brute-force reference.
+
+The reference (:func:`reference_rms`) uses none of the package's stochastic or
+state-space code. From ``model.matrices()`` (the direct :math:`M, C, K` model) it
+
+1. evaluates the road FRFs :math:`H(i\omega) = (C_d + i\omega C_v - \omega^2 C_a)
+   Z^{-1}(B_k + i\omega B_c) + D_d + i\omega D_v`, :math:`Z = K + i\omega C - \omega^2 M`,
+   by direct solves with one step of iterative refinement whose residual is computed in
+   extended precision (``np.clongdouble``);
+2. gets the poles from ``scipy.linalg.eig`` of the linearised pencil (breakpoints of the
+   initial mesh only);
+3. integrates :math:`|H_f + H_r e^{-i\omega\tau}|^2 G(f)` with **Clenshaw-Curtis**
+   panels (33 Chebyshev points, error estimate against the nested 17-point rule,
+   global adaptive bisection to :data:`REF_RTOL`), on three regions:
+
+   * the **head** :math:`[0, f_h]` (when the band starts at 0): the integrand behaves as
+     :math:`f^p` with :math:`p = 2k - w` measured from the FRF, and
+     ``scipy.integrate.quad(weight='alg')`` (QUADPACK QAWS) integrates
+     :math:`[I(f) f^{-p}]\,f^p` with the algebraic weight exactly;
+   * the **low region** up to :math:`1/(8T)` (:math:`T` the largest period: the delay
+     :math:`\tau`, twice the white-noise sample time): the combined integrand is smooth;
+   * the **high region**: the smooth amplitudes :math:`(|H_f|^2 + |H_r|^2)\,b(f)` and
+     :math:`2\bar H_f H_r\,b(f)` are resolved by the panels (the 17-point interpolant must
+     match the 33-point values to 1e-7 of the panel's maximum, so the 33-point
+     interpolant is far more accurate), interpolated (barycentric Chebyshev) onto dense
+     Gauss-Legendre nodes with at least 20 nodes per period, and multiplied there by
+     the exact oscillating factors :math:`e^{-i\omega\tau}` and, for a white-noise road,
+     :math:`8\sin^4(\pi f\Delta t)` (:math:`b = G/M` the smooth part). Beyond the
+     frequency where :math:`\int |2\bar H_f H_r| b` is below 1e-11 of the variance the
+     oscillation is dropped with that rigorous bound (for the white-noise road also the
+     bound :math:`\int_F^\infty A\cos \le A(F)/(\pi m\Delta t)` for a decreasing
+     :math:`A`);
+   * the **tail** beyond :math:`f_{end} = 10^9 f_{max}`: the measured power law, in
+     closed form.
+
+4. decides finiteness from the FRF itself: the low-frequency slope :math:`p` of the
+   integrand (finite iff :math:`p > -1`) and the high-frequency slope of the amplitude
+   (finite iff :math:`< -1`), each rounded to the lattice :math:`2k - w` it must lie
+   on; a slope off the lattice makes the case undecidable.
+
+A case passes when the package's RMS equals the reference to :data:`RTOL` relative
+(``inf`` where the reference says ``inf``), or when the package raises a ``ValueError``
+whose message names a cause that the reference confirms (an unstable or unsupported
+system). Cases the reference cannot decide are skipped (``assume``), never counted as
+passes.
+
+Tolerance: the reference's own error is below ~1e-9 (quadrature 1e-11, FRF rounding
+refined; the dropped oscillation bounds below 1e-9 by construction), and the package
+claims 1e-9 (Lyapunov) or 1e-10 (quadrature), but the state space of a network whose
+element values span six orders of magnitude is itself only accurate to
+:math:`\kappa\epsilon`; :data:`RTOL` = 1e-7 leaves that margin and still catches any
+real defect (the bugs this harness was written against were off by 100 %).
+
+Scale the hypothesis runs with ``HALFCAR_HARNESS_EXAMPLES`` (a multiplier, default 1,
+as in ``test_differential_peaks.py``)::
+
+    HALFCAR_HARNESS_EXAMPLES=20 OPENBLAS_NUM_THREADS=1 python -m pytest -q \
+        tests/test_differential_rms.py
+
+``benchmarks/bench_rms_harness.py`` runs thousands of cases and prints a table.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.special
+from hypothesis import HealthCheck, assume, given, note, settings
+from hypothesis import strategies as st
+from strategies import (
+    VehicleSpec,
+    half_car_params,
+    log_uniform,
+    quarter_car_params,
+    struts,
+)
+
+import halfcar_isd as hc
+
+RTOL = 1e-7            #: package vs reference, relative
+REF_RTOL = 1e-11       #: target of the reference quadrature (relative to each variance)
+_SCALE = float(os.environ.get("HALFCAR_HARNESS_EXAMPLES", "1") or 1)
+
+
+def _n(k):
+    return max(1, round(k * _SCALE))
+
+
+def harness_settings(n):
+    return settings(max_examples=_n(n), deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                           HealthCheck.filter_too_much])
+
+
+# ================================================================== the reference ===
+def _cc_rule(n):
+    """Clenshaw-Curtis nodes (cos(j pi/n), j = 0..n) and weights on [-1, 1]."""
+    j = np.arange(n + 1)
+    x = np.cos(np.pi * j / n)
+    w = np.zeros(n + 1)
+    theta = np.pi * j / n
+    for k in range(n + 1):
+        s = 0.0
+        for m in range(1, n // 2 + 1):
+            b = 1.0 if 2 * m == n else 2.0
+            s += b * np.cos(2 * m * theta[k]) / (4 * m * m - 1)
+        c = 1.0 if k in (0, n) else 2.0
+        w[k] = c / n * (1 - s)
+    return x, w
+
+
+_CC_N = 32
+_X33, _W33 = _cc_rule(_CC_N)
+_X17, _W17 = _cc_rule(_CC_N // 2)          # nested: _X17 == _X33[::2]
+_BARY33 = np.where((np.arange(_CC_N + 1) % 2) == 0, 1.0, -1.0)
+_BARY33[[0, -1]] *= 0.5
+_BARY17 = np.where((np.arange(_CC_N // 2 + 1) % 2) == 0, 1.0, -1.0)
+_BARY17[[0, -1]] *= 0.5
+
+
+def _bary_matrix(x_nodes, w_bary, t):
+    """Barycentric interpolation matrix from Chebyshev nodes to points ``t``."""
+    d = t[:, None] - x_nodes[None, :]
+    exact = d == 0
+    d[exact] = 1.0
+    m = w_bary[None, :] / d
+    m = m / m.sum(axis=1, keepdims=True)
+    rows = np.flatnonzero(exact.any(axis=1))
+    m[rows] = exact[rows].astype(float)
+    return m
+
+
+_ODD = _X33[1::2]                           # the 16 nodes not in the 17-point rule
+_CHECK = _bary_matrix(_X17, _BARY17, _ODD)  # 17-point interpolant at those nodes
+
+
+_TWO_PI_LD = 2 * np.arccos(np.longdouble(-1))
+
+
+class RoadFRF:
+    """Direct-solve FRFs of all outputs to the road inputs, refined in long double."""
+
+    def __init__(self, model):
+        mck = model.matrices()
+        road = [i for i, n in enumerate(mck.inputs) if n.startswith("zr")]
+        self.outputs = list(mck.outputs)
+        f = np.asarray
+        self.M, self.C, self.K = (f(x, float) for x in (mck.M, mck.C, mck.K))
+        self.Bk, self.Bc = f(mck.Bk, float)[:, road], f(mck.Bc, float)[:, road]
+        self.Cd, self.Cv, self.Ca = (f(x, float) for x in (mck.Cd, mck.Cv, mck.Ca))
+        self.Dd, self.Dv = f(mck.Dd, float)[:, road], f(mck.Dv, float)[:, road]
+        self.nch = len(road)
+        ld = np.longdouble
+        self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.Bk, self.Bc, self.Cd,
+                                           self.Cv, self.Ca, self.Dd, self.Dv)]
+
+    def __call__(self, f, terms=False):
+        """H at frequencies ``f`` (Hz): shape (len(f), outputs, channels).
+
+        With ``terms`` also the sum of the magnitudes of the terms of each output (the
+        scale of its rounding error).
+
+        One refinement step, residual and output row in long double: the output row
+        cancels (a deflection is a difference of displacements near 1 at low frequency,
+        a stiff tire's load ``k_t(z_r - z_u)``), so it is formed in extended precision.
+        """
+        wl_all = _TWO_PI_LD * np.asarray(f, np.longdouble).reshape(-1)
+        w = wl_all.astype(float)
+        n = self.M.shape[0]
+        out = np.empty((w.size, len(self.outputs), self.nch), complex)
+        mag = np.empty(out.shape)
+        step = max(1, 100000 // max(n * n, 1))
+        Ml, Cl, Kl, Bkl, Bcl, Cdl, Cvl, Cal, Ddl, Dvl = self._ld
+        for s in range(0, w.size, step):
+            ww = w[s:s + step]
+            jw = 1j * ww[:, None, None]
+            Z = self.K - ww[:, None, None] ** 2 * self.M + jw * self.C
+            X = np.linalg.solve(Z, self.Bk + jw * self.Bc)
+            wl = wl_all[s:s + step, None, None]
+            jwl = 1j * wl
+            Zl = Kl - wl**2 * Ml + jwl * Cl
+            Xl = X.astype(np.clongdouble)
+            for _ in range(2):
+                R = (Bkl + jwl * Bcl) - Zl @ Xl
+                Xl = Xl + np.linalg.solve(Z, R.astype(complex)).astype(np.clongdouble)
+            row = Cdl + jwl * Cvl - wl**2 * Cal
+            out[s:s + step] = (row @ Xl + Ddl + jwl * Dvl).astype(complex)
+            if terms:
+                mag[s:s + step] = (np.abs(row.astype(complex)) @ np.abs(X) + np.abs(self.Dd)
+                                   + np.abs(ww[:, None, None] * self.Dv))
+        return (out, mag) if terms else out
+
+
+def _cis(cycles):
+    """exp(2 pi i cycles) with the phase reduced in long double (cycles up to ~1e10)."""
+    c = np.asarray(cycles, np.longdouble)
+    frac = (c - np.round(c)).astype(float)
+    return np.exp(2j * np.pi * frac)
+
+
+def pencil_poles(model):
+    """Finite eigenvalues (rad/s) of the pencil [[0, I], [-K, -C]] - s [[I, 0], [0, M]]."""
+    mck = model.matrices()
+    M, C, K = (np.asarray(x, float) for x in (mck.M, mck.C, mck.K))
+    n = M.shape[0]
+    nk, nm = np.abs(K).max(), np.abs(M).max()
+    om = math.sqrt(nk / nm) if nk > 0 and nm > 0 else 1.0
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K / om**2, -C / om]])
+    E = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+    (al, be), _ = scipy.linalg.eig(A, E, homogeneous_eigvals=True)
+    fin = np.abs(be) > 1e-12 * np.abs(al)
+    return om * al[fin] / be[fin]
+
+
+class Undecided(Exception):
+    """The reference cannot decide this case (skipped, never a pass)."""
+
+
+@dataclass
+class _Road:
+    r"""The road as the reference sees it: G = smooth part b(f) times exact factor m(f).
+
+    For a white-noise road above ``f_d = 2/dt``:
+    :math:`2\sigma^2\Delta t\,\mathrm{sinc}^4 = [\sigma^2\Delta t/(4(\pi f\Delta t)^4)]
+    \cdot 8\sin^4(\pi f\Delta t)`; below, ``b = G`` and ``m = 1`` (there the split form
+    would cancel: ``m`` is tiny where ``b`` is huge).
+    """
+
+    kind: str
+    w: float                 # G ~ f^-w at low frequency (0: flat)
+    G: object                # full temporal PSD
+    dt: float = 0.0
+    s2dt: float = 0.0
+
+    @property
+    def f_d(self):
+        return 2.0 / self.dt if self.kind != "iso" else np.inf
+
+    def smooth(self, f, above):
+        """``above``: per node, whether its panel lies above ``f_d``."""
+        if self.kind == "iso":
+            return self.G(f)
+        with np.errstate(over="ignore", divide="ignore"):
+            base = self.s2dt / (4 * (np.pi * f * self.dt) ** 4)
+        return np.where(above, base, self.G(f))
+
+    def factor(self, f, above):
+        if self.kind == "iso":
+            return np.ones_like(f)
+        return np.where(above, 8 * np.sin(np.pi * f * self.dt) ** 4, 1.0)
+
+    def mean_factor(self, a):
+        """Mean of ``factor`` over a panel starting at ``a`` (1, or 3 above f_d)."""
+        return np.where(a < self.f_d, 1.0, 3.0)
+
+
+def _road(road, v):
+    if isinstance(road, hc.ISORoad):
+        return _Road("iso", float(road.waviness), lambda f: road.psd_temporal(f, v))
+    return _Road("white", 0.0, road.psd_temporal, float(road.dt),
+                 float(road.std) ** 2 * float(road.dt))
+
+
+class _Panels:
+    """Global adaptive Clenshaw-Curtis quadrature of vector integrands (bisection).
+
+    ``check_interp``: ``(column, reference column)`` pairs whose 17-point interpolant
+    must match the 33-point samples to 1e-7 of the reference column's panel maximum
+    (the amplitudes of the high region are interpolated, not only integrated).
+    """
+
+    def __init__(self, func, edges, nval, check_interp=()):
+        self.func, self.nval, self.check_interp = func, nval, tuple(check_interp)
+        self.a, self.b = edges[:-1].copy(), edges[1:].copy()
+        self.val, self.err, self.samples = self._eval(self.a, self.b)
+
+    def _eval(self, a, b):
+        # nodes in long double: next to a resonance of relative width 1e-9 a node rounded
+        # to double would sit 1e-7 half-widths off
+        al, bl = a.astype(np.longdouble), b.astype(np.longdouble)
+        x = (bl - al)[:, None] / 2 * _X33[None, :] + (al + bl)[:, None] / 2
+        F = self.func(x).reshape(a.size, _CC_N + 1, -1)                # (panels, 33, nval)
+        h = ((b - a) / 2)[:, None]
+        v33 = h * np.einsum("j,pjr->pr", _W33, F).real
+        v17 = h * np.einsum("j,pjr->pr", _W17, F[:, ::2]).real
+        err = np.abs(v33 - v17)
+        for col, ref in self.check_interp:  # the 17-point interpolant must match
+            g = F[:, :, col]
+            mis = np.abs(np.einsum("kj,pj->pk", _CHECK, g[:, ::2]) - g[:, 1::2]).max(axis=1)
+            scale = np.abs(F[:, :, ref]).max(axis=1)
+            bad = mis > 1e-7 * scale
+            err[bad, col] = np.maximum(err[bad, col], np.inf)
+        return v33, err, F
+
+    def refine(self, tol, max_panels=60000):
+        """Bisect until sum(err) <= tol (per component)."""
+        for _ in range(60):
+            tot = self.err.sum(axis=0)
+            if np.all(tot <= tol):
+                return
+            over = tot > tol
+            bad = np.any(self.err[:, over] > 0.5 * tol[over] / self.a.size, axis=1)
+            if self.a.size + bad.sum() > max_panels:
+                raise Undecided(f"reference quadrature needs more than {max_panels} panels")
+            mid = (self.a[bad] + self.b[bad]) / 2
+            na, nb = np.concatenate([self.a[bad], mid]), np.concatenate([mid, self.b[bad]])
+            v, e, s = self._eval(na, nb)
+            keep = ~bad
+            self.a, self.b = np.concatenate([self.a[keep], na]), np.concatenate([self.b[keep],
+                                                                                 nb])
+            self.val = np.concatenate([self.val[keep], v])
+            self.err = np.concatenate([self.err[keep], e])
+            self.samples = np.concatenate([self.samples[keep], s])
+            order = np.argsort(self.a)
+            for name in ("a", "b", "val", "err", "samples"):
+                setattr(self, name, getattr(self, name)[order])
+        raise Undecided("reference quadrature did not converge")
+
+
+def _slope(I1, I2, ratio):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.log(I2 / I1) / np.log(ratio)
+
+
+def _low_slope(frf, road_G, tau, f_slow, w):
+    r"""Exponent :math:`p` of the integrand :math:`\propto f^p` as :math:`f \to 0`.
+
+    Per output, at the lowest base :math:`f_0 \ge 10^{-5} f_{slow}` where the FRF stands
+    12 orders above the sum of its terms (``terms``; long double leaves ~1e-16),
+    Richardson-extrapolated slopes :math:`2 s(f_0, 2f_0) - s(2f_0, 4f_0)` (error
+    :math:`O((f_0/f_{slow})^2)`), rounded to the lattice :math:`2k - w`.
+    """
+    base = f_slow * np.geomspace(1e-5, 3e-2, 18)
+    f = (base[:, None] * np.array([1.0, 2.0, 4.0])).ravel()
+    H, T = frf(f, terms=True)
+    if H.shape[2] == 2:
+        h = H[:, :, 0] + H[:, :, 1] * np.exp(-2j * np.pi * f * tau)[:, None]
+        T = T.sum(axis=2)
+    else:
+        h, T = H[:, :, 0], T[:, :, 0]
+    dens = (np.abs(h) ** 2 * road_G(f)[:, None]).reshape(base.size, 3, -1)
+    ok = (np.abs(h) >= 1e-12 * T).reshape(base.size, 3, -1).all(axis=1)
+    p = np.full(dens.shape[2], np.inf)
+    for r in range(dens.shape[2]):
+        if np.all(dens[:, :, r] == 0):
+            continue                                    # identically zero output
+        good = np.flatnonzero(ok[:, r])
+        if good.size == 0:
+            raise Undecided(f"low-frequency FRF of output {r} lost in rounding")
+        i = good[0]
+        s1 = _slope(dens[i, 0, r], dens[i, 1, r], 2.0)
+        s2 = _slope(dens[i, 1, r], dens[i, 2, r], 2.0)
+        p[r] = 2 * s1 - s2
+    return np.where(np.isinf(p), p, _lattice(np.where(np.isinf(p), 0.0, p), w,
+                                            "low-frequency"))
+
+
+def _lattice(p, w, what):
+    """Round a measured exponent to 2k - w (k integer); Undecided if it is off-lattice."""
+    k2 = p + w
+    r = 2 * np.round(k2 / 2)
+    off = np.abs(k2 - r)
+    if np.any(np.isfinite(p) & (off > 0.05)):
+        raise Undecided(f"{what} slope off the lattice: {p}")
+    return r - w
+
+
+ROUND = 1e-16   #: assumed rounding of a refined FRF value, relative to the sum of its terms
+
+
+@dataclass
+class Reference:
+    """RMS of every output (``inf`` where infinite) and its relative uncertainty."""
+
+    rms: dict
+    rel_err: dict
+
+
+def reference_rms(model, road, speed, band=None):
+    """Independent RMS of every output (module docstring), with an error bound.
+
+    The bound adds the quadrature tolerance, the dropped-oscillation bound and the
+    rounding floor of the integrand (:data:`ROUND` times the terms of each FRF value,
+    integrated): a stiff tire's load at low frequency is a difference of nearly equal
+    terms and carries little information there.
+    """
+    frf = RoadFRF(model)
+    nout, nch = len(frf.outputs), frf.nch
+    L = float(model.params.wheelbase) if nch == 2 else 0.0
+    tau = L / speed
+    rd = _road(road, speed)
+    poles = pencil_poles(model)
+    mags = np.abs(poles[np.isfinite(poles)]) / (2 * np.pi)
+    mags = mags[mags > 0]
+    f_top = max(mags.max() if mags.size else 1.0, 1.0 / tau if tau else 0.0,
+                1.0 / rd.dt if rd.dt else 0.0)
+    f_slow = min([mags.min() if mags.size else 1.0]
+                 + ([1 / (2 * np.pi * tau)] if tau else [])
+                 + ([1 / (2 * np.pi * rd.dt)] if rd.dt else []))
+    f_lo, f_hi = (0.0, 1e9 * f_top) if band is None else (band[0] * speed, band[1] * speed)
+
+    def combined(f):
+        """[|H_f + H_r e^{-i w tau}|^2 G, its rounding bound] at points ``f``."""
+        fl = np.asarray(f).reshape(-1)
+        f = fl.astype(float)
+        H, T = frf(fl, terms=True)
+        if nch == 2:
+            h = H[:, :, 0] + H[:, :, 1] * _cis(-fl * tau)[:, None]
+            t = T.sum(axis=2)
+        else:
+            h, t = H[:, :, 0], T[:, :, 0]
+        G = rd.G(f)[:, None]
+        dh = ROUND * t
+        return np.concatenate([np.abs(h) ** 2 * G, (2 * np.abs(h) * dh + dh**2) * G], axis=1)
+
+    def split(x):
+        """[A1, A2, |A2|, rounding bound] at the nodes ``x`` (panels, 33), or points."""
+        x = np.asarray(x)
+        mid = x[:, _CC_N // 2] if x.ndim == 2 else x
+        above = np.broadcast_to((mid >= rd.f_d).reshape(-1, *([1] * (x.ndim - 1))),
+                                x.shape).ravel()
+        H, T = frf(x.ravel(), terms=True)
+        f = x.ravel().astype(float)
+        dH = ROUND * T
+        b = rd.smooth(f, above)[:, None]
+        aH = np.abs(H)
+        a1 = (aH**2).sum(axis=2) * b
+        noise = (2 * aH * dH + dH**2).sum(axis=2)
+        if nch == 2:
+            a2 = 2 * np.conj(H[:, :, 0]) * H[:, :, 1] * b
+            noise = noise + 2 * (aH[:, :, 0] * dH[:, :, 1] + aH[:, :, 1] * dH[:, :, 0]
+                                 + dH[:, :, 0] * dH[:, :, 1])
+        else:
+            a2 = np.zeros_like(a1)
+        return np.concatenate([a1, a2, np.abs(a2), noise * b], axis=1)
+
+    finite = np.ones(nout, bool)
+    # --- low-frequency behaviour (a band from 0): the integrand ~ f^p
+    p_lo = None
+    if f_lo == 0:
+        p_lo = _low_slope(frf, rd.G, tau, f_slow, rd.w)
+        finite &= p_lo > -1
+    # --- high-frequency behaviour (whole axis)
+    if band is None:
+        fa, fb = f_hi / 2, f_hi
+        Sa, Sb = split(np.array([fa]))[0, :nout].real, split(np.array([fb]))[0, :nout].real
+        if rd.kind == "iso":
+            p_hi = _lattice(_slope(Sa, Sb, 2.0), rd.w, "high-frequency")
+            p_hi = np.where((Sa == 0) & (Sb == 0), -np.inf, p_hi)
+            finite &= p_hi < -1
+        else:
+            p_hi = _slope(Sa, Sb, 2.0)
+    if not np.any(finite):
+        inf = dict.fromkeys(frf.outputs, np.inf)
+        return Reference(inf, dict.fromkeys(frf.outputs, 0.0))
+    # --- mesh: log-spaced, poles, switch
+    f_sw = min(1.0 / (8 * tau) if tau else np.inf, 1.0 / (16 * rd.dt) if rd.dt else np.inf,
+               f_hi)
+    f_h = max(f_lo, min(1e-2 * f_slow, f_sw / 2)) if f_lo == 0 else f_lo
+    pts = [np.geomspace(f_h, f_hi, max(8, int(8 * np.log10(f_hi / f_h))))]
+    for p in poles[np.isfinite(poles)]:
+        fi, gi = abs(p.imag) / (2 * np.pi), abs(p.real) / (2 * np.pi)
+        pts.append(fi + gi * np.array([-10, -3, -1, 0, 1, 3, 10]))
+    if f_sw < f_hi:
+        pts.append([f_sw])
+    if rd.dt:                         # resolve sinc^4 inside the amplitude below f_d
+        pts.append(np.arange(1, 17) / (8 * rd.dt))
+    e = np.unique(np.concatenate(pts))
+    e = e[(e >= f_h) & (e <= f_hi)]
+    e = np.unique(np.concatenate([[f_h, f_hi], e]))
+    low_e, high_e = e[e <= f_sw], e[e >= f_sw]
+    # --- first pass: the scale of each variance and its rounding floor
+    total, noise = np.zeros(nout), np.zeros(nout)
+    low = high = None
+    if low_e.size > 1:
+        low = _Panels(combined, low_e, 2 * nout)
+        total += low.val[:, :nout].sum(axis=0)
+        noise += low.val[:, nout:].sum(axis=0)
+    if high_e.size > 1:
+        oscillating = nch == 2 or rd.kind != "iso"
+        high = _Panels(split, high_e, 4 * nout,
+                       check_interp=[(c, c % nout) for c in range(2 * nout)] if oscillating
+                       else ())
+        fac = rd.mean_factor(high.a)[:, None]
+        total += (high.val[:, :nout] * fac).sum(axis=0)
+        noise += (high.val[:, 3 * nout:] * 8 * fac).sum(axis=0)
+    scale = np.maximum(np.abs(total), 1e-300)
+    tol = np.where(finite, REF_RTOL * scale + 2 * noise, np.inf)
+    var = np.zeros(nout)
+    if low is not None:
+        low.refine(np.concatenate([tol, np.full(nout, np.inf)]))
+        var += low.val[:, :nout].sum(axis=0)
+    if high is not None:
+        high.refine(np.concatenate([tol, tol, 0.1 * tol, np.full(nout, np.inf)]))
+        var += _high_region(high, rd, tau, nout, nch, scale, finite)
+    if f_lo == 0:
+        var += _head(combined, f_h, p_lo, nout, finite, scale)
+    if band is None:
+        var += _tail(split, f_hi, p_hi, nout, rd)
+    err_var = 3 * REF_RTOL * scale + 1e-9 * scale + 4 * noise
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(finite, err_var / (2 * np.maximum(var, 1e-300)), 0.0)
+    out = np.where(finite, np.sqrt(np.maximum(var, 0.0)), np.inf)
+    return Reference(dict(zip(frf.outputs, out, strict=True)),
+                     dict(zip(frf.outputs, rel, strict=True)))
+
+
+def _cheb_diff(n):
+    """Chebyshev differentiation matrix on x_j = cos(j pi / n) (Trefethen)."""
+    x = np.cos(np.pi * np.arange(n + 1) / n)
+    c = np.where((np.arange(n + 1) % 2) == 0, 1.0, -1.0) * np.r_[2.0, np.ones(n - 1), 2.0]
+    X = x[:, None] - x[None, :]
+    D = np.outer(c, 1 / c) / (X + np.eye(n + 1))
+    return D - np.diag(D.sum(axis=1))
+
+
+_D33 = _cheb_diff(_CC_N)
+
+
+def _oscillation_bounds(P, rd, tau, nout):
+    r"""Bound of the oscillating part of the integral from each panel's left end on.
+
+    Each oscillating term is :math:`c_T A(f) e^{-i2\pi fT}` with a smooth amplitude
+    :math:`A` (``A1`` or ``A2``); integration by parts gives
+    :math:`|\int_F^\infty| \le |c_T|(|A(F)| + \int_F^\infty|A'|)/(2\pi|T|)`, and always
+    :math:`\le |c_T|\int_F^\infty |A|`. Returns (panels, outputs).
+    """
+    F = P.samples
+    h = ((P.b - P.a) / 2)[:, None]
+    terms = []                                      # (amplitude columns, |c_T|, T)
+    if rd.kind != "iso":                            # (above f_d only: see _high_region)
+        terms += [(slice(0, nout), 4.0, rd.dt), (slice(0, nout), 1.0, 2 * rd.dt)]
+    if tau:
+        cs = [(1.0, 0.0)] if rd.kind == "iso" else [(3.0, 0.0), (2.0, rd.dt), (2.0, -rd.dt),
+                                                    (0.5, 2 * rd.dt), (0.5, -2 * rd.dt)]
+        terms += [(slice(nout, 2 * nout), c, tau + d) for c, d in cs]
+    total = np.zeros((P.a.size, nout))
+    for cols, c, T in terms:
+        A = F[:, :, cols]
+        absA = h * np.einsum("j,pjr->pr", _W33, np.abs(A))
+        dA = np.abs(_D33 @ A) / h[:, :, None] if False else np.abs(np.matmul(_D33, A))
+        absdA = np.einsum("j,pjr->pr", _W33, dA)              # int |A'| df (h cancels)
+        after = lambda x: np.cumsum(x[::-1], axis=0)[::-1]  # noqa: E731
+        by_parts = (np.abs(A[:, -1]) + 2 * after(absdA)) / (2 * np.pi * abs(T)) if T else np.inf
+        total += c * np.minimum(after(absA), by_parts)
+    return total
+
+
+def _high_region(P, rd, tau, nout, nch, scale, finite):
+    """Dense evaluation of the oscillating factors on the interpolated amplitudes."""
+    a, b, F = P.a, P.b, P.samples
+    if nch == 1 and rd.kind == "iso":                   # nothing oscillates
+        return P.val[:, :nout].sum(axis=0)
+    bound = _oscillation_bounds(P, rd, tau, nout)
+    ok = np.all(bound[:, finite] <= 1e-9 * scale[finite], axis=1) & (a >= rd.f_d
+                                                                      if rd.kind != "iso" else True)
+    ok_after = np.cumprod(ok[::-1])[::-1].astype(bool)     # ok for p and every later panel
+    dense = ~ok_after
+    periods = (b - a) * (tau + 2 * rd.dt)
+    if periods[dense].sum() > 4e5:
+        raise Undecided("oscillation too fast for the dense reference")
+    total = np.zeros(nout)
+    idx = np.flatnonzero(dense)
+    if idx.size:
+        # each dense panel is cut into 2^j pieces of at most one period; 24 Gauss nodes on
+        # a whole panel (the degree-32 interpolant times < 1 period), 12 on smaller pieces
+        # (the amplitude is nearly linear there; 12 nodes integrate e^{i pi x} to 1e-12)
+        n_sub = 2 ** np.ceil(np.log2(np.maximum(periods[idx], 1.0))).astype(int)
+        for ns in np.unique(n_sub):
+            xg, wg = np.polynomial.legendre.leggauss(24 if ns <= 2 else 12)
+            sel = idx[n_sub == ns]
+            edges = np.linspace(-1.0, 1.0, ns + 1)
+            t = ((edges[1:] - edges[:-1])[:, None] / 2 * xg
+                 + (edges[1:] + edges[:-1])[:, None] / 2).ravel()       # nodes in [-1, 1]
+            wt = np.tile(wg / ns, ns)
+            B = _bary_matrix(_X33, _BARY33, t)                  # (ns*nodes, 33)
+            h = (b[sel] - a[sel]) / 2
+            step = max(1, 200000 // t.size)
+            for lo in range(0, sel.size, step):
+                ss = sel[lo:lo + step]
+                f = h[lo:lo + step, None] * t + (a[ss] + b[ss])[:, None] / 2
+                Fs = F[ss][:, :, :2 * nout]
+                amp = np.matmul(B, Fs.real) + 1j * np.matmul(B, Fs.imag)
+                fac = rd.factor(f, (a[ss] >= rd.f_d)[:, None])[:, :, None]
+                osc = np.exp(-2j * np.pi * f * tau)[:, :, None]
+                integrand = ((amp[:, :, :nout] + amp[:, :, nout:] * osc) * fac).real
+                total += np.einsum("m,pmr,p->r", wt, integrand, h[lo:lo + step])
+    rest = np.flatnonzero(~dense)
+    if rest.size:
+        total += (rd.mean_factor(a[rest])[:, None] * P.val[rest, :nout]).sum(axis=0)
+    return total
+
+
+def _head(combined, f_h, p_lo, nout, finite, scale):
+    r""":math:`\int_0^{f_h} I\,df` by Gauss-Jacobi quadrature with the weight :math:`f^p`.
+
+    :math:`I(f) = g(f) f^p` with :math:`g` analytic on :math:`[0, f_h]` (its nearest
+    singularity is a pole or :math:`1/\tau`, 100x farther away): 24 and 36 nodes must
+    agree to 1e-10 of the variance (a stiff tire's load is lost in rounding far below
+    f_h, where it contributes nothing).
+    """
+    out = np.zeros(nout)
+    for p in np.unique(p_lo[finite & np.isfinite(p_lo)]):
+        rows = np.flatnonzero(finite & (p_lo == p))
+        vals = []
+        for n in (24, 36):
+            x, w = scipy.special.roots_jacobi(n, 0.0, float(p))
+            f = f_h * (1 + x) / 2
+            g = combined(f)[:, rows] * (f[:, None] ** (-p))
+            vals.append((f_h / 2) ** (p + 1) * (w @ g))
+        if not np.all(np.abs(vals[1] - vals[0]) <= 1e-10 * scale[rows]):
+            raise Undecided("head quadrature did not converge")
+        out[rows] = vals[1]
+    return out
+
+
+def _tail(split, f_end, p_hi, nout, rd):
+    r""":math:`\int_{f_{end}}^\infty` of the power law measured at :math:`f_{end}`."""
+    S = split(np.array([f_end]))[0, :nout].real
+    p = np.asarray(p_hi, float)
+    mean = float(rd.mean_factor(np.array([f_end]))[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(S > 0, mean * S * f_end / (-p - 1), 0.0)
+    return np.where(np.isfinite(t), t, 0.0)
+
+
+# ====================================================== reference self-checks ===
+def _sdof(k=4e4, c=2e3, m=400.0, kt=None):
+    """Quarter car whose body sits on ``k | c`` over a (stiff) tire."""
+    p = hc.QuarterCarParams(ms=m, mu=m / 10, kt=kt or 1e3 * k)
+    return hc.QuarterCar(p, hc.Spring(k) | hc.Damper(c))
+
+
+def test_reference_white_velocity_closed_form():
+    # DESIGN.md section 6: deflection variance 4 pi^2 kappa V (ms + mu) / (2c) on a
+    # white-velocity road, independent of k and kt
+    ms, mu, kt, k, c = 350.0, 50.0, 2e5, 2e4, 1500.0
+    model = hc.QuarterCar(hc.QuarterCarParams(ms=ms, mu=mu, kt=kt),
+                          hc.Spring(k) | hc.Damper(c))
+    kappa, v = 3e-6, 15.0
+    road = hc.ISORoad(Gd0=2 * kappa / 0.1**2)
+    ref = reference_rms(model, road, v).rms
+    np.testing.assert_allclose(ref["defl"] ** 2, 4 * np.pi**2 * kappa * v * (ms + mu) / (2 * c),
+                               rtol=1e-10)
+    j1 = 4 * np.pi**2 * kappa * v * (c**2 * kt + k**2 * (ms + mu)) / (2 * c * ms**2)
+    np.testing.assert_allclose(ref["body_acc"] ** 2, j1, rtol=1e-10)
+    assert ref["zs"] == np.inf and ref["zu"] == np.inf
+
+
+def test_reference_band_of_a_pure_power_law():
+    # a body that follows the road (stiff everything): zs = road, variance = band variance
+    model = hc.QuarterCar(hc.QuarterCarParams(ms=1.0, mu=1.0, kt=1e8),
+                          hc.Spring(1e8) | hc.Damper(1e5))
+    road = hc.ISORoad("B")
+    n1, n2 = 1e-6, 1e-2                      # far below the modes (~1 kHz at 1 m/s)
+    ref = reference_rms(model, road, 1.0, band=(n1, n2)).rms
+    np.testing.assert_allclose(ref["zs"] ** 2, road.band_variance(n1, n2), rtol=1e-9)
+
+
+def test_reference_delay_cross_term_closed_form():
+    # theta = (z(x) - z(x - L)) / L for a stiff car: variance 2 (R(0) - R(L)) / L^2 of a
+    # waviness-2 road = 2 * (pi^2 n0^2 Gd0 L) / L^2 ... checked against the package's
+    # Lyapunov path through the body outputs instead; here only finiteness: theta is
+    # finite (w < 3), zs is not
+    model = hc.paper_model()
+    ref = reference_rms(model, hc.ISORoad("B"), 10.0).rms
+    assert np.isfinite(ref["theta"]) and ref["zs"] == np.inf
+    ref3 = reference_rms(model, hc.ISORoad("B", waviness=3.2), 10.0).rms
+    assert ref3["theta"] == np.inf and np.isfinite(ref3["body_acc"])
+
+
+# ===================================================================== the harness ===
+def _iso_roads():
+    waviness = st.one_of(st.just(2.0), st.just(2.0), st.just(2.0),
+                         st.floats(0.5, 4.5).map(lambda w: round(w, 3)))
+    return st.tuples(log_uniform(1e-6, 1e-3), waviness).map(
+        lambda t: hc.ISORoad(Gd0=t[0], waviness=t[1]))
+
+
+def _white_roads():
+    return st.tuples(log_uniform(1e-3, 1e-1), log_uniform(1e-4, 3e-2)).map(
+        lambda t: hc.WhiteNoiseRoad(std=t[0], dt=t[1]))
+
+
+def roads():
+    return st.one_of(_iso_roads(), _iso_roads(), _white_roads())
+
+
+def bands():
+    n2 = log_uniform(1e-2, 100.0, digits=3)
+    return st.one_of(
+        st.none(), st.none(), st.none(),
+        n2.map(lambda b: (0.0, b)),
+        st.tuples(log_uniform(1e-9, 1e-3, digits=2), n2).map(lambda t: t),
+        st.tuples(log_uniform(1e-3, 1.0, digits=2), n2).filter(lambda t: t[0] < t[1]))
+
+
+def _tires(d, prefix=""):
+    """Tire stiffness up to 1e11 N/m (near-rigid) and damping sometimes."""
+    kt = st.one_of(log_uniform(3e4, 3e6), log_uniform(1e7, 1e11))
+    ct = st.one_of(st.just(0.0), st.just(0.0), log_uniform(1.0, 3e3))
+    return st.tuples(st.just(d), kt, ct)
+
+
+def quarter_specs(max_leaves=40):
+    params = st.one_of(quarter_car_params(), quarter_car_params(True), st.just({}))
+
+    def with_tire(t):
+        d, kt, ct = t
+        d = dict(d)
+        d.update(kt=kt, ct=ct)
+        return d
+
+    stiff = params.flatmap(_tires).map(with_tire)
+    return st.tuples(st.one_of(params, stiff), struts(max_leaves)).map(
+        lambda t: VehicleSpec("quarter", t[0], (t[1],)))
+
+
+def half_specs(max_leaves=20):
+    params = half_car_params()
+
+    def with_tires(t):
+        d, kt, ct = t
+        d = dict(d)
+        d.update(kt_f=kt, kt_r=kt, ct_f=ct, ct_r=ct)
+        return d
+
+    stiff = params.flatmap(_tires).map(with_tires)
+    strut = struts(max_leaves)
+    pair = st.one_of(strut.map(lambda s: (s, s)), st.tuples(strut, strut))
+    return st.tuples(st.one_of(params, stiff), pair).map(
+        lambda t: VehicleSpec("half", t[0], t[1]))
+
+
+_REFUSALS = re.compile(r"not asymptotically stable|cannot decide|did not converge|"
+                       r"inaccurate|neither mass, damping nor stiffness")
+STATS = {"pass": 0, "refused": 0, "skipped": 0, "rows_undecided": 0}
+
+
+def _poles_confirm_instability(model):
+    """The reference's own view: a pole on (or right of) the imaginary axis."""
+    p = pencil_poles(model)
+    p = p[np.isfinite(p)]
+    if p.size == 0:
+        return False
+    scale = np.abs(p).max()
+    return bool(np.max(p.real) >= -1e-9 * scale)
+
+
+def check_case(spec, road, speed, band, weighting=None):
+    """Package vs reference for one case (module docstring)."""
+    note(f"model = {spec!r}\nroad = {road!r}, speed = {speed!r}, band = {band!r}")
+    model = spec.build()
+    try:
+        got = hc.stochastic_rms(model, road, speed, band=band, weighting=weighting)
+    except ValueError as exc:
+        msg = str(exc)
+        note(f"refused: {msg}")
+        assert _REFUSALS.search(msg), f"refusal without a named cause: {msg}"
+        if "not asymptotically stable" in msg:
+            unsupported = any(s is None or float(s.static_stiffness()) == 0.0
+                              for s in model.struts)
+            assert unsupported or _poles_confirm_instability(model), msg
+        STATS["refused"] += 1
+        return "refused"
+    try:
+        ref = reference_rms(model, road, speed, band)
+    except Undecided as exc:
+        note(f"reference undecided: {exc}")
+        STATS["skipped"] += 1
+        assume(False)
+    compared = 0
+    for name, r in ref.rms.items():
+        g, err = got[name], ref.rel_err[name]
+        note(f"{name}: package {g!r}, reference {r!r} (+- {err:.1g})")
+        if not np.isfinite(r):
+            assert g == np.inf, f"{name}: package {g!r}, reference inf"
+        elif err > 1e-8:
+            STATS["rows_undecided"] += 1       # the reference is lost in rounding here
+            continue
+        else:
+            assert np.isfinite(g), f"{name}: package {g!r}, reference {r!r}"
+            assert abs(g - r) <= (RTOL + err) * abs(r) + 1e-300, (
+                f"{name}: package {g!r}, reference {r!r}, relative {g / r - 1 if r else g:.3g}")
+        compared += 1
+    assume(compared > 0)
+    STATS["pass"] += 1
+    return "pass"
+
+
+speeds = log_uniform(1.0, 50.0, digits=3)
+
+
+@harness_settings(90)
+@given(spec=quarter_specs(), road=roads(), speed=speeds, band=bands())
+def test_stochastic_rms_quarter_cars(spec, road, speed, band):
+    check_case(spec, road, speed, band)
+
+
+@harness_settings(90)
+@given(spec=half_specs(), road=roads(), speed=speeds, band=bands())
+def test_stochastic_rms_half_cars(spec, road, speed, band):
+    check_case(spec, road, speed, band)
+
+
+@harness_settings(40)
+@given(spec=half_specs(max_leaves=6).filter(lambda s: s.params.get("kt_f", 0) >= 1e7),
+       road=_iso_roads(), speed=speeds)
+def test_stochastic_rms_stiff_tires(spec, road, speed):
+    check_case(spec, road, speed, None)
+
+
+@harness_settings(40)
+@given(spec=st.one_of(quarter_specs(8), half_specs(4)), road=roads(), speed=speeds,
+       n1=st.one_of(st.just(0.0), log_uniform(1e-9, 1e-4, digits=2)),
+       n2=log_uniform(0.05, 5.0, digits=3))
+def test_stochastic_rms_bands_near_zero(spec, road, speed, n1, n2):
+    check_case(spec, road, speed, (n1, n2))

@@ -459,7 +459,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     delta = 10 * ns * _EPS * Anorm[:, None] * kap
     r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
     rnoise = 10 * ns * _EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
-    visible = np.abs(r) > 1e3 * rnoise
+    visible = np.abs(r) > 10 * rnoise
     zero = np.abs(p) <= delta
     osc = (np.abs(p.real) <= delta) & ~zero
     undamped = osc & visible & (np.abs(p.imag) >= wmin) & (np.abs(p.imag) <= wmax)

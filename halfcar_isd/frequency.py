@@ -469,12 +469,18 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     return r, undamped, static, width, delta
 
 
-def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
+def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
     """Exact peaks of SISO channels ``C (sI - A)^{-1} B + D + s E`` (batched, N points).
 
     ``flat`` are the result positions in ``out``; ``labels`` name the position states
-    (the last ``len(labels)`` states) for the notes, or ``None``.
+    (the last ``len(labels)`` states) for the notes, or ``None``. ``exact(j)``, when
+    given, returns an accurate ``h(w)`` for point ``j`` from the second-order model
+    (exact entries of M, C, K), used wherever the modal values are re-checked.
     """
+    def direct(j):
+        h1 = _direct_h(A[j], B[j], C[j], d[j], e[j])
+        return h1 if exact is None else exact(j, h1)
+
     N, ns = A.shape[0], A.shape[-1]
     d, e = D.astype(complex), E.astype(complex)
     if ns == 0:
@@ -499,7 +505,11 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
         bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:
             kb = k[bad]
-            refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            if exact is None:
+                refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            else:
+                refined = np.array([abs(direct(kj)(np.array([wj]))[0])
+                                    for kj, wj in zip(kb, wk[bad], strict=True)])
             # a refined value far from the modal one: the modal location is not to be
             # trusted either; solve that point directly
             far = ~(np.abs(refined - pk[bad]) <= 1e-3 * np.abs(refined))
@@ -507,15 +517,15 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
             for j in bad[far]:
                 kj = k[j]
                 _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
-                             int(flat[kj]), labels)
+                             int(flat[kj]), labels, h=direct(kj))
                 pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
-            h = _direct_h(A[kj], B[kj], C[kj], d[kj], e[kj])
+            h = direct(kj)
             if static[j].any():
                 if np.isfinite(h(np.zeros(1))[0]):      # the drift is not seen after all
                     _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax,
-                                 out, int(flat[kj]), labels)
+                                 out, int(flat[kj]), labels, h=h)
                     pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
                     continue
                 pk[j], wk[j] = np.inf, 0.0
@@ -533,7 +543,7 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None):
         out.peak[flat[k]], out.omega[flat[k]] = pk, wk
     for j in np.flatnonzero(~ok):
         _peak_direct(A[j], B[j], C[j], d[j], e[j], p[j], V[j], wmin, wmax, out, int(flat[j]),
-                     labels)
+                     labels, h=direct(j))
 
 
 def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
@@ -698,10 +708,11 @@ def _resonance(h, w0, delta, wmin, wmax):
     return finite, math.sqrt(g), w
 
 
-def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels):
+def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     """One point whose eigenvectors are ill-conditioned: direct solves of (jw I - A)."""
     scale = max(np.linalg.norm(A), _TINY)
-    h = _direct_h(A, B, C, d, e)
+    if h is None:
+        h = _direct_h(A, B, C, d, e)
 
     delta = 1e3 * _EPS * scale
     for lk, vk in zip(p, V.T, strict=True):
@@ -769,6 +780,50 @@ def _zoom(h, lo, hi, g0, w0, n=41, rounds=14):
     return best_g, best_w
 
 
+def _mck_exact(m, i):
+    r"""Factory of accurate ``h(w)`` for point ``i`` of a single-channel MCK batch.
+
+    For ``w > 0``: solves of :math:`Z(\omega) = K - \omega^2 M + i\omega C` (exact
+    entries, unlike a first-order matrix built from :math:`M^{-1}K`, whose rounding
+    is a fake damping of order :math:`\epsilon\|M^{-1}K\|/\omega`), refined with
+    extended-precision residuals; ``w = 0`` is left to the first-order evaluator.
+    """
+    M, C, K = (np.asarray(getattr(m, f)[i], float) for f in ("M", "C", "K"))
+    bk, bc = m.Bk[i][:, 0], m.Bc[i][:, 0]
+    cd, cv, ca = m.Cd[i][0], m.Cv[i][0], m.Ca[i][0]
+    dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]
+    Ml, Cl, Kl = (x.astype(np.longdouble) for x in (M, C, K))
+
+    def factory(j, h_first_order):
+        def h(w):
+            w = np.asarray(w, float).reshape(-1)
+            res = np.empty(w.shape, complex)
+            zero = w == 0.0
+            if zero.any():
+                res[zero] = h_first_order(np.zeros(int(zero.sum())))
+            for k in np.flatnonzero(~zero):
+                wk = w[k]
+                Z = K - wk**2 * M + 1j * wk * C
+                rhs = bk + 1j * wk * bc
+                try:
+                    x = np.linalg.solve(Z, rhs).astype(np.clongdouble)
+                    wl = np.longdouble(wk)
+                    Zl = Kl - wl**2 * Ml + 1j * wl * Cl
+                    rl = bk.astype(np.longdouble) + 1j * wl * bc.astype(np.longdouble)
+                    for _ in range(2):
+                        x = x + np.linalg.solve(Z, (rl - Zl @ x).astype(complex))
+                except np.linalg.LinAlgError:
+                    res[k] = np.inf
+                    continue
+                row = (cd + 1j * wk * cv - wk**2 * ca).astype(np.clongdouble)
+                res[k] = complex(row @ x) + dd + 1j * wk * dv
+            return res
+
+        return h
+
+    return factory
+
+
 def _flat_points(mck):
     """Number of grid points and a function taking flat index arrays (views, no copies)."""
     if mck.shape == ():
@@ -796,8 +851,12 @@ def _peaks_mck(mck, ii, oo, wmin, wmax, chunk=CHUNK, progress=None, out=None, of
         sub = take(sel).select(*channel)
         for g in first_order(sub):
             labels = sub.dofs if g.regular else None
+
+            def exact(j, h1, g=g, sub=sub):
+                return _mck_exact(sub, int(g.index[j]))(j, h1)
+
             _peaks_state(g.A, g.B[..., 0], g.C[..., 0, :], g.D[..., 0, 0], g.E[..., 0, 0],
-                         wmin, wmax, out, offset + sel[g.index], labels)
+                         wmin, wmax, out, offset + sel[g.index], labels, exact=exact)
         if progress is not None:
             progress(offset + min(start + chunk, N), total)
     return out

@@ -416,6 +416,7 @@ class _Peaks:
         self.peak = np.empty(N)
         self.omega = np.empty(N)
         self.undamped = []          # (flat index, omega, dominant label or None)
+        self.light = []             # barely damped resonances (same fields)
 
 
 def _dominant(vec, labels):
@@ -538,8 +539,9 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
                     pk[j], wk[j] = np.inf, w0
                     out.undamped.append((int(flat[kj]), w0, _dominant(V[kj, :, i], labels)))
                     break
-                if g_res > pk[j]:           # a barely damped resonance: its exact peak
+                if g_res > pk[j]:           # a barely damped resonance: its peak
                     pk[j], wk[j] = g_res, w_res
+                    out.light.append((int(flat[kj]), w_res, _dominant(V[kj, :, i], labels)))
         out.peak[flat[k]], out.omega[flat[k]] = pk, wk
     for j in np.flatnonzero(~ok):
         _peak_direct(A[j], B[j], C[j], d[j], e[j], p[j], V[j], wmin, wmax, out, int(flat[j]),
@@ -873,6 +875,21 @@ def _peaks_ss(sys, ii, oo, wmin, wmax):
     return out
 
 
+def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
+    """Warn about resonances whose damping is below what eigenvalues resolve."""
+    if not notes:
+        return
+    flat, w, dof = notes[0]
+    at = f" at {describe(flat)}" if describe is not None else ""
+    more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
+    name = f", dominant DOF {dof!r}" if dof is not None else ""
+    warnings.warn(
+        f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}: "
+        f"its damping is below the rounding level of the eigenvalues; the peak of "
+        f"|{output}/{input}| is finite (from refined direct solves) but its relative "
+        f"accuracy may be far worse than 1e-6{more}", RuntimeWarning, stacklevel=stacklevel)
+
+
 def _warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stacklevel=3):
     if not notes:
         return
@@ -948,6 +965,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
         oo = _signal(output, tuple(model.output_labels), "output")
         out = _peaks_ss(model, ii, oo, wmin, wmax)
         _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak")
+        _warn_light(out.light, input, output, "frf_peak")
         return float(out.peak[0]), float(out.omega[0])
     mck = _as_mck(model, "frf_peak")
     ii = _signal(input, mck.inputs, "input")
@@ -959,6 +977,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
         def describe(flat):
             return f"grid index {np.unravel_index(flat, shape)}"
     _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak", describe)
+    _warn_light(out.light, input, output, "frf_peak", describe)
     if shape == ():
         return float(out.peak[0]), float(out.omega[0])
     return out.peak.reshape(shape), out.omega.reshape(shape)

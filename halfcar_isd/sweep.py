@@ -32,6 +32,7 @@ from .frequency import (
     _Peaks,
     _peaks_mck,
     _signal,
+    _warn_light,
     _warn_undamped,
 )
 from .mck import MCK
@@ -631,6 +632,7 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         return f"{xn}={xv[j]:g}, {yn}={yv[i]:g}"
 
     _warn_undamped(out.undamped, input, output, wmin, wmax, "response_map", describe)
+    _warn_light(out.light, input, output, "response_map", describe)
     return ResponseMap(x_name=xn, x=xv, y_name=yn, y=yv, peak=out.peak.reshape(shape),
                        omega_peak=out.omega.reshape(shape), input=input, output=output,
                        omega_min=wmin, omega_max=wmax, fixed=fixed)

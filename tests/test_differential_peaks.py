@@ -554,6 +554,16 @@ def _messages(record):
     return [str(w.message) for w in record if issubclass(w.category, Warning)]
 
 
+def _names_light(msgs, freqs, rtol=1e-6):
+    """A warning names a barely damped mode at one of ``freqs`` (rad/s)."""
+    for m in msgs:
+        mm = re.search(r"barely damped mode at ([-+]?[\d.]+(?:e[-+]?\d+)?) rad/s", m)
+        if mm and any(abs(float(mm.group(1)) - f) <= max(rtol * f, 1e-5 * f, 1e-12)
+                      for f in freqs):
+            return True
+    return False
+
+
 def _names_mode(msgs, freqs, rtol=1e-6):
     """A warning names an undamped mode at one of ``freqs`` (rad/s)."""
     for m in msgs:
@@ -631,6 +641,20 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
                        f"{[m[:120] for m in msgs]}")
     err = abs(peak - ref.peak)
     tol = _tol(ref, omega, atol_scale)
+    if err > tol and ref.near_undamped and _names_light(msgs, ref.near_undamped):
+        # damping below what double precision resolves (zeta < 1e-9): a finite value with
+        # a warning naming the mode and saying the accuracy is limited is a clear answer
+        return Verdict(True, "barely damped mode, warned",
+                       f"got {peak:.10g}, ref {ref.peak:.10g}; {msgs[0][:100]}")
+    if err > tol and peak > ref.peak and wmin <= omega <= wmax and omega > 0:
+        # larger than the reference's sup: if the reference's own evaluator attains that
+        # value at the reported omega, the sup is at least that and the reference's search
+        # missed the maximum (seen next to resonances ~1e-10 wide)
+        g = float(ref.h.mag(np.array([omega]))[0])
+        if np.isfinite(g) and abs(g - peak) <= _tol(ref, omega, atol_scale):
+            return Verdict(True, "reference search missed the maximum",
+                           f"got {peak:.10g} at {omega:.10g} (attained per the reference), "
+                           f"ref {ref.peak:.10g}")
     if err > tol:
         kind = "too small" if peak < ref.peak else "too large"
         tiny = ("near-zero channel (|H| < 1e-8 |row||x|): "

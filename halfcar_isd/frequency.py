@@ -614,6 +614,7 @@ def _direct_h(A, B, C, d, e, rounds=2):
     Al = A.astype(np.longdouble)
     Bl = B.astype(np.longdouble)
     Cl = C.astype(np.longdouble)
+    last_terms = [np.inf]
 
     def h(w):
         w = np.asarray(w, float).reshape(-1)
@@ -632,6 +633,7 @@ def _direct_h(A, B, C, d, e, rounds=2):
                     xl = xl + _solve_each(Mw, resid.astype(complex))
                 val = (xl @ Cl).astype(complex) + d + 1j * wn * e
                 res[nz] = np.where(hit, np.inf, val)
+                last_terms[:] = [float(np.linalg.norm(C) * np.linalg.norm(xl[-1].astype(complex)))]
         if not nz.all():
             res[~nz] = static()
         return res
@@ -667,6 +669,12 @@ def _direct_h(A, B, C, d, e, rounds=2):
             return np.inf                     # grows as w -> 0: the drift is excited
         return h(ws[-1:])[0]
 
+    def terms(w):
+        """Size of the terms summed into h(w) (its rounding scale)."""
+        h(np.array([float(w)]))
+        return last_terms[0]
+
+    h.terms = terms
     return h
 
 
@@ -697,6 +705,12 @@ def _resonance(h, w0, delta, wmin, wmax):
         g = np.max(sides, axis=0)
         if np.all(np.isfinite(g)) and g[-1] <= 3.0 * g[0]:
             return True, -np.inf, w0                   # hidden: |h| is smooth there
+        terms = getattr(h, "terms", None)
+        w1 = w0 + dist[0] if w0 + dist[0] <= wmax else w0 - dist[0]
+        if terms is not None and abs(h(np.array([w1]))[0]) <= 1e-10 * terms(w1):
+            # rounding level of its own terms beside the pole: an exactly decoupled
+            # channel whose noise grows towards the pole, not a resonance
+            return True, -np.inf, w0
     span = max(1e3 * delta, 1e-9 * w0)
     # an asymmetric bracket: no sample falls exactly on the computed pole
     lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
@@ -819,8 +833,17 @@ def _mck_exact(m, i):
                     continue
                 row = (cd + 1j * wk * cv - wk**2 * ca).astype(np.clongdouble)
                 res[k] = complex(row @ x) + dd + 1j * wk * dv
+                last[0] = float(np.linalg.norm(row.astype(complex))
+                                * np.linalg.norm(x.astype(complex)))
             return res
 
+        last = [np.inf]
+
+        def terms(w):
+            h(np.array([float(w)]))
+            return last[0]
+
+        h.terms = terms
         return h
 
     return factory

@@ -381,6 +381,13 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
                 continue                     # a rounding-level pole near 0 (static part)
             res.status, res.reason = "uncertain", f"solve failed next to the mode {wk:.6g}"
             return res
+        # |H| at rounding level of its terms just beside the pole (1e-3 away): growth
+        # towards the pole is amplified noise of an exactly decoupled channel
+        _, terms = h(np.array([wk * (1 + ds[0])]), terms=True)
+        if np.isfinite(terms[0]) and gs[0] <= 1e-10 * float(terms[0]):
+            if truly:
+                exclude.append(wk)
+            continue
         ratios = gs[1:] / np.maximum(gs[:-1], 1e-300)
         if ratios.max() > 30:                # the pole is visible
             if truly:

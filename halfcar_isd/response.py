@@ -249,10 +249,10 @@ def _check_memory(sys, n, dt, args):
         raise ValueError(
             f"road_response would need about {need / 2**30:.3g} GiB ({n} samples of dt = "
             f"{dt:.3g} s x ({sys.ninputs} inputs + {sys.noutputs} outputs + {sys.nstates} "
-            f"states + time) x 8 bytes), more than max_memory = {args.max_memory / 2**30:.3g} "
-            f"GiB: use a shorter duration (<= {longest:.3g} s at this dt), a larger dt, or "
-            "a model with fewer outputs/states (very stiff tires force a small default dt), "
-            "or raise max_memory"
+            f"states + time) x 8 bytes), more than max_memory = {args.max_memory:.6g} bytes "
+            f"({args.max_memory / 2**30:.3g} GiB): use a shorter duration (<= {longest:.3g} s "
+            "at this dt), a larger dt, or a model with fewer outputs/states (very stiff tires "
+            "force a small default dt), or raise max_memory"
         )
 
 

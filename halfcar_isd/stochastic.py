@@ -138,7 +138,8 @@ def _check_choice(label, value, choices):
     if value is None and None in choices:
         return None
     names = [c for c in choices if c is not None]
-    allowed = " or ".join(["None"] * (None in choices) + [repr(c) for c in names])
+    words = ["None"] * (None in choices) + [repr(c) for c in names]
+    allowed = words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
     if not isinstance(value, str):
         raise TypeError(f"{label} must be {allowed}; got {value!r}")
     if value not in names:
@@ -286,12 +287,12 @@ def _identify(model, wheelbase, speed, weighting):
 def _check_stable(A, poles):
     r"""Refuse poles in the closed right half plane, or within rounding of it.
 
-    A pole whose real part is below :math:`10^3\epsilon\,\|A\|_1` in magnitude cannot be
+    A pole whose real part is below :math:`10^2\epsilon\,\|A\|_1` in magnitude cannot be
     told from the imaginary axis (e.g. the rigid-body mode of an unsupported body).
     """
     if poles.size == 0:
         return
-    lim = 1e3 * np.finfo(float).eps * np.abs(A).sum(axis=0).max()
+    lim = 1e2 * np.finfo(float).eps * np.abs(A).sum(axis=0).max()
     worst = poles[np.argmax(poles.real)]
     if worst.real >= -lim:
         raise ValueError(

@@ -74,6 +74,7 @@ from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
 from strategies import (
     VehicleSpec,
+    element_value,
     half_car_params,
     log_uniform,
     quarter_car_params,
@@ -700,11 +701,22 @@ def bands():
         st.tuples(log_uniform(1e-3, 1.0, digits=2), n2).filter(lambda t: t[0] < t[1]))
 
 
-def _tires(d, prefix=""):
+def _tires(d, stiff=False):
     """Tire stiffness up to 1e11 N/m (near-rigid) and damping sometimes."""
-    kt = st.one_of(log_uniform(3e4, 3e6), log_uniform(1e7, 1e11))
+    kt = log_uniform(1e7, 1e11) if stiff else st.one_of(log_uniform(3e4, 3e6),
+                                                         log_uniform(1e7, 1e11))
     ct = st.one_of(st.just(0.0), st.just(0.0), log_uniform(1.0, 3e3))
     return st.tuples(st.just(d), kt, ct)
+
+
+def harness_struts(max_leaves):
+    """The shared strut strategy, three quarters of them with a parallel damper and
+    spring (supported and mostly stable, so that most cases reach the comparison; the
+    raw quarter exercises the refusals)."""
+    raw = struts(max_leaves)
+    damped = st.tuples(raw, element_value("c", False), element_value("k", False)).map(
+        lambda t: t[0] | hc.Damper(t[1]) | hc.Spring(t[2]))
+    return st.one_of(damped, damped, damped, raw)
 
 
 def quarter_specs(max_leaves=40):
@@ -717,11 +729,11 @@ def quarter_specs(max_leaves=40):
         return d
 
     stiff = params.flatmap(_tires).map(with_tire)
-    return st.tuples(st.one_of(params, stiff), struts(max_leaves)).map(
+    return st.tuples(st.one_of(params, stiff), harness_struts(max_leaves)).map(
         lambda t: VehicleSpec("quarter", t[0], (t[1],)))
 
 
-def half_specs(max_leaves=20):
+def half_specs(max_leaves=20, stiff_only=False):
     params = half_car_params()
 
     def with_tires(t):
@@ -730,14 +742,14 @@ def half_specs(max_leaves=20):
         d.update(kt_f=kt, kt_r=kt, ct_f=ct, ct_r=ct)
         return d
 
-    stiff = params.flatmap(_tires).map(with_tires)
-    strut = struts(max_leaves)
+    stiff = params.flatmap(lambda d: _tires(d, stiff_only)).map(with_tires)
+    strut = harness_struts(max_leaves)
     pair = st.one_of(strut.map(lambda s: (s, s)), st.tuples(strut, strut))
-    return st.tuples(st.one_of(params, stiff), pair).map(
+    return st.tuples(stiff if stiff_only else st.one_of(params, stiff), pair).map(
         lambda t: VehicleSpec("half", t[0], t[1]))
 
 
-_REFUSALS = re.compile(r"not asymptotically stable|cannot decide|did not converge|"
+_REFUSALS = re.compile(r"not asymptotically stable|cannot decide|cannot reach|"
                        r"inaccurate|neither mass, damping nor stiffness")
 STATS = {"pass": 0, "refused": 0, "skipped": 0, "rows_undecided": 0}
 
@@ -809,8 +821,7 @@ def test_stochastic_rms_half_cars(spec, road, speed, band):
 
 
 @harness_settings(40)
-@given(spec=half_specs(max_leaves=6).filter(lambda s: s.params.get("kt_f", 0) >= 1e7),
-       road=_iso_roads(), speed=speeds)
+@given(spec=half_specs(max_leaves=6, stiff_only=True), road=_iso_roads(), speed=speeds)
 def test_stochastic_rms_stiff_tires(spec, road, speed):
     check_case(spec, road, speed, None)
 

@@ -131,3 +131,54 @@ def test_rms_methods_and_skip():
         rms(resp, method="rms")
     with pytest.raises(ValueError, match="skip = 20 s leaves fewer than 2 samples"):
         rms(resp, skip=20.0)
+
+
+def test_memory_budget_refuses_before_allocating():
+    stiff = hc.paper_model(kt_f=1e11, kt_r=1e11)
+    dt = default_dt(stiff)
+    assert dt <= 1e-5
+    with pytest.raises(ValueError, match=r"road_response would need about .* GiB \(\d+ "
+                                         r"samples of dt = .* s x \(6 inputs \+ 10 outputs "
+                                         r"\+ 12 states \+ time\) x 8 bytes\), more than "
+                                         r"max_memory = 2.14748e\+09 bytes \(2 GiB\): use a "
+                                         r"shorter duration"):
+        road_response(stiff, ISORoad("B"), speed=10.0, duration=200.0, seed=1)
+    # an explicit budget: small runs pass, and the limit follows max_memory
+    resp = road_response(stiff, Bump(), speed=10.0, duration=0.01, max_memory=2**30)
+    assert resp.time.size > 1000
+    with pytest.raises(ValueError, match=r"more than max_memory = 1\.04858e\+06 bytes"):
+        road_response(stiff, Bump(), speed=10.0, duration=0.5, max_memory=2**20)
+
+
+def test_argument_checks_name_parameter_value_and_unit(isd):
+    with pytest.raises(TypeError, match=r"speed must be a single real number in m/s; got "
+                                        r"array\(\[10., 20.\]\)"):
+        road_response(isd, Bump(), speed=np.array([10.0, 20.0]), duration=1.0)
+    with pytest.raises(TypeError, match="duration must be a single real number in s"):
+        road_response(isd, Bump(), speed=10.0, duration=[1.0])
+    with pytest.raises(TypeError, match="speed"):
+        road_response(isd, Bump(), speed=True, duration=1.0)
+    with pytest.raises(ValueError, match="time step dt must be > 0 s; got 0"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, dt=0.0)
+    with pytest.raises(TypeError, match="seed must be None, a non-negative integer"):
+        road_response(isd, ISORoad("B"), speed=10.0, duration=1.0, seed=1.5)
+    with pytest.raises(ValueError, match="seed must be a non-negative integer; got -1"):
+        road_response(isd, ISORoad("B"), speed=10.0, duration=1.0, seed=-1)
+    with pytest.raises(TypeError, match="warn must be True or False; got 'no'"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, warn="no")
+    with pytest.raises(ValueError, match="max_memory must be > 0 bytes"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, max_memory=-1)
+    with pytest.raises(ValueError, match=r"initial_state must be .* shape \(12,\)"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, initial_state=np.zeros(3))
+    with pytest.raises(ValueError, match="initial_state must be finite"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0,
+                      initial_state=np.full(12, np.nan))
+    with pytest.raises(ValueError, match="wheelbase = 3 m contradicts"):
+        road_response(isd, Bump(), speed=10.0, duration=1.0, wheelbase=3.0)
+
+
+def test_explicit_initial_state(isd):
+    resp = road_response(isd, Bump(start=5.0), speed=10.0, duration=0.2,
+                         initial_state=np.zeros(12))
+    ref = road_response(isd, Bump(start=5.0), speed=10.0, duration=0.2, initial_state="zero")
+    np.testing.assert_array_equal(resp.outputs, ref.outputs)

@@ -1,5 +1,10 @@
 """Exact stochastic RMS: closed forms, two quarter cars, quadrature, simulations, Wk."""
 
+import itertools
+import threading
+import time
+import warnings
+
 import control as ct
 import numpy as np
 import pytest
@@ -269,3 +274,171 @@ def test_damped_tires_sine_road_simulation_and_exact_match_mck():
     for name in ("tire_f", "tire_r", "defl_f", "pitch_acc"):
         assert exact[name] == pytest.approx(ref[name], rel=1e-9), name
         assert sim[name] == pytest.approx(ref[name], rel=1e-3), name
+
+
+# --- exact or a clear refusal: stiff tires, bands near n = 0, low speeds -------------------
+
+STIFF = {"kt_f": 1e11, "kt_r": 1e11}
+
+
+def test_stiff_tires_lyapunov_equals_quadrature_and_no_warnings():
+    model = hc.paper_model(**STIFF)
+    road = ISORoad("B")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")              # no LinAlgWarning / RuntimeWarning
+        lyap = stochastic_rms(model, road, 10.0)
+        quad = stochastic_rms(model, road, 10.0, method="quadrature")
+    for k in METRICS + ["theta"]:
+        np.testing.assert_allclose(lyap[k], quad[k], rtol=1e-9, err_msg=k)
+    # the numbers of the issue (quadrature): 164, 138, 1.69e8; theta finite
+    assert lyap["body_acc"] == pytest.approx(163.8633227, rel=1e-8)
+    assert lyap["pitch_acc"] == pytest.approx(138.2609764, rel=1e-8)
+    assert lyap["tire_f"] == pytest.approx(1.694448795e8, rel=1e-8)
+    assert np.isfinite(lyap["theta"]) and lyap["zs"] == np.inf
+
+
+def _zs_band_reference(model, road, v, n1, n2):
+    """zs variance over a band by scipy.integrate.quad on log-spaced pieces of the direct
+    M, C, K FRF (independent of the package's quadrature)."""
+    mck = model.matrices()
+    tau = model.params.wheelbase / v
+
+    def integrand(f):
+        w = 2 * np.pi * np.array([f])
+        H = mck.frf(w, inputs=["zr_f", "zr_r"], outputs="zs")[0, 0]
+        return abs(H[0] + H[1] * np.exp(-1j * w[0] * tau)) ** 2 * road.psd_temporal(f, v)
+
+    edges = np.geomspace(n1 * v, n2 * v, 60)
+    return sum(scipy.integrate.quad(integrand, a, b, epsrel=1e-12, limit=200)[0]
+               for a, b in itertools.pairwise(edges))
+
+
+def test_band_near_zero_is_exact_and_band_from_zero_is_inf(models):
+    road = ISORoad("B")
+    out = stochastic_rms(models["isd"], road, 10.0, band=(1e-6, 1.0))
+    ref = _zs_band_reference(models["isd"], road, 10.0, 1e-6, 1.0)
+    assert out["zs"] ** 2 == pytest.approx(ref, rel=1e-8)
+    assert out["zs"] == pytest.approx(0.800, abs=1e-3)          # the issue's 0.800 m
+    zero = stochastic_rms(models["isd"], road, 10.0, band=(0.0, 1.0))
+    assert zero["zs"] == np.inf and zero["zu_f"] == np.inf      # 1/f^2 at 0: not integrable
+    assert np.isfinite(zero["theta"]) and np.isfinite(zero["body_acc"])
+    assert zero["body_acc"] == pytest.approx(out["body_acc"], rel=1e-9)
+
+
+def test_low_speed_is_fast_and_exact(models):
+    road = ISORoad("B")
+    t0 = time.perf_counter()
+    lyap = stochastic_rms(models["isd"], road, 1e-4)
+    quad = stochastic_rms(models["isd"], road, 1e-4, method="quadrature")
+    assert time.perf_counter() - t0 < 5.0          # the old quadrature ran out of memory
+    for k in METRICS:
+        np.testing.assert_allclose(quad[k], lyap[k], rtol=1e-8, err_msg=k)
+    other = stochastic_rms(models["isd"], ISORoad("B", waviness=2.5), 1e-4)
+    assert all(np.isfinite(other[k]) for k in METRICS + ["theta"])
+
+
+def test_nearly_undamped_mode_is_exact_on_lyapunov_path_or_refused():
+    # a soft main spring with the ISD branch: a mode with damping ratio 3e-9
+    qc = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(66.63) | (
+        (hc.Spring(79710.0) | hc.Damper(1504.0)) + hc.Inerter(10.9)))
+    out = stochastic_rms(qc, ISORoad(Gd0=3e-4), 9.7)      # Lyapunov, checked
+    assert out["body_acc"] == pytest.approx(58.9, rel=1e-3)
+    with pytest.raises(ValueError, match=r"damping ratio 3\.1e-09"):
+        stochastic_rms(qc, ISORoad(Gd0=3e-4, waviness=3.8), 9.7)
+
+
+def test_unsupported_body_is_refused():
+    with pytest.warns(RuntimeWarning, match="not statically supported"):
+        qc = hc.QuarterCar(hc.QuarterCarParams(), hc.Damper(1000.0))
+    with pytest.raises(ValueError, match=r"not asymptotically stable.*unsupported body"):
+        stochastic_rms(qc, ISORoad("B"), 10.0)
+
+
+def test_argument_checks(models):
+    m, road = models["isd"], ISORoad("B")
+    with pytest.raises(TypeError, match=r"speed must be a single real number in m/s; got "
+                                        r"array\(\[10, 20\]\)"):
+        stochastic_rms(m, road, np.array([10, 20]))
+    for bad in (True, "10", None):
+        with pytest.raises(TypeError, match="speed"):
+            stochastic_rms(m, road, bad)
+    for bad in (0.0, np.nan, np.inf):
+        with pytest.raises(ValueError, match="speed"):
+            stochastic_rms(m, road, bad)
+    with pytest.raises(TypeError, match=r"band must be a pair \(n1, n2\) of spatial "
+                                        r"frequencies in cycles/m; got 5"):
+        stochastic_rms(m, road, V, band=5)
+    with pytest.raises(ValueError, match=r"band must be a pair .* got 3 values"):
+        stochastic_rms(m, road, V, band=(0, 1, 2))
+    with pytest.raises(ValueError, match=r"band must satisfy 0 <= n1 < n2 \(cycles/m\)"):
+        stochastic_rms(m, road, V, band=(1.0, 1.0))
+    with pytest.raises(ValueError, match="band lower limit n1 must be >= 0 cycles/m; got -1"):
+        stochastic_rms(m, road, V, band=(-1, 1))
+    with pytest.raises(ValueError, match="band upper limit n2 must be finite"):
+        stochastic_rms(m, road, V, band=(0, np.inf))
+    for bad in (("a", 1), (True, 1), ([0.1], 1)):
+        with pytest.raises(TypeError, match="band lower limit n1"):
+            stochastic_rms(m, road, V, band=bad)
+    with pytest.raises(TypeError, match="weighting must be None or 'Wk'; got 3"):
+        stochastic_rms(m, road, V, weighting=3)
+    with pytest.raises(TypeError, match="method must be 'auto', 'lyapunov' or 'quadrature'"):
+        stochastic_rms(m, road, V, method=None)
+    with pytest.raises(ValueError, match="method must be"):
+        stochastic_rms(m, road, V, method="lyap")
+    with pytest.raises(ValueError, match="wheelbase = 3 m contradicts the model's lf \\+ lr"):
+        stochastic_rms(m, road, V, wheelbase=3.0)
+    qc = hc.QuarterCar(hc.QuarterCarParams(), hc.paper_isd())
+    with pytest.raises(ValueError, match="wheelbase applies only to systems with two road"):
+        stochastic_rms(qc, road, V, wheelbase=2.5)
+    grid = hc.paper_model(k1=np.array([2e4, 3e4]))
+    with pytest.raises(ValueError, match="scalar parameters"):
+        stochastic_rms(grid, road, V)
+
+
+def test_sine_road_band():
+    m = hc.paper_model()
+    road = Sine(amplitude=0.01, wavelength=4.0)         # n0 = 0.25 cycles/m
+    full = stochastic_rms(m, road, 10.0)
+    assert stochastic_rms(m, road, 10.0, band=(0.2, 0.3)) == full
+    assert stochastic_rms(m, road, 10.0, band=(0.3, 1.0))["body_acc"] == 0.0
+
+
+# --- thread safety: no warning filters touched, no warnings emitted ---------------------
+
+
+def test_threads_leave_warning_filters_and_model_warnings_alone():
+    before = list(warnings.filters)
+    models = [hc.paper_model(ct_f=300.0, ct_r=300.0, ms=700.0 + i) for i in range(4)]
+    road = ISORoad("B")
+    results, errors = [None] * 4, []
+
+    def work(i):
+        try:
+            for _ in range(3):
+                results[i] = stochastic_rms(models[i], road, 20.0, weighting="Wk")
+        except Exception as exc:  # reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert warnings.filters == before
+    for i, r in enumerate(results):
+        assert r == stochastic_rms(models[i], road, 20.0, weighting="Wk")
+    fresh = hc.paper_model(ct_f=300.0, ct_r=301.0)
+    with pytest.warns(UserWarning, match="tire damping makes the road velocity feed through"):
+        fresh.system()
+
+
+def test_library_code_never_touches_warning_filters():
+    import inspect
+
+    from halfcar_isd import response, stochastic
+
+    for mod in (response, stochastic):
+        src = inspect.getsource(mod)
+        for word in ("catch_warnings", "filterwarnings", "simplefilter"):
+            assert word not in src, (mod.__name__, word)

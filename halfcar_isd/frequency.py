@@ -506,11 +506,13 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
         bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:
             kb = k[bad]
-            if exact is None:
-                refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
-            else:
-                refined = np.array([abs(direct(kj)(np.array([wj]))[0])
-                                    for kj, wj in zip(kb, wk[bad], strict=True)])
+            refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            if exact is not None:
+                # the first-order matrix carries a fake damping of order eps ||A||: where
+                # that shows, re-evaluate from M, C, K (few points, one by one)
+                doubt = np.flatnonzero(~(np.abs(refined - pk[bad]) <= 1e-7 * refined))
+                for t in doubt:
+                    refined[t] = abs(direct(kb[t])(np.array([wk[bad][t]]))[0])
             # a refined value far from the modal one: the modal location is not to be
             # trusted either; solve that point directly
             far = ~(np.abs(refined - pk[bad]) <= 1e-3 * np.abs(refined))
@@ -561,8 +563,10 @@ def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
         q = np.abs(jw - p)
         terms = np.abs(r) / q
         H = np.abs(d + 1j * w * e + np.sum(r / (jw - p), axis=1))
+        # delta is a safe (10 n) bound of the pole rounding; its typical size is eps
+        # ||A|| kappa, which is what the value error follows
         bound = (p.shape[1] * _EPS * (np.abs(d) + np.abs(w * e) + terms.sum(axis=1))
-                 + np.sum(terms * delta / q, axis=1))
+                 + np.sum(terms * delta / (10 * p.shape[1]) / q, axis=1))
         return ~(bound <= rtol * H)
 
 

@@ -471,6 +471,19 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
 
 
 def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
+    """Exact peaks of SISO channels; every infinite peak leaves a note (see below)."""
+    noted = len(out.undamped)
+    _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels, exact)
+    have = {f for f, _, _ in out.undamped[noted:]}
+    flat = np.asarray(flat).reshape(-1)
+    for f in flat[~np.isfinite(out.peak[flat])]:
+        f = int(f)
+        if f not in have:
+            # a solve that was exactly singular on an undamped pole: never a silent inf
+            out.undamped.append((f, float(out.omega[f]), None))
+
+
+def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
     """Exact peaks of SISO channels ``C (sI - A)^{-1} B + D + s E`` (batched, N points).
 
     ``flat`` are the result positions in ``out``; ``labels`` name the position states

@@ -88,7 +88,6 @@ Errors instead of wrong numbers
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -115,8 +114,8 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(_NG)
 _K = np.arange(_NG)
 _P = np.polynomial.legendre.legvander(_GL_X, _NG - 1)          # P_k(x_i), (node, k)
 _TO_LEG = (_P * _GL_W[:, None] * (2 * _K + 1) / 2).T           # values -> Legendre coefs
-_ZERO_RTOL = 1e-9   # a Taylor coefficient below this (relative to its terms) is zero ...
-_GRAY_RTOL = 1e-6   # ... above this it is not; in between the call refuses
+_ZERO_NOISE = 1e3   # a Taylor coefficient below this many times its rounding noise is 0 ...
+_GRAY_NOISE = 1e6   # ... above this many times it is not; in between the call refuses
 _F_EPS = 1e-10      # f_eps relative to the slowest time scale
 _F_B = 1e8          # f_B relative to the fastest
 _CHUNK = 4096       # quadrature nodes per resolvent evaluation
@@ -151,8 +150,8 @@ def _check_band(band):
     """``None`` or a pair of finite spatial frequencies ``0 <= n1 < n2`` (cycles/m)."""
     if band is None:
         return None
-    if isinstance(band, (str, bytes, numbers.Number, np.generic)) or not hasattr(
-            band, "__len__"):
+    if not isinstance(band, (tuple, list, np.ndarray)) or (
+            isinstance(band, np.ndarray) and band.ndim != 1):
         raise TypeError(f"band must be a pair (n1, n2) of spatial frequencies in cycles/m; "
                         f"got {band!r}")
     if len(band) != 2:
@@ -201,6 +200,8 @@ class _Problem:
     names: tuple
     taus: tuple
     poles: np.ndarray
+    Dc: np.ndarray           # D and E with rounding-level entries set to 0: they decide
+    Ec: np.ndarray           # finiteness and the tail (the transfer keeps D and E as is)
 
     @property
     def tau(self):
@@ -281,7 +282,27 @@ def _identify(model, wheelbase, speed, weighting):
     taus = (0.0,) if rear is None else (0.0, L / speed)
     poles = np.linalg.eigvals(A) if A.shape[0] else np.zeros(0, complex)
     _check_stable(A, poles)
-    return _Problem(A, B, C, D, E, tuple(names), taus, poles)
+    Dc, Ec = _clean_feedthrough(A, B, C, D, E, poles)
+    return _Problem(A, B, C, D, E, tuple(names), taus, poles, Dc, Ec)
+
+
+def _clean_feedthrough(A, B, C, D, E, poles):
+    r"""Set rounding-level entries of ``D`` and ``E`` to exactly zero.
+
+    Whether an output has a feedthrough decides its finiteness on rough roads, so the
+    ``1e-30`` that a product like :math:`C_a M^{-1} B_k` leaves in place of an exact zero
+    must not count for finiteness: an entry of :math:`D` (of :math:`E\omega_{max}`) is zero
+    if it is below :math:`10^{-11}` of the size
+    :math:`|D| + |E|\omega_{max} + |C(j\omega_{max} I - A)^{-1}B|` of the transfer function
+    at the fastest pole :math:`\omega_{max}`.
+    """
+    w = float(np.abs(poles).max()) if poles.size else 1.0
+    w = w if w > 0 else 1.0
+    n = A.shape[0]
+    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) if n else np.zeros(D.shape)
+    size = np.abs(D) + np.abs(E) * w + np.abs(G)
+    return (np.where(np.abs(D) <= 1e-11 * size, 0.0, D),
+            np.where(np.abs(E) * w <= 1e-11 * size, 0.0, E))
 
 
 def _check_stable(A, poles):
@@ -317,6 +338,7 @@ class _LowFreq:
 
     g0: np.ndarray
     dc_zero: np.ndarray      # per row: every channel's DC gain is zero
+    c0_zero: np.ndarray      # per row: the total DC gain (sum over channels) is zero
     k0: np.ndarray
     ck: np.ndarray
     X1: np.ndarray           # A^{-1} B
@@ -335,62 +357,84 @@ def _solve(A, B):
     return Xl.astype(float)
 
 
-def _is_zero(label, value, scale):
-    """Vectorised three-way decision: zero, non-zero, or refuse (gray zone)."""
-    scale = np.maximum(scale, np.finfo(float).tiny)
-    rel = np.abs(value) / scale
-    gray = (rel > _ZERO_RTOL) & (rel < _GRAY_RTOL)
-    if np.any(gray):
-        i = np.flatnonzero(gray.reshape(-1))[0]
-        raise ValueError(
-            f"cannot decide whether {label(i)} is zero: {np.abs(value).reshape(-1)[i]:.3g} "
-            f"against terms of size {scale.reshape(-1)[i]:.3g} (relative "
-            f"{rel.reshape(-1)[i]:.2g}, between {_ZERO_RTOL:g} and {_GRAY_RTOL:g}); the "
-            "state-space system is too ill-conditioned to classify this output (its RMS "
-            "on the road is finite or infinite depending on it)")
-    return (rel <= _ZERO_RTOL) | (np.abs(value) == 0)
+def _classify(value, noise):
+    """Three-way decision per entry: 0 zero, 1 non-zero, -1 undecidable (gray zone)."""
+    v = np.abs(value)
+    return np.where(v <= _ZERO_NOISE * noise, 0, np.where(v >= _GRAY_NOISE * noise, 1, -1))
 
 
-def _low_frequency(prob, K):
-    r"""Taylor coefficients :math:`c_k`, :math:`k \le K`, with a zero test each.
+def _taylor(A, B, C, D, E, taus, K):
+    r"""DC gains per channel and Taylor coefficients :math:`c_0..c_K` per output.
 
     :math:`H(s) = D - \sum_{m \ge 0} C A^{-(m+1)} B s^m + sE` per channel, times
-    :math:`e^{-s\tau_{ch}} = \sum_j (-\tau_{ch} s)^j / j!`.
+    :math:`e^{-s\tau_{ch}} = \sum_j (-\tau_{ch} s)^j / j!`, summed over the channels.
+    Returns ``(g0, c, X1)``: shapes (rows, channels), (K + 1, rows), :math:`A^{-1}B`.
     """
-    A, B, C, D, E = prob.A, prob.B, prob.C, prob.D, prob.E
-    names = prob.names
     X, Xs = [], B
     for _ in range(K + 1):
         Xs = _solve(A, Xs) if A.shape[0] else Xs[:0]
         X.append(Xs)
     g = [D - C @ X[0]] + [-C @ X[m] for m in range(1, K + 1)]
-    absC = np.abs(C)
-    sg = [np.abs(D) + absC @ np.abs(X[0])] + [absC @ np.abs(X[m]) for m in range(1, K + 1)]
-    g0_zero = _is_zero(lambda i: f"the DC gain of output {names[i // prob.nch]!r} from road "
-                       f"input {i % prob.nch}", g[0], sg[0])
-    g[0] = np.where(g0_zero, 0.0, g[0])
-    nrow = C.shape[0]
-    c = np.zeros((K + 1, nrow))
-    sc = np.zeros((K + 1, nrow))
+    c = np.zeros((K + 1, C.shape[0]))
     for k in range(K + 1):
-        for ch, tau in enumerate(prob.taus):
+        for ch, tau in enumerate(taus):
             for m in range(k + 1):
-                w = (-tau) ** (k - m) / math.factorial(k - m)
-                c[k] += g[m][:, ch] * w
-                sc[k] += sg[m][:, ch] * abs(w)
+                c[k] += g[m][:, ch] * (-tau) ** (k - m) / math.factorial(k - m)
             if k >= 1:
-                w = (-tau) ** (k - 1) / math.factorial(k - 1)
-                c[k] += E[:, ch] * w
-                sc[k] += np.abs(E[:, ch]) * abs(w)
-    zero = _is_zero(lambda i: f"Taylor coefficient c_{i // nrow} of output "
-                    f"{names[i % nrow]!r} at s = 0", c, sc)
-    c = np.where(zero, 0.0, c)
+                c[k] += E[:, ch] * (-tau) ** (k - 1) / math.factorial(k - 1)
+    return g[0], c, X[0]
+
+
+def _low_frequency(prob, K, w):
+    r"""Taylor coefficients :math:`c_k`, :math:`k \le K`, each classified zero or not.
+
+    Whether a coefficient is *structurally* zero (a deflection's first derivative, the
+    rear road's DC gain at the front tire of a decoupled half car) cannot be read off
+    its computed value, which is rounding noise of unknown size. The noise is measured:
+    the coefficients are recomputed with every entry of ``A, B, C, D, E`` perturbed by a
+    random relative :math:`\delta = 10^{-10}` (exact zeros stay zero), and
+    :math:`\nu = |\Delta c|\,\epsilon/\delta` is the effect of rounding the data. A
+    coefficient is zero if :math:`|c| \le 10^3\nu`, non-zero if :math:`|c| \ge 10^6\nu`,
+    undecidable in between.
+
+    Row by row, the first clearly non-zero coefficient is :math:`c_{k_0}`; the search
+    also stops at the first order with :math:`2k + 1 > w` (the integrand
+    :math:`|c_k|^2\omega^{2k}G` is integrable at 0 whatever :math:`c_k` is). An
+    undecidable coefficient that decides finiteness makes the call refuse; an
+    undecidable DC gain per channel counts as non-zero (the output then just leaves the
+    Lyapunov path).
+    """
+    A, B, C, D, E = prob.A, prob.B, prob.C, prob.D, prob.E
+    names = prob.names
+    g0, c, X1 = _taylor(A, B, C, D, E, prob.taus, K)
+    rng = np.random.default_rng(20240611)        # local generator: thread-safe, repeatable
+    delta = 1e-10
+
+    def jiggle(M):
+        return M * (1 + delta * rng.uniform(-1, 1, M.shape))
+
+    g0p, cp, _ = _taylor(*(jiggle(M) for M in (A, B, C, D, E)), prob.taus, K)
+    scale = _EPS / delta
+    g0_state = _classify(g0, np.abs(g0p - g0) * scale)
+    g0 = np.where(g0_state == 0, 0.0, g0)
+    noise = np.abs(cp - c) * scale
+    state = _classify(c, noise)
+    nrow = C.shape[0]
     k0 = np.full(nrow, K + 1)
     ck = np.zeros(nrow)
-    for k in range(K, -1, -1):
-        nz = ~zero[k]
-        k0[nz], ck[nz] = k, c[k][nz]
-    return _LowFreq(g[0], np.all(g0_zero, axis=1), k0, ck, X[0])
+    for r in range(nrow):
+        for k in range(K + 1):
+            if state[k, r] == 1 or 2 * k + 1 > w:
+                k0[r], ck[r] = k, (c[k, r] if state[k, r] != 0 else 0.0)
+                break
+            if state[k, r] == -1:
+                raise ValueError(
+                    f"cannot decide whether Taylor coefficient c_{k} of output "
+                    f"{names[r]!r} at s = 0 is zero: {abs(c[k, r]):.3g}, while rounding the "
+                    f"system's data alone changes it by {noise[k, r]:.2g}; the state-space "
+                    "system is too ill-conditioned to classify this output (its RMS on the "
+                    "road is finite or infinite depending on it)")
+    return _LowFreq(g0, np.all(g0_state == 0, axis=1), state[0] == 0, k0, ck, X1)
 
 
 def _spectrum_exponent(road):
@@ -407,8 +451,8 @@ def _finite_outputs(prob, road, band, low):
     w = _spectrum_exponent(road)
     finite &= 2 * low.k0 + 1 > w
     if band is None and isinstance(road, ISORoad):
-        has_d = np.any(prob.D != 0, axis=1)
-        has_e = np.any(prob.E != 0, axis=1)
+        has_d = np.any(prob.Dc != 0, axis=1)
+        has_e = np.any(prob.Ec != 0, axis=1)
         finite &= (~has_d | (w > 1)) & (~has_e | (w > 3))
     return finite
 
@@ -609,6 +653,7 @@ class _Integrand:
         self.prob, self.spec = prob, spec
         self.C, self.D, self.E = prob.C[rows], prob.D[rows], prob.E[rows]
         self.g0 = low.g0[rows]
+        self.c0_zero = low.c0_zero[rows]
         self.names = [prob.names[r] for r in rows]
         mags = np.abs(prob.poles)
         self.w_top = float(mags.max()) if mags.size else 0.0     # fastest pole, rad/s
@@ -661,9 +706,7 @@ class _Integrand:
         s = 2j * np.pi * f
         tau = self.prob.tau
         g0 = self.g0
-        c0 = g0[:, 0] + g0[:, 1]
-        c0 = np.where(np.abs(c0) <= _ZERO_RTOL * (np.abs(g0[:, 0]) + np.abs(g0[:, 1])), 0.0,
-                      c0)
+        c0 = np.where(self.c0_zero, 0.0, g0[:, 0] + g0[:, 1])
         e = np.exp(-s * tau)[:, None]
         return (c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + (H[:, :, 0] - g0[:, 0])
                 + (H[:, :, 1] - g0[:, 1]) * e)
@@ -787,7 +830,7 @@ def _head(integrand, low, rows, spec, f_eps):
 def _tail(integrand, spec, f_b, rows):
     r""":math:`\int_{f_B}^\infty` of the asymptotic integrand (module docstring)."""
     prob = integrand.prob
-    D, E, C = integrand.D, integrand.E, integrand.C
+    D, E, C = prob.Dc[rows], prob.Ec[rows], integrand.C
     CB = C @ prob.B
     const = np.sum(D**2, axis=1) - 2 * np.sum(E * CB, axis=1)
     rate = (2 * np.pi) ** 2 * np.sum(E**2, axis=1)
@@ -912,14 +955,14 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         return _result(prob.names, _sine_variances(prob, road, args.speed, args.band))
     spec = _spectrum(road, args.speed)
     K = max(1, math.ceil((spec.w - 1) / 2))
-    low = _low_frequency(prob, K)
+    low = _low_frequency(prob, K, spec.w)
     finite = _finite_outputs(prob, road, args.band, low)
     var = np.full(len(prob.names), np.inf)
     todo = finite.copy()
     use_lyap = (isinstance(road, ISORoad) and road.waviness == 2.0 and args.band is None
                 and args.method != "quadrature")
     if use_lyap:
-        rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.E != 0, axis=1))
+        rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.Ec != 0, axis=1))
         if rows.size:
             try:
                 var[rows] = _lyapunov_variances(prob, rows, road.velocity_intensity(args.speed))

@@ -157,6 +157,7 @@ class RoadFRF:
         self.Dd, self.Dv = f(mck.Dd, float)[:, road], f(mck.Dv, float)[:, road]
         self.nch = len(road)
         ld = np.longdouble
+        self.worst = 0.0      # largest relative size of the last refinement correction
         self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.Bk, self.Bc, self.Cd,
                                            self.Cv, self.Ca, self.Dd, self.Dv)]
 
@@ -181,14 +182,28 @@ class RoadFRF:
             ww = w[s:s + step]
             jw = 1j * ww[:, None, None]
             Z = self.K - ww[:, None, None] ** 2 * self.M + jw * self.C
-            X = np.linalg.solve(Z, self.Bk + jw * self.Bc)
+            # symmetric diagonal equilibration: a coordinate held only by inerters has a
+            # row ~ w^2 b next to rows ~ k_t; unscaled, Z is singular to rounding as w -> 0
+            d = np.abs(Z).max(axis=2)
+            sc = 1.0 / np.sqrt(np.where(d > 0, d, 1.0))
+            Zs = sc[:, :, None] * Z * sc[:, None, :]
+
+            def solve(rhs, Zs=Zs, sc=sc):
+                return sc[:, :, None] * np.linalg.solve(Zs, sc[:, :, None] * rhs)
+
+            X = solve(self.Bk + jw * self.Bc)
             wl = wl_all[s:s + step, None, None]
             jwl = 1j * wl
             Zl = Kl - wl**2 * Ml + jwl * Cl
             Xl = X.astype(np.clongdouble)
             for _ in range(2):
                 R = (Bkl + jwl * Bcl) - Zl @ Xl
-                Xl = Xl + np.linalg.solve(Z, R.astype(complex)).astype(np.clongdouble)
+                dX = solve(R.astype(complex))
+                Xl = Xl + dX.astype(np.clongdouble)
+            with np.errstate(all="ignore"):
+                last = np.abs(dX).max(axis=(1, 2)) / np.abs(X).max(axis=(1, 2))
+            self.worst = max(self.worst, float(np.nanmax(np.where(np.isfinite(last), last,
+                                                                  np.inf))))
             row = Cdl + jwl * Cvl - wl**2 * Cal
             out[s:s + step] = (row @ Xl + Ddl + jwl * Dvl).astype(complex)
             if terms:
@@ -403,7 +418,8 @@ def reference_rms(model, road, speed, band=None):
     f_slow = min([mags.min() if mags.size else 1.0]
                  + ([1 / (2 * np.pi * tau)] if tau else [])
                  + ([1 / (2 * np.pi * rd.dt)] if rd.dt else []))
-    f_lo, f_hi = (0.0, 1e9 * f_top) if band is None else (band[0] * speed, band[1] * speed)
+    f_end = max(1e6 * f_top, 1e3 / rd.dt if rd.dt else 0.0)
+    f_lo, f_hi = (0.0, f_end) if band is None else (band[0] * speed, band[1] * speed)
 
     def combined(f):
         """[|H_f + H_r e^{-i w tau}|^2 G, its rounding bound] at points ``f``."""
@@ -501,9 +517,13 @@ def reference_rms(model, road, speed, band=None):
         var += _high_region(high, rd, tau, nout, nch, scale, finite)
     if f_lo == 0:
         var += _head(combined, f_h, p_lo, nout, finite, scale)
-    if band is None:
-        var += _tail(split, f_hi, p_hi, nout, rd)
     err_var = 3 * REF_RTOL * scale + 1e-9 * scale + 4 * noise
+    if band is None:
+        tail, tail_err = _tail(split, f_hi, p_hi, nout, rd)
+        var += tail
+        err_var = err_var + tail_err
+    if frf.worst > 1e-8:
+        raise Undecided(f"direct solves did not converge (last correction {frf.worst:.1g})")
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.where(finite, err_var / (2 * np.maximum(var, 1e-300)), 0.0)
     out = np.where(finite, np.sqrt(np.maximum(var, 0.0)), np.inf)
@@ -621,13 +641,23 @@ def _head(combined, f_h, p_lo, nout, finite, scale):
 
 
 def _tail(split, f_end, p_hi, nout, rd):
-    r""":math:`\int_{f_{end}}^\infty` of the power law measured at :math:`f_{end}`."""
-    S = split(np.array([f_end]))[0, :nout].real
+    r""":math:`\int_{f_{end}}^\infty` of the power law measured at :math:`f_{end}`, with
+    an error bound: the white-noise road's :math:`\sin^4` oscillation beyond
+    :math:`f_{end}` (integration by parts, :math:`4.5 A(f_{end})/(\pi\Delta t)`), the
+    cross term (:math:`\int |A_2|`) and the relative :math:`(f_{max}/f_{end})^2` of the
+    power law itself (bounded by 1e-9)."""
+    S = split(np.array([f_end]))[0]
+    A1, A2 = S[:nout].real, np.abs(S[2 * nout:3 * nout].real)
     p = np.asarray(p_hi, float)
     mean = float(rd.mean_factor(np.array([f_end]))[0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(S > 0, mean * S * f_end / (-p - 1), 0.0)
-    return np.where(np.isfinite(t), t, 0.0)
+        t = np.where(A1 > 0, mean * A1 * f_end / (-p - 1), 0.0)
+        cross = np.where(A2 > 0, 8 * A2 * f_end / (-p - 1), 0.0)
+    t = np.where(np.isfinite(t), t, 0.0)
+    err = 1e-9 * np.abs(t) + np.where(np.isfinite(cross), cross, 0.0)
+    if rd.kind != "iso":
+        err = err + 4.5 * A1 / (np.pi * rd.dt)
+    return t, err
 
 
 # ====================================================== reference self-checks ===
@@ -751,7 +781,7 @@ def half_specs(max_leaves=20, stiff_only=False):
 
 _REFUSALS = re.compile(r"not asymptotically stable|cannot decide|cannot reach|"
                        r"inaccurate|neither mass, damping nor stiffness")
-STATS = {"pass": 0, "refused": 0, "skipped": 0, "rows_undecided": 0}
+STATS = {"pass": 0, "refused": 0, "skipped": 0, "rows_undecided": 0, "max_rel": 0.0}
 
 
 def _poles_confirm_instability(model):
@@ -797,6 +827,8 @@ def check_case(spec, road, speed, band, weighting=None):
             continue
         else:
             assert np.isfinite(g), f"{name}: package {g!r}, reference {r!r}"
+            if r:
+                STATS["max_rel"] = max(STATS["max_rel"], abs(g / r - 1))
             assert abs(g - r) <= (RTOL + err) * abs(r) + 1e-300, (
                 f"{name}: package {g!r}, reference {r!r}, relative {g / r - 1 if r else g:.3g}")
         compared += 1
@@ -808,25 +840,25 @@ def check_case(spec, road, speed, band, weighting=None):
 speeds = log_uniform(1.0, 50.0, digits=3)
 
 
-@harness_settings(90)
+@harness_settings(150)
 @given(spec=quarter_specs(), road=roads(), speed=speeds, band=bands())
 def test_stochastic_rms_quarter_cars(spec, road, speed, band):
     check_case(spec, road, speed, band)
 
 
-@harness_settings(90)
+@harness_settings(150)
 @given(spec=half_specs(), road=roads(), speed=speeds, band=bands())
 def test_stochastic_rms_half_cars(spec, road, speed, band):
     check_case(spec, road, speed, band)
 
 
-@harness_settings(40)
+@harness_settings(60)
 @given(spec=half_specs(max_leaves=6, stiff_only=True), road=_iso_roads(), speed=speeds)
 def test_stochastic_rms_stiff_tires(spec, road, speed):
     check_case(spec, road, speed, None)
 
 
-@harness_settings(40)
+@harness_settings(80)
 @given(spec=st.one_of(quarter_specs(8), half_specs(4)), road=roads(), speed=speeds,
        n1=st.one_of(st.just(0.0), log_uniform(1e-9, 1e-4, digits=2)),
        n2=log_uniform(0.05, 5.0, digits=3))

@@ -41,11 +41,13 @@ Lyapunov path (ISO 8608 road with waviness :math:`w = 2`, whole axis)
 
     the last term being the cross-covariance :math:`E[x_f(t) x_r(t-\tau)^T] =
     e^{A\tau} P_{fr}` at lag :math:`\tau`. Each solution is checked a posteriori: the
-    residual :math:`R = AP + PA^T + Q` is propagated to every output variance by one more
-    solve (:math:`A\,\delta P + \delta P A^T + R = 0`, :math:`\delta\sigma^2 = c\,\delta
-    P\,c^T`), refined once if needed; if the estimated error stays above
-    :data:`LYAPUNOV_RTOL` the outputs go to the quadrature (``method='auto'``) or the
-    call raises (``method='lyapunov'``).
+    residual :math:`R = AP + PA^T + Q`, computed in extended precision, is propagated to
+    every output variance by one more solve (:math:`A\,\delta P + \delta P A^T + R = 0`,
+    :math:`\delta\sigma^2 = c\,\delta P\,c^T`) and added (iterative refinement, at most
+    twice); if the estimated error stays above :data:`LYAPUNOV_RTOL` the outputs go to
+    the quadrature (``method='auto'``) or the call raises (``method='lyapunov'``). The
+    solver is LAPACK's ``trsyl`` on the real Schur form; its "perturbed" flag is a
+    failure, never a warning.
 
 Spectral quadrature (any other stationary road, bands, and the pitch angle)
     Composite 16-point Gauss-Legendre panels: geometric (ratio 2) over the whole axis,
@@ -60,13 +62,19 @@ Spectral quadrature (any other stationary road, bands, and the pitch angle)
     number of panels does not depend on the speed (the delay) at all. The
     :math:`\mathrm{sinc}^4` spectrum of a :class:`~halfcar_isd.road.WhiteNoiseRoad` is
     split the same way above :math:`f = 1/\Delta t` (:math:`\sin^4 u = (3 - 4\cos 2u +
-    \cos 4u)/8`). Below :math:`f_\epsilon` (:math:`10^{-10}` of the slowest time scale)
-    the integrand equals its leading low-frequency term :math:`|c_k|^2\omega^{2k}G(f)`
-    (Taylor coefficients of :math:`H_f + H_r e^{-s\tau}` at :math:`s = 0`), integrated
-    in closed form; above :math:`f_B = 10^8 f_{max}` the transfer functions equal their
-    asymptotic form and the tail is closed in closed form as well
-    (:math:`\int_{f_B}^\infty |H|^2 G\,df \to (\sum D^2 - 2\sum E\,CB) \int G +
-    \sum E^2 \int \omega^2 G`; the neglected terms are :math:`O((f_{max}/f_B)^2)`).
+    \cos 4u)/8`). The modal resolvent is evaluated as :math:`1/(j2\pi(f - \varphi_i) +
+    (j2\pi\varphi_i - \lambda_i))`, :math:`\varphi_i = \mathrm{Im}\lambda_i/2\pi`, so a
+    sharp resonance is not blurred by the rounding of :math:`2\pi f`; the error estimate
+    includes the rounding of the nodes themselves (:math:`\epsilon f`), which no
+    bisection reduces: a mode with a damping ratio below about :math:`10^{-7}` is refused
+    by the quadrature (the Lyapunov path, when it applies, handles it). Below
+    :math:`f_\epsilon` (:math:`10^{-10}` of the slowest time scale) the integrand equals
+    its leading low-frequency term :math:`|c_k|^2\omega^{2k}G(f)` (Taylor coefficients
+    of :math:`H_f + H_r e^{-s\tau}` at :math:`s = 0`), integrated in closed form; above
+    :math:`f_B = 10^8 f_{max}` the transfer functions equal their asymptotic form and
+    the tail is closed in closed form as well (:math:`\int_{f_B}^\infty |H|^2 G\,df \to
+    (\sum D^2 - 2\sum E\,CB) \int G + \sum E^2 \int \omega^2 G`; the neglected terms are
+    :math:`O((f_{max}/f_B)^2)`).
 
 Outputs with infinite RMS
     On an ISO road :math:`G \propto f^{-w}`: an output whose first non-zero Taylor
@@ -79,10 +87,16 @@ Outputs with infinite RMS
     Such outputs are reported as ``inf``, also for a band that starts at 0.
 
 Errors instead of wrong numbers
-    A system that is not asymptotically stable, a Taylor coefficient that cannot be told
-    from zero at the accuracy of the system, a quadrature that does not converge within
-    :data:`MAX_PANELS` panels: each raises ``ValueError`` naming the cause. No warning
-    is emitted and the global warning filters are never touched (thread-safe).
+    A system that is not asymptotically stable (a pole within :math:`10^2\epsilon\|A\|`
+    of the imaginary axis: an unsupported body, an undamped mode), a Taylor coefficient
+    that decides finiteness but cannot be told from zero (its value is between
+    :math:`10^3` and :math:`10^6` times the change that rounding the system's data makes
+    to it, measured by recomputing it with the data perturbed), a quadrature that cannot
+    reach :data:`QUADRATURE_RTOL` (stagnating estimate, more than :data:`MAX_PANELS`
+    panels, or a resonance too narrow for double precision): each raises ``ValueError``
+    naming the cause. No warning is emitted and the global warning filters are never
+    touched (thread-safe: all state is local, the random perturbation uses its own
+    generator).
 """
 
 from __future__ import annotations

@@ -216,6 +216,7 @@ class _Problem:
     poles: np.ndarray
     Dc: np.ndarray           # D and E with rounding-level entries set to 0: they decide
     Ec: np.ndarray           # finiteness and the tail (the transfer keeps D and E as is)
+    direct: object = None    # _DirectFRF of a vehicle model (exact FRFs), or None
 
     @property
     def tau(self):
@@ -255,49 +256,100 @@ def _is_vehicle(model):
     return callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")
 
 
+def _balanced(A, B, C):
+    """Exact diagonal similarity (powers of two) balancing ``A``."""
+    if not A.shape[0]:
+        return A, B, C
+    _, (s, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return A * s[None, :] / s[:, None], B / s[:, None], C * s[None, :]
+
+
+class _DirectFRF:
+    r"""Road FRFs of a vehicle's direct model by solves of :math:`Z(\omega) = K +
+    j\omega C - \omega^2 M`, refined once with the residual (and the output rows, which
+    cancel: a deflection, a stiff tire's load) in extended precision. Exact with
+    respect to ``M, C, K`` however stiff the model; the optional :math:`W_k` row is
+    ``body_acc`` times the weighting."""
+
+    def __init__(self, mck, cols, wk_row=None):
+        f = np.asarray
+        self.M, self.C, self.K = (f(getattr(mck, x), float) for x in ("M", "C", "K"))
+        self.Bk, self.Bc = f(mck.Bk, float)[:, cols], f(mck.Bc, float)[:, cols]
+        self.Cd, self.Cv, self.Ca = (f(getattr(mck, x), float) for x in ("Cd", "Cv", "Ca"))
+        self.Dd, self.Dv = f(mck.Dd, float)[:, cols], f(mck.Dv, float)[:, cols]
+        self.wk_row = wk_row
+        ld = np.longdouble
+        self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.Bk, self.Bc, self.Cd,
+                                           self.Cv, self.Ca, self.Dd, self.Dv)]
+
+    def __call__(self, f):
+        Ml, Cl, Kl, Bkl, Bcl, Cdl, Cvl, Cal, Ddl, Dvl = self._ld
+        wl = (2 * np.pi * np.asarray(f, np.longdouble))[:, None, None]
+        w = wl.astype(float)
+        Z = self.K - w**2 * self.M + 1j * w * self.C
+        d = np.abs(Z).max(axis=2)
+        sc = (1.0 / np.sqrt(np.where(d > 0, d, 1.0)))[:, :, None]   # equilibration
+        Zs = sc * Z * np.swapaxes(sc, 1, 2)
+        X = sc * np.linalg.solve(Zs, sc * (self.Bk + 1j * w * self.Bc))
+        Zl = Kl - wl**2 * Ml + 1j * wl * Cl
+        Xl = X.astype(np.clongdouble)
+        R = (Bkl + 1j * wl * Bcl) - Zl @ Xl
+        Xl = Xl + (sc * np.linalg.solve(Zs, sc * R.astype(complex))).astype(np.clongdouble)
+        H = ((Cdl + 1j * wl * Cvl - wl**2 * Cal) @ Xl + Ddl + 1j * wl * Dvl).astype(complex)
+        if self.wk_row is not None:
+            from .weighting import wk_response
+
+            wk = H[:, [self.wk_row]] * wk_response(2j * np.pi * np.asarray(f, float))[:, None,
+                                                                                      None]
+            H = np.concatenate([H, wk], axis=1)
+        return H
+
+
 def _state_arrays(model, wheelbase):
-    r"""``(A, B, C, D, E)``, output names, front/rear input indices and :math:`L`.
+    r"""Balanced road-channel ``(A, B, C, D, E)``, output names, road channels, :math:`L`,
+    and (vehicle models) the direct model.
 
-    A vehicle model gives the exact first-order form of its direct :math:`M, C, K` model
-    (:func:`~halfcar_isd.firstorder.first_order`); a ``StateSpace`` is used as given.
+    A vehicle model is used in the first-order form of its direct :math:`M, C, K` model
+    (:func:`~halfcar_isd.firstorder.first_order`); a ``StateSpace`` as given.
     """
-    if _is_vehicle(model):
-        from .firstorder import first_order
+    if not _is_vehicle(model):
+        plant = _road_plant(model, wheelbase)
+        sys, cols = plant.sys, plant.road_cols
+        A, B, C = _balanced(*(np.asarray(m, dtype=float) for m in (sys.A, sys.B[:, cols],
+                                                                    sys.C)))
+        D, E = np.asarray(sys.D, float)[:, cols], np.asarray(plant.E, float)[:, cols]
+        return (A, B, C, D, E), list(sys.output_labels), cols, plant.wheelbase, None
+    from .firstorder import first_order
 
-        if not model.is_scalar:
-            raise ValueError("stochastic_rms needs a model with scalar parameters; this one "
-                             "holds arrays (a grid): evaluate one point at a time")
-        mck = model.matrices()
-        front, rear, L = _road_inputs(mck.inputs, model, wheelbase)
-        (g,) = first_order(mck)
-        mats = tuple(np.asarray(m[0], dtype=float) for m in (g.A, g.B, g.C, g.D, g.E))
-        return mats, list(mck.outputs), front, rear, L
-    plant = _road_plant(model, wheelbase)
-    sys = plant.sys
-    mats = tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    mats = mats + (np.asarray(plant.E, dtype=float),)
-    return mats, list(sys.output_labels), plant.front, plant.rear, plant.wheelbase
+    if not model.is_scalar:
+        raise ValueError("stochastic_rms needs a model with scalar parameters; this one "
+                         "holds arrays (a grid): evaluate one point at a time")
+    mck = model.matrices()
+    front, rear, L = _road_inputs(mck.inputs, model, wheelbase)
+    cols = [front] + ([rear] if rear is not None else [])
+    (g,) = first_order(mck)
+    A, B, C, D, E = (np.asarray(m[0], dtype=float) for m in (g.A, g.B, g.C, g.D, g.E))
+    A, B, C = _balanced(A, B[:, cols], C)
+    return (A, B, C, D[:, cols], E[:, cols]), list(mck.outputs), cols, L, mck
 
 
 def _identify(model, wheelbase, speed, weighting):
     """Road inputs, delays, outputs and the balanced, checked matrices."""
-    (A, B, C, D, E), names, front, rear, L = _state_arrays(model, wheelbase)
-    cols = [front] + ([rear] if rear is not None else [])
-    B, D, E = B[:, cols], D[:, cols], E[:, cols]
+    (A, B, C, D, E), names, cols, L, mck = _state_arrays(model, wheelbase)
+    wk_row = None
     if weighting == "Wk":
         if "body_acc" not in names:
             raise ValueError(f"weighting='Wk' needs an output 'body_acc'; outputs: {names}")
-        A, B, C, D, E = _append_wk(A, B, C, D, E, names.index("body_acc"))
+        wk_row = names.index("body_acc")
+        A, B, C, D, E = _append_wk(A, B, C, D, E, wk_row)
         names.append("body_acc_wk")
-    if A.shape[0]:
-        _, (s, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-        A = A * s[None, :] / s[:, None]
-        B, C = B / s[:, None], C * s[None, :]
-    taus = (0.0,) if rear is None else (0.0, L / speed)
+        A, B, C = _balanced(A, B, C)
+    taus = (0.0,) if len(cols) == 1 else (0.0, L / speed)
     poles = np.linalg.eigvals(A) if A.shape[0] else np.zeros(0, complex)
     _check_stable(A, poles)
     Dc, Ec = _clean_feedthrough(A, B, C, D, E, poles)
-    return _Problem(A, B, C, D, E, tuple(names), taus, poles, Dc, Ec)
+    direct = None if mck is None else _DirectFRF(mck, cols, wk_row)
+    return _Problem(A, B, C, D, E, tuple(names), taus, poles, Dc, Ec, direct)
 
 
 def _clean_feedthrough(A, B, C, D, E, poles):
@@ -545,6 +597,35 @@ def _lyapunov_variances(prob, rows, q):
     return var
 
 
+def _rounding_sensitivity(prob, low, finite):
+    r"""Estimated relative error of the variances that the rounding of the state-space
+    data causes: the white-velocity variances (Lyapunov, :math:`q = 1`) recomputed with
+    every entry of ``A, B, C`` perturbed by a random relative :math:`\delta = 10^{-11}`,
+    :math:`|\Delta\sigma^2/\sigma^2|\,\epsilon/\delta`, times 100 (forming ``A`` from
+    :math:`M, C, K` rounds every entry by more than one :math:`\epsilon`). A stiff tire
+    next to soft springs makes this :math:`10^{-7}`: the variance is then that sensitive to
+    the last bit of :math:`M^{-1}K`."""
+    rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.Ec != 0, axis=1))
+    if rows.size == 0 or prob.A.shape[0] == 0:
+        return 0.0
+    from dataclasses import replace
+
+    rng = np.random.default_rng(7)              # local generator: thread-safe, repeatable
+    delta = 1e-11
+    try:
+        v0 = _lyapunov_variances(prob, rows, 1.0)
+        worst = 0.0
+        for _ in range(2):
+            p2 = replace(prob, **{k: getattr(prob, k) * (1 + delta * rng.uniform(
+                -1, 1, getattr(prob, k).shape)) for k in ("A", "B", "C")})
+            v1 = _lyapunov_variances(p2, rows, 1.0)
+            worst = max(worst, float(np.max(np.abs(v1 - v0) / np.maximum(np.abs(v0),
+                                                                         1e-300))))
+    except _LyapunovFailure:
+        return np.inf
+    return 100 * worst * _EPS / delta
+
+
 # ----------------------------------------------------------------------- quadrature path
 
 
@@ -663,8 +744,9 @@ class _Integrand:
     factors are kept inside :math:`\alpha_0`.
     """
 
-    def __init__(self, prob, rows, spec, low):
+    def __init__(self, prob, rows, spec, low, direct=False):
         self.prob, self.spec = prob, spec
+        self.rows, self.direct = rows, direct
         self.C, self.D, self.E = prob.C[rows], prob.D[rows], prob.E[rows]
         self.g0 = low.g0[rows]
         self.c0_zero = low.c0_zero[rows]
@@ -680,11 +762,16 @@ class _Integrand:
         r"""Per-channel :math:`H(j2\pi f)`, shape (nodes, rows, channels).
 
         :math:`g_0 + sC(sI - A)^{-1}A^{-1}B + sE` below the fastest mode (no cancellation
-        at low frequency, exact zero DC gains), :math:`D + C(sI-A)^{-1}B + sE` above.
+        at low frequency, exact zero DC gains), :math:`D + C(sI-A)^{-1}B + sE` above; or,
+        with ``direct``, the vehicle's exact :class:`_DirectFRF`.
         """
         s = 2j * np.pi * f
         out = np.empty((f.size, self.C.shape[0], self.prob.nch), complex)
         m = self.prob.nch
+        if self.direct:
+            for i in range(0, f.size, _CHUNK // 4):
+                out[i:i + _CHUNK // 4] = self.prob.direct(f[i:i + _CHUNK // 4])[:, self.rows]
+            return out
         for i in range(0, f.size, _CHUNK):
             ss = s[i:i + _CHUNK]
             R = self.res(f[i:i + _CHUNK])
@@ -719,9 +806,11 @@ class _Integrand:
         r""":math:`H_f + H_r e^{-s\tau}` without cancellation of the DC gains."""
         s = 2j * np.pi * f
         tau = self.prob.tau
+        e = np.exp(-s * tau)[:, None]
+        if self.direct:       # exact FRFs: the state space's DC gains would not cancel them
+            return H[:, :, 0] + H[:, :, 1] * e
         g0 = self.g0
         c0 = np.where(self.c0_zero, 0.0, g0[:, 0] + g0[:, 1])
-        e = np.exp(-s * tau)[:, None]
         return (c0 + g0[:, 1] * np.expm1(-s * tau)[:, None] + (H[:, :, 0] - g0[:, 0])
                 + (H[:, :, 1] - g0[:, 1]) * e)
 
@@ -860,9 +949,9 @@ def _tail(integrand, spec, f_b, rows):
         return np.where(const != 0, const * t0, 0.0) + np.where(rate != 0, rate * t2, 0.0)
 
 
-def _quadrature_variances(prob, rows, road, spec, band_hz, low):
+def _quadrature_variances(prob, rows, road, spec, band_hz, low, direct=False):
     """Variances of ``rows`` by the spectral quadrature (module docstring)."""
-    integrand = _Integrand(prob, rows, spec, low)
+    integrand = _Integrand(prob, rows, spec, low, direct)
     f_top = _time_scales(prob, spec)[0]
     if band_hz is None:
         f_lo = 0.0
@@ -973,8 +1062,16 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     finite = _finite_outputs(prob, road, args.band, low)
     var = np.full(len(prob.names), np.inf)
     todo = finite.copy()
+    # a vehicle whose state space is too sensitive to its own rounding is integrated
+    # with exact direct solves of Z(w) instead (quadrature only)
+    direct = prob.direct is not None and _rounding_sensitivity(prob, low, finite) > \
+        QUADRATURE_RTOL
+    if direct and args.method == "lyapunov":
+        raise ValueError("method='lyapunov': the state-space form of this model is too "
+                         "sensitive to rounding for the Lyapunov path (estimated relative "
+                         "error above 1e-10); use method='auto'")
     use_lyap = (isinstance(road, ISORoad) and road.waviness == 2.0 and args.band is None
-                and args.method != "quadrature")
+                and args.method != "quadrature" and not direct)
     if use_lyap:
         rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.Ec != 0, axis=1))
         if rows.size:
@@ -988,5 +1085,5 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     if rows.size:
         band_hz = None if args.band is None else (args.band[0] * args.speed,
                                                   args.band[1] * args.speed)
-        var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low)
+        var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low, direct)
     return _result(prob.names, var)

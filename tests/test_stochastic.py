@@ -341,10 +341,14 @@ def test_nearly_undamped_mode_is_exact_on_lyapunov_path_or_refused():
     # a soft main spring with the ISD branch: a mode with damping ratio 3e-9
     qc = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(66.63) | (
         (hc.Spring(79710.0) | hc.Damper(1504.0)) + hc.Inerter(10.9)))
-    out = stochastic_rms(qc, ISORoad(Gd0=3e-4), 9.7)      # Lyapunov, checked
-    assert out["body_acc"] == pytest.approx(58.9, rel=1e-3)
+    # the model: too sensitive to the rounding of its state space for the Lyapunov path,
+    # and too narrow a resonance for the quadrature -> a refusal naming the mode
+    with pytest.raises(ValueError, match=r"damping ratio 3\.1e-09"):
+        stochastic_rms(qc, ISORoad(Gd0=3e-4), 9.7)
     with pytest.raises(ValueError, match=r"damping ratio 3\.1e-09"):
         stochastic_rms(qc, ISORoad(Gd0=3e-4, waviness=3.8), 9.7)
+    # (the variance is proportional to 1/damping: a relative change of 1e-14 in the
+    # state-space entries moves it by 1e-4, which the rounding-sensitivity probe sees)
 
 
 def test_unsupported_body_is_refused():

@@ -20,11 +20,20 @@ Front/rear split
 State space
     Vehicle models are used in the first-order form of their direct :math:`M, C, K`
     model (:func:`halfcar_isd.firstorder.first_order`: exact for every legal strut
-    network, no polynomial admittances); a bare ``StateSpace`` is used as given. The
-    state is balanced by an exact diagonal similarity (powers of two,
-    :func:`scipy.linalg.matrix_balance`): very stiff tires put entries of
+    network, no polynomial admittances); a bare ``StateSpace`` is used as given (its
+    matrices are the data). The state is balanced by an exact diagonal similarity
+    (powers of two, :func:`scipy.linalg.matrix_balance`): very stiff tires put entries of
     :math:`10^9` next to entries of 1 in :math:`A`, and the unbalanced Lyapunov solution
     loses every digit of the body responses.
+
+    Forming :math:`A` from :math:`M, C, K` rounds its entries, and some variances are
+    extremely sensitive to that (a near-rigid tire next to 10 N/m springs: a relative
+    change of :math:`10^{-14}` in the entries moves the deflection variance by
+    :math:`10^{-5}`). A probe measures it (the white-velocity variances recomputed with
+    the entries perturbed, :func:`_rounding_sensitivity`); above
+    :data:`QUADRATURE_RTOL` a vehicle model skips the Lyapunov path and the quadrature
+    evaluates its FRFs by direct solves of :math:`Z(\omega) = K + j\omega C -
+    \omega^2 M`, refined in extended precision: exact with respect to the model.
 
 Lyapunov path (ISO 8608 road with waviness :math:`w = 2`, whole axis)
     The road *velocity* :math:`\dot z_f` is white with two-sided intensity

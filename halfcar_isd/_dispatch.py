@@ -1,42 +1,103 @@
-"""Where chunks of a sweep are computed: in this process (default) or elsewhere.
+"""Where chunks of a sweep are computed: in this process (default) or on Dask.
 
 Every batched sweep (response maps, RMS maps, optimiser populations, layout studies,
 network searches) splits its work into independent chunks and calls
 :func:`map_chunks`. With ``scheduler=None`` the chunks are computed here, in order, one
-at a time (memory bounded by one chunk). Other schedulers (Dask) are added in
-:mod:`halfcar_isd.distributed`; the contract is the same: ``fn`` is a picklable
-top-level function, each chunk a picklable description (never a built
-``StateSpace``), and the results come back in the order of ``chunks``.
+at a time (memory bounded by one chunk). Any other ``scheduler`` is handed to
+:mod:`halfcar_isd.distributed` (which imports Dask only then); the contract is the
+same: ``fn`` is a picklable top-level function, each chunk a picklable description
+(never a built ``StateSpace``), and the results come back in the order of ``chunks``
+(or are handed to ``on_result`` as they arrive).
 """
 
 from __future__ import annotations
 
-__all__ = ["map_chunks"]
+__all__ = ["add_note", "map_chunks"]
 
 
-def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None):
-    """Apply ``fn`` to every chunk and return the results in order.
+def add_note(err, text):
+    """Attach ``text`` to the exception ``err`` (PEP 678 note, shown under its message).
+
+    The exception keeps its type and traceback, so callers that catch ``ValueError``
+    still do; Python 3.10 (no ``add_note``) stores the note in ``__notes__`` without
+    showing it.
+    """
+    if hasattr(err, "add_note"):
+        err.add_note(text)
+    else:                                             # pragma: no cover - Python 3.10
+        err.__notes__ = [*getattr(err, "__notes__", []), text]
+
+
+def chunk_failed(err, label, index, chunk, describe, total=None, where=""):
+    """Annotate ``err`` raised by chunk ``index`` with the chunk's parameters."""
+    of = f" of {total}" if total is not None else ""
+    what = f" ({describe(chunk)})" if describe is not None else ""
+    add_note(err, f"{label or 'map_chunks'}: raised while computing chunk {index + 1}{of}"
+                  f"{what}{where}")
+
+
+def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_result=None,
+               total=None, progress=None):
+    """Apply ``fn`` to every chunk; return the results in order (or stream them).
 
     Parameters
     ----------
     fn : callable
         ``fn(chunk) -> result``; a module-level function (picklable).
     chunks : iterable
-        Picklable chunk descriptions.
-    scheduler : None
-        ``None`` computes in this process. Other values are handled by
-        :mod:`halfcar_isd.distributed` once it is available.
+        Picklable chunk descriptions; consumed lazily (a generator is fine), so that
+        only the chunks in flight exist at any time.
+    scheduler : None, str, distributed.Client or cluster
+        ``None`` (default) computes in this process, in order. ``'threads'``,
+        ``'processes'``, ``'synchronous'`` (Dask's local schedulers), a
+        ``distributed.Client``, a Dask cluster object, or a scheduler address such as
+        ``'tcp://host:8786'``: see :func:`halfcar_isd.distributed.map_chunks`. Dask is
+        imported only for those.
     label : str, optional
         What is being computed (for progress and error messages).
     describe : callable, optional
-        ``describe(chunk) -> str`` naming a chunk's parameters in error messages.
+        ``describe(chunk) -> str`` naming a chunk's parameters; an exception raised by
+        ``fn`` gets a note ``"<label>: raised while computing chunk i of n (<describe>)"``
+        and is re-raised with its own type.
+    on_result : callable, optional
+        ``on_result(index, result)``, called once per chunk as its result arrives (in
+        order here; in completion order on Dask). Then nothing is accumulated and
+        :func:`map_chunks` returns ``None``: the caller writes each result into its
+        preallocated arrays, so memory stays bounded by the result plus a few chunks.
+    total : int, optional
+        Number of chunks, if known (messages only).
+    progress : bool, optional
+        For Dask schedulers: ``False`` prints nothing; otherwise one line on stderr
+        names the scheduler and its dashboard. (Progress bars of the callers are fed
+        by ``on_result``.)
 
     Returns
     -------
-    list
-        ``[fn(c) for c in chunks]``.
+    list or None
+        ``[fn(c) for c in chunks]``, or ``None`` when ``on_result`` is given.
+
+    Examples
+    --------
+    >>> map_chunks(abs, [-1, 2, -3])
+    [1, 2, 3]
+    >>> got = {}
+    >>> map_chunks(abs, [-1, 2], on_result=got.__setitem__), got
+    (None, {0: 1, 1: 2})
     """
-    if scheduler is None:
-        return [fn(c) for c in chunks]
-    raise ValueError(f"scheduler {scheduler!r} is not supported here; use scheduler=None "
-                     "(in-process)")
+    if scheduler is not None:
+        from .distributed import map_chunks as dask_map_chunks
+
+        return dask_map_chunks(fn, chunks, scheduler, label=label, describe=describe,
+                               on_result=on_result, total=total, progress=progress)
+    results = [] if on_result is None else None
+    for i, c in enumerate(chunks):
+        try:
+            r = fn(c)
+        except Exception as err:
+            chunk_failed(err, label, i, c, describe, total)
+            raise
+        if on_result is None:
+            results.append(r)
+        else:
+            on_result(i, r)
+    return results

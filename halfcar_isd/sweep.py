@@ -18,6 +18,7 @@ Builders that cannot broadcast are called once per point (slower, same result).
 
 from __future__ import annotations
 
+import copy
 import json
 import sys
 import time
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ._dispatch import add_note, map_chunks
 from .frequency import (
     CHUNK,
     _as_mck,
@@ -492,7 +494,9 @@ class _GridBuilder:
 
     The builder is probed once with scalars (to check its keywords and its model), then
     called with broadcast arrays for each block of rows (``x[None, :]``,
-    ``y[rows, None]``); if that fails once, every later point is built one by one.
+    ``y[rows, None]``); a block for which that fails is built one point at a time. The
+    decision is taken per block, so that a block gives the same result wherever it is
+    computed (:meth:`rows` makes the picklable description of one block).
     """
 
     where = "response_map"
@@ -509,24 +513,27 @@ class _GridBuilder:
             raise ValueError(f"{self.where}: build returned a model with grid "
                              f"{self.probe.shape} for scalar parameters; the fixed values "
                              "must be scalars")
-        self.broadcasts = True
+
+    def rows(self, r0, r1):
+        """The builder of the rows ``y[r0:r1]`` only (a copy; the probe is shared)."""
+        sub = copy.copy(self)
+        sub.y = np.array(self.y[r0:r1])
+        return sub
 
     def block(self, rows):
         """MCK of the grid rows ``rows`` (a slice of y), grid shape ``(len(rows), nx)``."""
         yb = self.y[rows]
         shape = (len(yb), len(self.x))
-        if self.broadcasts:
-            try:
-                mck = _broadcast_mck(_model_mck(
-                    self.build(**{self.xn: self.x[None, :], self.yn: yb[:, None]},
-                               **self.fixed), self.where), shape)
-                # the broadcast model is authoritative: its coordinates may differ from the
-                # scalar probe's, which simplify() prunes (a b = 0 point has no inerter node)
-                if mck.inputs == self.probe.inputs and mck.outputs == self.probe.outputs:
-                    return mck
-            except (TypeError, ValueError, AttributeError, IndexError):
-                pass
-            self.broadcasts = False
+        try:
+            mck = _broadcast_mck(_model_mck(
+                self.build(**{self.xn: self.x[None, :], self.yn: yb[:, None]},
+                           **self.fixed), self.where), shape)
+            # the broadcast model is authoritative: its coordinates may differ from the
+            # scalar probe's, which simplify() prunes (a b = 0 point has no inerter node)
+            if mck.inputs == self.probe.inputs and mck.outputs == self.probe.outputs:
+                return mck
+        except (TypeError, ValueError, AttributeError, IndexError):
+            pass
         return self._pointwise(yb, shape)
 
     def _pointwise(self, yb, shape):
@@ -534,8 +541,13 @@ class _GridBuilder:
         mats = {f: np.empty(shape + getattr(mck0, f).shape) for f in MCK._FIELDS}
         for i, yv in enumerate(yb):
             for j, xv in enumerate(self.x):
-                m = _model_mck(self.build(**{self.xn: float(xv), self.yn: float(yv)},
-                                          **self.fixed), self.where)
+                try:
+                    m = _model_mck(self.build(**{self.xn: float(xv), self.yn: float(yv)},
+                                              **self.fixed), self.where)
+                except Exception as err:
+                    add_note(err, f"{self.where}: build raised at {self.xn}={xv:g}, "
+                                  f"{self.yn}={yv:g}{_fixed_text(self.fixed)}")
+                    raise
                 if m.dofs != mck0.dofs or m.M.shape != mck0.M.shape:
                     raise ValueError(
                         f"{self.where}: the model's coordinates change over the grid "
@@ -546,8 +558,34 @@ class _GridBuilder:
         return replace(mck0, **mats)
 
 
+def _fixed_text(fixed):
+    return "".join(f", {k}={v!r}" for k, v in fixed.items())
+
+
+def _map_rows(task):
+    """Peaks of one block of rows of a map: the unit of work of :func:`map_chunks`.
+
+    ``task = (grid, ii, oo, wmin, wmax, chunk)`` with ``grid`` the block's
+    :class:`_GridBuilder` (picklable: the build function, its rows of ``y``, ``x``,
+    ``fixed``). Returns ``(peak, omega, undamped, light)`` with flat indices local to
+    the block.
+    """
+    grid, ii, oo, wmin, wmax, chunk = task
+    block = grid.block(slice(None))
+    out = _Peaks(len(grid.y) * len(grid.x))
+    _peaks_mck(block, ii, oo, wmin, wmax, chunk=chunk, out=out)
+    return out.peak, out.omega, out.undamped, out.light
+
+
+def _describe_rows(task):
+    g = task[0]
+    ys = f"{g.y[0]:g}" if len(g.y) == 1 else f"{g.y[0]:g} .. {g.y[-1]:g} ({len(g.y)} rows)"
+    return (f"{g.yn}={ys}, {g.xn}={g.x[0]:g} .. {g.x[-1]:g} ({len(g.x)} values)"
+            f"{_fixed_text(g.fixed)}")
+
+
 def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50.0,
-                 omega_min=0.0, progress=None, chunk=CHUNK):
+                 omega_min=0.0, progress=None, chunk=CHUNK, scheduler=None):
     r"""Exact FRF-peak response map over a grid of two parameters.
 
     .. math::
@@ -561,7 +599,9 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         returning ``HalfCar(params, strut_f, strut_r)``. It is first called once with
         scalars (to check the keywords), then once with broadcast grid arrays
         (``x[None, :]``, ``y[rows, None]``) for each block of about ``chunk`` points;
-        if that fails, once per grid point.
+        if that fails for a block, once per grid point of the block. With a Dask
+        ``scheduler`` it must be picklable (a module-level function; cloudpickle also
+        sends closures and lambdas defined in ``__main__``).
     x, y : (str, array_like)
         Name and 1-D grid values (SI units) of the two parameters; ``x`` varies along
         the columns, ``y`` along the rows of the result.
@@ -579,6 +619,14 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         Grid points per batch (default 2048). The grid is built and solved one block of
         rows at a time, so the memory beyond the two result arrays is bounded by the
         block, whatever the grid size.
+    scheduler : None, str, distributed.Client or cluster
+        Where the blocks are computed. ``None`` (default): here, one after the other.
+        ``'threads'``, ``'processes'``, ``'synchronous'``: Dask's local schedulers; a
+        ``distributed.Client``, a Dask cluster object, or an address
+        ``'tcp://host:8786'``: a Dask cluster (see :mod:`halfcar_isd.distributed`;
+        needs ``pip install "halfcar_isd[dask]"``). Each block of rows is one task
+        carrying the build function and its rows of the grid; the result is identical
+        bit for bit to the in-process one.
 
     Returns
     -------
@@ -589,6 +637,12 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     -----
     RuntimeWarning
         When undamped modes in the interval make peaks infinite (names the mode).
+
+    Raises
+    ------
+    Exception
+        Whatever ``build`` raises for some grid point, with a note naming the point
+        (or the block of rows) whose parameters made it fail, also from a Dask worker.
 
     Examples
     --------
@@ -620,12 +674,28 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     oo = _signal(output, grid.probe.outputs, "output")
     bar = _Progress(f"response map {yn} x {xn}", progress)
     shape = (len(yv), len(xv))
+    nx = len(xv)
     out = _Peaks(xv.size * yv.size)
-    rows = max(1, int(chunk) // len(xv))          # rows per block: about one chunk
-    for r0 in range(0, len(yv), rows):
-        block = grid.block(slice(r0, r0 + rows))
-        _peaks_mck(block, ii, oo, wmin, wmax, chunk=int(chunk), progress=bar, out=out,
-                   offset=r0 * len(xv), total=out.peak.size)
+    rows = max(1, int(chunk) // nx)               # rows per block: about one chunk
+    bounds = [(r0, min(r0 + rows, len(yv))) for r0 in range(0, len(yv), rows)]
+    notes, done = {}, [0]
+
+    def store(k, result):                         # results arrive in any order
+        (r0, r1), (peak, omega, undamped, light) = bounds[k], result
+        out.peak[r0 * nx:r1 * nx] = peak
+        out.omega[r0 * nx:r1 * nx] = omega
+        if undamped or light:
+            notes[k] = ([(f + r0 * nx, w, d) for f, w, d in undamped],
+                        [(f + r0 * nx, w, d) for f, w, d in light])
+        done[0] += (r1 - r0) * nx
+        bar(done[0], out.peak.size)
+
+    tasks = ((grid.rows(r0, r1), ii, oo, wmin, wmax, int(chunk)) for r0, r1 in bounds)
+    map_chunks(_map_rows, tasks, scheduler, label="response_map", describe=_describe_rows,
+               on_result=store, total=len(bounds), progress=progress)
+    for k in sorted(notes):                       # the order of the in-process run
+        out.undamped += notes[k][0]
+        out.light += notes[k][1]
 
     def describe(flat):
         i, j = np.unravel_index(flat, shape)

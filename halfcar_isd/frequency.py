@@ -460,6 +460,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     delta = 10 * ns * _EPS * Anorm[:, None] * kap
     r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
     rnoise = 10 * ns * _EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
+    r, rnoise = _merge_repeated(p, r, rnoise, delta)
     visible = np.abs(r) > 10 * rnoise
     zero = np.abs(p) <= delta
     osc = (np.abs(p.real) <= delta) & ~zero
@@ -468,6 +469,35 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
     width = np.maximum(np.abs(p.real), delta)
     return r, undamped, static, width, delta
+
+
+def _merge_repeated(p, r, rnoise, delta):
+    r"""Poles closer than their rounding levels are one (repeated) pole: sum their residues.
+
+    Within :math:`|p_i - p_j| \le \delta_i + \delta_j` the eigensolver cannot separate two
+    eigenvalues, and for a repeated (semi-simple) eigenvalue only the sum of the residues
+    over its eigenspace is defined: the individual ones depend on an arbitrary choice of
+    basis. An exactly decoupled channel of a symmetric car (``js = ms lf lr``: the front
+    road seen at the rear wheel) has two large residues of opposite sign on such a pair;
+    kept apart, their rounding-level separation leaves a term
+    :math:`r\,(p_1 - p_2)/(i\omega - p)^2` that grows without bound towards an undamped
+    pole. The first pole of each cluster carries the sum (and the summed rounding level
+    of its terms), the others get a zero residue.
+    """
+    N, ns = p.shape
+    if ns < 2:
+        return r, rnoise
+    close = np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :]
+    if np.count_nonzero(close) == N * ns:          # no pole is close to another one
+        return r, rnoise
+    rep = np.argmax(close, axis=2)                 # first close pole (itself at the latest)
+    for _ in range(3):                             # chains of close poles: one cluster
+        rep = np.take_along_axis(rep, rep, axis=1)
+    member = rep[:, :, None] == np.arange(ns)      # member[k, i, j]: pole i in cluster j
+    rsum = np.einsum("kij,ki->kj", member, r)
+    nsum = np.einsum("kij,ki->kj", member, rnoise + _EPS * np.abs(r))
+    lead = rep == np.arange(ns)
+    return np.where(lead, rsum, 0.0), np.where(lead, nsum, rnoise)
 
 
 def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):

@@ -480,6 +480,13 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
                 if np.isfinite(r.fun):
                     cands.append((-r.fun, float(min(max(lo + r.x * span, lo), hi))))
             for g, wv in cands:
+                # a bracket may straddle the band excluded around a hidden undamped mode;
+                # the refinement must not enter it either: there the solves are accurate
+                # only to ~eps cond(Z) of |row||x| (1e-8 of it 1e-11 from the pole of an
+                # exactly decoupled channel, e.g. zr_f -> zu_r of a js = ms lf lr car),
+                # which is noise, not a peak
+                if any(abs(wv - wx) <= 1e-5 * wx for wx in exclude):
+                    continue
                 if g > best_g:
                     best_g, best_w = float(g), float(wv)
     if best_g < 0:
@@ -954,6 +961,36 @@ def test_conventional_map_over_six_decades_matches_reference():
             if not (np.isfinite(got) and _close(got, ref.peak)):
                 bad.append((k, c, got, ref.peak))
     assert not bad, f"{len(bad)} of {len(pts)} points checked differ, e.g. {bad[:3]}"
+
+
+def test_exactly_decoupled_channel_of_a_symmetric_car_is_zero():
+    """Class 1 (issue 7): with js = ms lf lr the half car is two independent quarter cars,
+    so the front road is seen by nothing at the rear, exactly. Equal struts make every
+    eigenvalue double; the residues of a pair are large and of opposite sign, and their
+    rounding-level separation used to leave a spurious resonance (3.9e11 next to the
+    undamped body mode). Repeated poles now carry the sum of their residues."""
+    for strut, wmax in [(hc.Spring(10.0), 50.0), (hc.Spring(1000.0) | hc.Spring(316.2), 10.0),
+                        (hc.Spring(22e3) | (hc.Inerter(220.0) + hc.Spring(1e4)), 100.0)]:
+        car = hc.HalfCar(hc.HalfCarParams(), strut, strut)
+        for inp, out in [("zr_f", "zu_r"), ("zr_r", "zu_f"), ("zr_f", "defl_r")]:
+            ref = _ref(car, inp, out, wmax)
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")        # no warning: nothing is infinite
+                peak, _ = hc.frf_peak(car, inp, out, omega_max=wmax)
+            assert ref.status == "finite"
+            assert peak <= 1e-8 * ref.scale, (strut, inp, out, peak, ref.scale)
+        # the coupled channels of the same car (repeated poles, visible residues) are
+        # unchanged: the undamped modes are still reported
+        with pytest.warns(RuntimeWarning, match="undamped mode at"):
+            peak, _ = hc.frf_peak(car, "zr_f", "zu_f", omega_max=wmax)
+        assert np.isinf(peak)
+    # damped: the symmetric paper car's coupled channels equal the reference
+    car = hc.paper_model()
+    for inp, out in [("zr_f", "zs"), ("zr_r", "zu_r"), ("F_s", "zs")]:
+        ref = _ref(car, inp, out, 100.0)
+        assert _close(hc.frf_peak(car, inp, out, omega_max=100.0)[0], ref.peak)
+    assert hc.frf_peak(car, "zr_f", "zu_r", omega_max=100.0)[0] <= 1e-8 * _ref(
+        car, "zr_f", "zu_r", 100.0).scale
 
 
 def test_omega_max_string_raises_type_error():

@@ -940,9 +940,30 @@ def _peaks_ss(sys, ii, oo, wmin, wmax):
     out = _Peaks(1)
     n = A.shape[0]
     labels = tuple(sys.state_labels)
-    _peaks_state(A[None], B[None, :, ii], C[None, oo, :], D[None, oo, ii], np.zeros(1),
+    b, c = B[:, ii], C[oo, :]
+    if n:
+        A, s = _balance(A)
+        b, c = b / s, c * s
+    _peaks_state(A[None], b[None], c[None], D[None, oo, ii], np.zeros(1),
                  wmin, wmax, out, np.zeros(1, int), labels if n else None)
     return out
+
+
+def _balance(A):
+    r"""Diagonal similarity :math:`S^{-1} A S` (powers of 2: exact) balancing rows and columns.
+
+    The block interconnection of a stiff layout gives state matrices whose entries span
+    20 orders of magnitude (``1e10`` next to ``1e-4``); the eigensolver balances them
+    internally, but the rounding levels of the poles and residues (:func:`_classify`) and
+    the refined solves would follow :math:`\|A\|` of the unbalanced matrix, which is
+    many orders of magnitude too pessimistic (every pole of a stiff series inerter
+    layout then looks like rounding noise). The transfer function is unchanged
+    exactly: :math:`C S\,(sI - S^{-1}AS)^{-1} S^{-1}B`.
+    """
+    import scipy.linalg
+
+    Ab, (s, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return Ab, s
 
 
 def _warn_light(notes, input, output, where, describe=None, stacklevel=3):

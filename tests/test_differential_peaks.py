@@ -993,6 +993,30 @@ def test_exactly_decoupled_channel_of_a_symmetric_car_is_zero():
         car, "zr_f", "zu_r", 100.0).scale
 
 
+def test_state_space_path_of_stiff_series_inerters_is_exact():
+    """Class 3 (issue 7): the block interconnection of stiff series inerters has state
+    matrices with entries from 1e-4 to 3e10; rounding levels taken from the unbalanced
+    norm made every pole look like noise (peak 1.0 at 0 rad/s instead of 1.5447 at
+    1 rad/s). frf_peak(model.system()) now works on the exactly balanced matrices."""
+    branch = hc.Spring(1e8) + hc.Inerter(1.0)
+    cases = [(hc.QuarterCar(hc.QuarterCarParams(), branch | branch | hc.Spring(1e3)), "zr",
+              "zs", 1.0),
+             (hc.QuarterCar(hc.QuarterCarParams(), branch | branch | hc.Spring(1e3)), "zr",
+              "zs", 1e3),
+             (hc.QuarterCar(hc.QuarterCarParams(), (hc.Spring(1e8) + hc.Inerter(3.0))
+                            | hc.Spring(2e4) | hc.Damper(1e3)), "F_s", "defl", 1e5)]
+    for car, inp, out, wmax in cases:
+        ref = _ref(car, inp, out, wmax)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sys_ = car.system()
+        got, exc, msgs = call_frf_peak(sys_, inp, out, 0.0, wmax)
+        v = judge_values(ref, 0.0, wmax, got, exc, msgs)
+        assert v.ok, (inp, out, wmax, v)
+    peak, w = hc.frf_peak(cases[0][0].system(), "zr", "zs", omega_max=1.0)
+    assert _close(peak, _ref(*cases[0]).peak) and w == 1.0
+
+
 def test_omega_max_string_raises_type_error():
     with pytest.raises(TypeError, match="omega_max"):
         hc.frf_peak(hc.paper_model(), omega_max="50")

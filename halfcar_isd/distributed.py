@@ -1,0 +1,263 @@
+"""Sweeps on Dask: local process/thread pools, a ``distributed`` cluster, HPC or Kubernetes.
+
+Every sweep of the toolbox (``response_map`` and the other functions that take a
+``scheduler`` keyword) cuts its grid into independent chunks (whole rows of a map,
+slices of a population) and hands them to :func:`halfcar_isd._dispatch.map_chunks`.
+With ``scheduler=None`` (the default) they are computed in the calling process and
+Dask is never imported. Any other ``scheduler`` comes here:
+
+=================================  =====================================================
+``scheduler``                      where the chunks run
+=================================  =====================================================
+``'threads'``                      Dask's local thread pool (``dask.compute``)
+``'processes'``                    Dask's local process pool (one pool for the sweep)
+``'synchronous'``                  Dask's single-threaded scheduler (for debugging)
+``distributed.Client``             that client's cluster
+a cluster object                   ``LocalCluster``, ``dask_jobqueue.SLURMCluster``,
+                                   ``dask_kubernetes`` clusters...: a client is
+                                   connected for the sweep and closed after it
+``'tcp://host:8786'`` (address)    a client is connected to that scheduler for the
+                                   sweep and closed after it (any ``scheme://``, or
+                                   ``host:port``)
+=================================  =====================================================
+
+Contract (what the tests check):
+
+- Each task carries the module-level function and one picklable chunk description
+  (the ``build`` function and its rows of the grid, never a built ``StateSpace``).
+  The results are assembled in chunk order and are identical bit for bit to the
+  in-process run (the same function computes the same chunk).
+- Client memory is bounded: chunks are generated lazily and at most ``window`` are in
+  flight (default: twice the cluster's threads); each result is handed to the caller
+  (written into the preallocated result arrays) as it arrives and then released.
+- Faults: a worker that dies mid-task has its task recomputed elsewhere by the
+  scheduler (up to ``distributed.scheduler.allowed-failures`` deaths, Dask's default
+  3, then ``KilledWorker``); an exception raised in a task is retried ``retries``
+  times (default 1, e.g. a transient ``MemoryError``) and then re-raised on the client
+  with its own type, the worker's traceback, and a note naming the parameters of the
+  failing chunk.
+- Warnings raised inside a task on another process are recorded there and re-issued
+  on the client (same category and message, once per chunk). Warnings that the sweep
+  computes from the assembled results (undamped modes...) are issued on the client as
+  in the in-process run. Recording uses :func:`warnings.catch_warnings`, which is not
+  thread-safe: on workers with several threads a warning may be lost (results are
+  unaffected).
+- Progress: the caller's progress bar advances as the scheduler reports chunks done,
+  and one line on stderr names the scheduler and its dashboard link (``progress=False``
+  silences it).
+
+Install with ``pip install "halfcar_isd[dask]"``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import re
+import sys
+import warnings
+from itertools import islice
+
+from ._dispatch import chunk_failed
+
+__all__ = ["LOCAL_SCHEDULERS", "map_chunks", "resolve_scheduler"]
+
+LOCAL_SCHEDULERS = ("threads", "processes", "synchronous")
+_ADDRESS = re.compile(r"^(?:[a-z][a-z0-9+.-]*://\S+|[\w.-]+:\d+)$", re.IGNORECASE)
+_INSTALL = 'pip install "halfcar_isd[dask]"'
+
+
+def _need(module, scheduler):
+    try:
+        return importlib.import_module(module)
+    except ImportError as err:
+        raise ImportError(f"scheduler={scheduler!r} needs Dask ({module} is not installed): "
+                          f"{_INSTALL}") from err
+
+
+def resolve_scheduler(scheduler):
+    """Classify ``scheduler``: ``('local', name)``, ``('client', Client)``,
+    ``('address', str)`` or ``('cluster', cluster)``.
+
+    Strings are checked before Dask is imported, so a typo fails fast whether or not
+    Dask is installed.
+
+    Raises
+    ------
+    ValueError
+        A string that is neither a local scheduler name nor an address.
+    TypeError
+        Any other object that is not a ``distributed.Client`` or a cluster.
+    ImportError
+        Dask (or ``distributed``) is not installed.
+
+    Examples
+    --------
+    >>> resolve_scheduler('tcp://10.0.0.5:8786')
+    ('address', 'tcp://10.0.0.5:8786')
+    >>> resolve_scheduler('thread')
+    Traceback (most recent call last):
+    ...
+    ValueError: scheduler 'thread' is not 'threads', 'processes', 'synchronous' or a Dask ...
+    """
+    if isinstance(scheduler, str):
+        if scheduler in LOCAL_SCHEDULERS:
+            return "local", scheduler
+        if _ADDRESS.match(scheduler):
+            return "address", scheduler
+        raise ValueError(f"scheduler {scheduler!r} is not 'threads', 'processes', "
+                         "'synchronous' or a Dask scheduler address such as 'tcp://host:8786'")
+    mod = type(scheduler).__module__ or ""
+    if mod.split(".")[0] == "distributed" or hasattr(scheduler, "scheduler_address"):
+        distributed = _need("distributed", scheduler)
+        if isinstance(scheduler, distributed.Client):
+            return "client", scheduler
+        if hasattr(scheduler, "scheduler_address"):
+            return "cluster", scheduler
+    raise TypeError("scheduler must be None (in-process), 'threads', 'processes', "
+                    "'synchronous', a dask.distributed.Client, a Dask cluster or an address "
+                    f"'tcp://host:8786'; got {type(scheduler).__name__} {scheduler!r}")
+
+
+def _run(fn, chunk, index, record):
+    """Worker side: ``(fn(chunk), warnings)``; an exception is tagged with its chunk."""
+    try:
+        if not record:
+            return fn(chunk), ()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            value = fn(chunk)
+    except Exception as err:
+        err.halfcar_isd_chunk = index      # kept through pickling (exception __dict__)
+        raise
+    seen = dict.fromkeys((w.category, str(w.message)) for w in caught)
+    return value, tuple(seen)
+
+
+def _reissue(caught):
+    for category, message in caught:
+        warnings.warn(message, category, stacklevel=4)
+
+
+def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=None,
+               total=None, progress=None, window=None, retries=1):
+    """Dask back end of :func:`halfcar_isd._dispatch.map_chunks` (same contract).
+
+    Parameters
+    ----------
+    fn, chunks, label, describe, on_result, total, progress
+        As in :func:`halfcar_isd._dispatch.map_chunks`.
+    scheduler : str, distributed.Client or cluster
+        See the module notes; ``None`` is handled by the caller (in-process).
+    window : int, optional
+        Chunks in flight at once (default: twice the scheduler's threads, at least 2).
+    retries : int
+        Retries of a task that raised (distributed schedulers). A worker's death is
+        handled by the scheduler, independently of this.
+
+    Returns
+    -------
+    list or None
+        The results in chunk order, or ``None`` when ``on_result`` is given.
+    """
+    kind, target = resolve_scheduler(scheduler)
+    results = {} if on_result is None else None
+
+    def deliver(i, value, caught):
+        _reissue(caught)
+        if results is None:
+            on_result(i, value)
+        else:
+            results[i] = value
+
+    if kind == "local":
+        _map_local(fn, chunks, target, deliver, label, describe, total, window)
+    elif kind == "client":
+        _map_client(target, fn, chunks, deliver, label, describe, total, progress, window,
+                    retries)
+    else:
+        distributed = _need("distributed", scheduler)
+        with distributed.Client(target) as client:
+            _map_client(client, fn, chunks, deliver, label, describe, total, progress,
+                        window, retries)
+    return None if results is None else [results[i] for i in range(len(results))]
+
+
+def _map_local(fn, chunks, name, deliver, label, describe, total, window):
+    """Batches of ``window`` chunks through ``dask.compute`` (one pool for the sweep)."""
+    dask = _need("dask", name)
+    n = dask.config.get("num_workers", None) or os.cpu_count() or 1
+    window = window or max(2, 2 * n)
+    pool = None
+    if name == "processes":
+        from concurrent.futures import ProcessPoolExecutor
+
+        from dask.multiprocessing import get_context
+
+        pool = ProcessPoolExecutor(n, mp_context=get_context())
+    record = name == "processes"
+    it = enumerate(chunks)
+    try:
+        while batch := list(islice(it, window)):
+            tasks = [dask.delayed(_run, pure=False)(fn, c, i, record) for i, c in batch]
+            kw = {"pool": pool} if pool is not None else {}
+            try:
+                values = dask.compute(*tasks, scheduler=name, **kw)
+            except Exception as err:
+                i = getattr(err, "halfcar_isd_chunk", None)
+                if i is not None:
+                    c = dict(batch)[i]
+                    chunk_failed(err, label, i, c, describe, total,
+                                 f" on Dask's {name!r} scheduler")
+                raise
+            for (i, _), (value, caught) in zip(batch, values, strict=True):
+                deliver(i, value, caught)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+
+
+def _map_client(client, fn, chunks, deliver, label, describe, total, progress, window,
+                retries):
+    """Submit chunks with at most ``window`` in flight; deliver each as it completes."""
+    distributed = _need("distributed", client)
+    nthreads = sum(client.nthreads().values())
+    window = window or max(2, 2 * nthreads)
+    where = f" on the Dask cluster {client.scheduler.address}"
+    if progress is not False:
+        of = f"{total} chunks" if total is not None else "chunks"
+        link = getattr(client, "dashboard_link", None)
+        sys.stderr.write(f"{label or 'map_chunks'}: {of} on Dask scheduler "
+                         f"{client.scheduler.address} ({nthreads} threads)"
+                         f"{f', dashboard {link}' if link else ''}\n")
+        sys.stderr.flush()
+    it = enumerate(chunks)
+    flying = {}                                   # future -> (index, chunk)
+    done = distributed.as_completed()
+
+    def submit():
+        for i, c in islice(it, 1):
+            f = client.submit(_run, fn, c, i, True, pure=False, retries=retries,
+                              key=f"{label or 'chunk'}-{i}-{os.urandom(6).hex()}")
+            flying[f] = (i, c)
+            done.add(f)
+            return True
+        return False
+
+    try:
+        for _ in range(window):
+            if not submit():
+                break
+        for f in done:
+            i, c = flying.pop(f)
+            try:
+                value, caught = f.result()
+            except Exception as err:
+                chunk_failed(err, label, i, c, describe, total, where)
+                raise
+            f.release()
+            deliver(i, value, caught)
+            submit()
+    finally:
+        if flying:
+            client.cancel(list(flying))

@@ -1,0 +1,447 @@
+r"""Exact stationary RMS batched over many models: the engine of maps and optimisers.
+
+:func:`rms_points` evaluates the exact RMS of :func:`~halfcar_isd.stochastic.stochastic_rms`
+for a whole batch of models at once (a parameter grid, an optimiser population);
+:func:`rms_map` arranges it on a two-parameter grid as a
+:class:`~halfcar_isd.sweep.ResponseMap`.
+
+Method (ISO 8608 road, waviness 2, whole axis: the road *velocity* is white with
+intensity :math:`q`, :meth:`~halfcar_isd.road.ISORoad.velocity_intensity`)
+    Each batch of models is assembled once (:meth:`MCK <halfcar_isd.mck.MCK>` with a
+    grid shape) and put in its exact first-order form
+    (:func:`~halfcar_isd.firstorder.first_order`), :math:`H_c(s) = D_c + C(sI - A)^{-1}
+    B_c` per road channel :math:`c` (front, and for a half car the rear, delayed by
+    :math:`\tau = (l_f + l_r)/v`). An output whose DC gain vanishes on every channel
+    has the strictly proper transfer function :math:`H_c(s)/s = C(sI - A)^{-1}\tilde
+    B_c` from road velocity, :math:`\tilde B_c = A^{-1}B_c`. One batched
+    eigendecomposition :math:`A = V\Lambda V^{-1}` turns every Lyapunov equation into
+    an elementwise division: with the modal residues :math:`u_{c,i} = (CV)_i
+    (V^{-1}\tilde B_c)_i`,
+
+    .. math::
+
+        E[y^2] = q\,\mathrm{Re}\sum_{i,j}
+        \frac{u_{f,i}\bar u_{f,j} + u_{r,i}\bar u_{r,j}
+              + 2\,e^{\lambda_i\tau}\,u_{f,i}\bar u_{r,j}}{-(\lambda_i + \bar\lambda_j)},
+
+    the three terms being :math:`C P_{ff} C^T`, :math:`C P_{rr} C^T` and the
+    cross-covariance at lag :math:`\tau`, :math:`C e^{A\tau} P_{fr} C^T`
+    (:math:`e^{A\tau} = V e^{\Lambda\tau} V^{-1}`): exact, including the wheelbase
+    delay. The ISO 2631-1 :math:`W_k` weighting is appended to the state exactly as in
+    :func:`~halfcar_isd.stochastic.stochastic_rms`.
+
+Accuracy guard (never silently wrong)
+    The modal route is as accurate as the eigenvectors are well conditioned. Per point
+    and output the error is estimated as
+
+    .. math::
+
+        \epsilon_{est} = \epsilon\,\kappa_1(V)\,
+        \frac{\sum_{ij} |t_{ij}|\,\left(1 + \frac{\max(|\lambda_i|, |\lambda_j|)}
+        {|\mathrm{Re}(\lambda_i + \bar\lambda_j)|}\right)}{|E[y^2]|}
+
+    (:math:`t_{ij}` the terms of the sum: rounding of the eigenvectors, relative
+    rounding of the eigenvalues, which matters most for lightly damped modes,
+    and cancellation in the sum). Points with :math:`\epsilon_{est} >`
+    :data:`MODAL_RTOL`, a non-zero DC gain, a road-velocity feedthrough (damped tire),
+    a pole not clearly in the left half plane, a different road, or a structure the
+    batch does not share are computed one by one by
+    :func:`~halfcar_isd.stochastic.stochastic_rms` (exact, with its own checks; such
+    outputs may be ``inf``). Repeated eigenvalues (the paper's :math:`j_s = m_s l_f l_r`
+    car splits into two identical quarter cars) are not a failure in themselves: a
+    diagonalisable matrix with a repeated eigenvalue usually gets a well-conditioned
+    eigenvector basis, and the estimate decides.
+
+Work is split into chunks of at most ``chunk`` points, each a picklable description
+(the build function and the parameter arrays, never a built system), computed through
+:func:`halfcar_isd._dispatch.map_chunks`; memory is bounded by one chunk.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from ._dispatch import map_chunks
+from .firstorder import first_order
+from .road import ISORoad
+from .sweep import ResponseMap, _axis, _Progress
+
+__all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
+
+#: Estimated relative error of a modal variance above which a point is recomputed by
+#: :func:`~halfcar_isd.stochastic.stochastic_rms`.
+MODAL_RTOL = 1e-9
+#: Default number of models per chunk.
+CHUNK = 1024
+
+_EPS = np.finfo(float).eps
+
+
+# --------------------------------------------------------------------------- engine
+
+
+def _wk_append(A, B, C, D, E, row):
+    """Batched :func:`halfcar_isd.stochastic._append_wk` (one more output, W_k of ``row``)."""
+    from .stochastic import _wk_arrays
+
+    Aw, Bw, Cw, Dw = _wk_arrays()
+    N, n, nw = A.shape[0], A.shape[-1], Aw.shape[0]
+    cb, db, eb = C[:, [row]], D[:, [row]], E[:, [row]]
+    A2 = np.zeros((N, n + nw, n + nw))
+    A2[:, :n, :n] = A
+    A2[:, n:, :n] = Bw @ cb
+    A2[:, n:, n:] = Aw
+    B2 = np.concatenate([B, Bw @ db + Aw @ Bw @ eb], axis=1)
+    C2 = np.zeros((N, C.shape[1] + 1, n + nw))
+    C2[:, :-1, :n] = C
+    C2[:, -1:, :n] = Dw @ cb
+    C2[:, -1:, n:] = Cw
+    D2 = np.concatenate([D, Dw @ db + Cw @ Bw @ eb], axis=1)
+    E2 = np.concatenate([E, Dw @ eb], axis=1)
+    return A2, B2, C2, D2, E2
+
+
+def _modal_variances(A, B, C, D, E, taus, q):
+    r"""Variances (N, p) and an accepted mask (N, p) for one batch of state spaces.
+
+    ``B, D, E`` hold the road columns only (front[, rear]); ``taus`` (N, nch) their
+    delays. Formula and estimate: module docstring.
+    """
+    n = A.shape[-1]
+    nch = B.shape[-1]
+    with np.errstate(all="ignore"):
+        Bt = np.linalg.solve(A, B)                                   # A^-1 B, (N, n, nch)
+        # size of a DC gain: the row's coefficients times the largest static state
+        # response (a structurally zero entry, e.g. the rear tire of a decoupled half car
+        # on the front road, is rounding noise relative to that, not to itself)
+        scale = (np.abs(D).max(-1, keepdims=True) + np.abs(C).sum(-1, keepdims=True)
+                 * np.abs(Bt).max(axis=(-1, -2))[:, None, None])
+        g0 = D - C @ Bt                                               # DC gains
+        eligible = np.all(np.abs(g0) <= 1e-10 * scale, axis=-1) & np.all(E == 0, axis=-1)
+        lam, V = np.linalg.eig(A)
+        Vi = np.linalg.inv(V)
+        cond = np.abs(V).sum(-2).max(-1) * np.abs(Vi).sum(-2).max(-1)
+        rho = np.abs(lam).max(-1)
+        stable = lam.real.max(-1) < -1e2 * _EPS * rho
+        bt = Vi @ Bt                                                  # (N, n, nch)
+        ct = C @ V                                                    # (N, p, n)
+        u = ct[:, :, None, :] * np.swapaxes(bt, 1, 2)[:, None, :, :]  # (N, p, nch, n)
+        den = -(lam[:, :, None] + lam.conj()[:, None, :])             # (N, n, n)
+        K = 1.0 / den
+        mag = np.abs(lam)
+        W = np.abs(K) * (1.0 + np.maximum(mag[:, :, None], mag[:, None, :])
+                         / np.abs(den.real))
+        uf = u[:, :, 0]
+        var = np.einsum("npi,nij,npj->np", uf, K, uf.conj()).real
+        au = np.abs(uf)
+        err = np.einsum("npi,nij,npj->np", au, W, au)
+        if nch == 2:
+            ur = u[:, :, 1]
+            ph = np.exp(lam * taus[:, 1:2])                           # (N, n)
+            var = var + np.einsum("npi,nij,npj->np", ur, K, ur.conj()).real
+            uph = uf * ph[:, None, :]
+            var = var + 2 * np.einsum("npi,nij,npj->np", uph, K, ur.conj()).real
+            ar = np.abs(ur)
+            err = err + np.einsum("npi,nij,npj->np", ar, W, ar)
+            err = err + 2 * np.einsum("npi,nij,npj->np", np.abs(uph), W, ar)
+        var = q * var
+        est = _EPS * (cond[:, None] * q * err + 10 * n * np.abs(var)) / np.abs(var)
+    ok = (eligible & stable[:, None] & np.isfinite(var) & (var >= 0)
+          & (est <= MODAL_RTOL))
+    return var, ok, est
+
+
+def _road_columns(inputs):
+    if "zr" in inputs:
+        return [inputs.index("zr")]
+    return [inputs.index("zr_f"), inputs.index("zr_r")]
+
+
+def _wheelbase(model, N):
+    p = model.params
+    if hasattr(p, "lf"):
+        return np.broadcast_to(np.asarray(p.lf, float) + np.asarray(p.lr, float),
+                               (N,)).astype(float)
+    return np.zeros(N)
+
+
+def _batch_models(build, params, fixed, N):
+    """The batch's vehicle model (parameters as arrays of shape (N,))."""
+    return build(**params, **fixed)
+
+
+def _scalar_model(build, params, fixed, i):
+    return build(**{k: float(v[i]) for k, v in params.items()}, **fixed)
+
+
+def _pointwise(build, params, fixed, i, road, speed, names, weighting):
+    """One point by :func:`stochastic_rms`; ``(values, error message or None)``.
+
+    A point that ``stochastic_rms`` refuses (it raises ``ValueError`` naming the cause)
+    gets NaN values and the message, never a guessed number.
+    """
+    from .stochastic import stochastic_rms
+
+    try:
+        res = stochastic_rms(_scalar_model(build, params, fixed, i), road, speed,
+                             weighting=weighting)
+    except ValueError as err:
+        return np.full(len(names), np.nan), str(err)
+    return np.array([res[nm] for nm in names]), None
+
+
+def _rms_chunk(desc):
+    """Chunk function of :func:`rms_points` (module level: picklable).
+
+    ``desc`` is a dict: ``build``, ``params`` (name -> 1-D array, one value per point),
+    ``fixed``, ``road``, ``speed``, ``outputs``, ``weighting``. Returns
+    ``(values (N, n_out), n_fallback, failures)``, ``failures`` a list of
+    ``(point index in the chunk, message)`` for points that no method could compute.
+    """
+    build, params, fixed = desc["build"], desc["params"], desc["fixed"]
+    road, speed, names, weighting = (desc["road"], desc["speed"], desc["outputs"],
+                                     desc["weighting"])
+    N = len(next(iter(params.values())))
+    out = np.full((N, len(names)), np.nan)
+    ok = np.zeros((N, len(names)), bool)
+    batched = isinstance(road, ISORoad) and road.waviness == 2.0
+    if batched:
+        try:
+            model = _batch_models(build, params, fixed, N)
+            mck = model.matrices()
+            if mck.shape != (N,):
+                mck = mck.take(np.arange(N)) if mck.size == N else None
+        except (TypeError, ValueError, AttributeError, IndexError):
+            mck = None
+        if mck is not None and mck.shape == (N,):
+            _batched_values(mck, model, names, weighting, road, speed, out, ok)
+    bad = np.flatnonzero(~ok.all(axis=1))
+    failures = []
+    for i in bad:
+        out[i], msg = _pointwise(build, params, fixed, i, road, speed, names, weighting)
+        if msg is not None:
+            failures.append((int(i), msg))
+    return out, len(bad), failures
+
+
+def _batched_values(mck, model, names, weighting, road, speed, out, ok):
+    N = mck.size
+    base = [nm for nm in names if nm != "body_acc_wk"]
+    if any(nm not in mck.outputs for nm in base):
+        return
+    rows = [mck.outputs.index(nm) for nm in base]
+    want_wk = "body_acc_wk" in names
+    if want_wk and "body_acc" not in mck.outputs:
+        return
+    cols = _road_columns(mck.inputs)
+    taus = np.zeros((N, len(cols)))
+    if len(cols) == 2:
+        taus[:, 1] = _wheelbase(model, N) / speed
+    q = road.velocity_intensity(speed)
+    try:
+        groups = first_order(mck)
+    except ValueError:
+        return
+    for g in groups:
+        A, B, C, D, E = g.A, g.B[..., cols], g.C, g.D[..., cols], g.E[..., cols]
+        sel = list(rows)
+        if want_wk:
+            A, B, C, D, E = _wk_append(A, B, C, D, E, mck.outputs.index("body_acc"))
+            sel.append(C.shape[1] - 1)
+        var, good, _ = _modal_variances(A, B, C[:, sel], D[:, sel], E[:, sel],
+                                        taus[g.index], q)
+        order = [base.index(nm) if nm != "body_acc_wk" else len(base) for nm in names]
+        out[g.index] = np.sqrt(np.maximum(var[:, order], 0.0))
+        ok[g.index] = good[:, order]
+
+
+# ----------------------------------------------------------------------- public API
+
+
+def _check_outputs(outputs, weighting):
+    if isinstance(outputs, str):
+        outputs = (outputs,)
+    outputs = tuple(outputs)
+    if not outputs or not all(isinstance(o, str) for o in outputs):
+        raise TypeError(f"outputs must be a name or a sequence of output names; got "
+                        f"{outputs!r}")
+    if weighting not in (None, "Wk"):
+        raise ValueError(f"weighting must be None or 'Wk'; got {weighting!r}")
+    if "body_acc_wk" in outputs and weighting != "Wk":
+        raise ValueError("output 'body_acc_wk' needs weighting='Wk'")
+    return outputs
+
+
+def _describe_chunk(desc):
+    first = {k: float(v[0]) for k, v in desc["params"].items()}
+    return "points from " + ", ".join(f"{k}={v:g}" for k, v in first.items())
+
+
+def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
+               weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms"):
+    r"""Exact RMS of some outputs for a batch of models given by parameter arrays.
+
+    Parameters
+    ----------
+    build : callable
+        ``build(**params, **fixed)`` returns a vehicle model (:class:`~halfcar_isd.
+        QuarterCar`, :class:`~halfcar_isd.HalfCar`); it is called with 1-D parameter
+        arrays (one value per point) and, for points computed one by one, with
+        scalars. Module-level functions (or ``functools.partial`` of them) are
+        picklable for distributed schedulers.
+    params : dict
+        Parameter name -> 1-D array, all of the same length ``N`` (SI units).
+    road : ISORoad, WhiteNoiseRoad or Sine
+        As for :func:`~halfcar_isd.stochastic.stochastic_rms`; the batched route needs
+        an :class:`~halfcar_isd.road.ISORoad` with waviness 2, other roads are computed
+        point by point.
+    speed : float
+        Vehicle speed, m/s.
+    outputs : str or sequence of str
+        Output names (``'body_acc_wk'`` with ``weighting='Wk'``).
+    fixed : dict, optional
+        Further keywords of ``build`` held constant.
+    weighting : {None, 'Wk'}
+    chunk : int
+        Points per chunk (memory bound).
+    scheduler : None or scheduler
+        Passed to :func:`halfcar_isd._dispatch.map_chunks`.
+    progress : bool, optional
+        Progress bar (``None``: shown when predicted to take over 2 s).
+
+    Returns
+    -------
+    values : dict
+        Output name -> array of shape ``(N,)`` (SI units of the output).
+    n_fallback : int
+        Number of points computed one by one by ``stochastic_rms``.
+
+    Warns
+    -----
+    RuntimeWarning
+        Points that ``stochastic_rms`` refuses as well (their values are NaN; the
+        message names the first point and the cause).
+
+    Examples
+    --------
+    >>> import numpy as np, halfcar_isd as hc
+    >>> veh = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+    >>> def build(k, c):
+    ...     return hc.QuarterCar(veh, hc.conventional(k, c))
+    >>> vals, nf = rms_points(build, {'k': np.array([20e3, 40e3]), 'c': np.array([1e3, 2e3])},
+    ...                       hc.ISORoad(Gd0=1e-4), 25.0, outputs=('body_acc', 'defl'))
+    >>> vals['body_acc'].shape, nf
+    ((2,), 0)
+    """
+    outputs = _check_outputs(outputs, weighting)
+    fixed = {} if fixed is None else dict(fixed)
+    if not callable(build):
+        raise TypeError(f"build must be callable; got {build!r}")
+    if not isinstance(params, dict) or not params:
+        raise TypeError("params must be a non-empty dict name -> 1-D array")
+    arrs = {k: np.asarray(v, float).reshape(-1) for k, v in params.items()}
+    N = {len(v) for v in arrs.values()}
+    if len(N) != 1:
+        raise ValueError(f"parameter arrays must have equal lengths; got "
+                         f"{ {k: len(v) for k, v in arrs.items()} }")
+    N = N.pop()
+    if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
+        raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    chunks = [dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
+                   fixed=fixed, road=road, speed=float(speed), outputs=outputs,
+                   weighting=weighting) for s in range(0, N, int(chunk))]
+    if progress is not False and len(chunks) > 1 and scheduler is None:
+        bar = _Progress(label, progress)
+        results = []
+        for i, c in enumerate(chunks):
+            results += map_chunks(_rms_chunk, [c], scheduler, label=label,
+                                  describe=_describe_chunk)
+            bar(i + 1, len(chunks))
+    else:
+        results = map_chunks(_rms_chunk, chunks, scheduler, label=label,
+                             describe=_describe_chunk)
+    vals = np.concatenate([r[0] for r in results], axis=0) if results else \
+        np.zeros((0, len(outputs)))
+    fails = [(ci * int(chunk) + i, msg) for ci, r in enumerate(results) for i, msg in r[2]]
+    if fails:
+        i, msg = fails[0]
+        where = ", ".join(f"{k}={arrs[k][i]:g}" for k in arrs)
+        warnings.warn(f"{label}: {len(fails)} of {N} points could not be computed exactly "
+                      f"and are NaN; first at {where}: {msg}", RuntimeWarning, stacklevel=2)
+    return {nm: vals[:, i] for i, nm in enumerate(outputs)}, int(sum(r[1] for r in results))
+
+
+class RMSMap(dict):
+    """Exact RMS maps of several outputs over one grid (from :func:`rms_map`).
+
+    A dict output name -> :class:`~halfcar_isd.sweep.ResponseMap` whose ``peak`` holds
+    the RMS (SI unit of the output; ``omega_peak`` is NaN: no frequency applies), so
+    ``rm['body_acc'].plot(log=True)`` and ``.argmin()`` work as for FRF maps.
+
+    Attributes
+    ----------
+    n_fallback : int
+        Points computed one by one by :func:`~halfcar_isd.stochastic.stochastic_rms`.
+    """
+
+    n_fallback = 0
+
+    def __repr__(self):
+        m = next(iter(self.values()))
+        return (f"RMSMap(outputs={list(self)}, grid {m.y_name} x {m.x_name} = {m.shape}, "
+                f"n_fallback={self.n_fallback})")
+
+
+def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighting=None,
+            chunk=CHUNK, scheduler=None, progress=None):
+    r"""Exact stationary RMS over a grid of two parameters.
+
+    Parameters
+    ----------
+    build : callable
+        Takes the swept names (and ``fixed``) as keywords and returns a vehicle model;
+        called with flattened grid arrays (see :func:`rms_points`).
+    x, y : (str, array_like)
+        Name and 1-D values (SI) of the two parameters; ``x`` along the columns.
+    road, speed, outputs, fixed, weighting, chunk, scheduler, progress
+        As for :func:`rms_points`.
+
+    Returns
+    -------
+    RMSMap
+        Output name -> :class:`~halfcar_isd.sweep.ResponseMap` of shape
+        ``(len(y), len(x))`` holding the RMS.
+
+    Examples
+    --------
+    >>> import numpy as np, halfcar_isd as hc
+    >>> veh = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+    >>> rm = rms_map(lambda c, b: hc.QuarterCar(veh, hc.layouts.series_inerter(60e3, c, b)),
+    ...              x=('c', np.geomspace(1e2, 1e4, 5)), y=('b', np.geomspace(1, 1e3, 4)),
+    ...              road=hc.ISORoad(Gd0=1e-4), speed=25.0, outputs=('body_acc', 'defl'))
+    >>> rm['body_acc'].shape
+    (4, 5)
+    """
+    outputs = _check_outputs(outputs, weighting)
+    fixed = {} if fixed is None else dict(fixed)
+    xn, xv = _axis(x, "x")
+    yn, yv = _axis(y, "y")
+    if xn == yn:
+        raise ValueError(f"x and y sweep the same parameter {xn!r}")
+    clash = sorted({xn, yn} & set(fixed))
+    if clash:
+        raise ValueError(f"{', '.join(map(repr, clash))} is swept and also in fixed")
+    X, Y = np.meshgrid(xv, yv)
+    vals, nf = rms_points(build, {xn: X.ravel(), yn: Y.ravel()}, road, speed, outputs,
+                          fixed=fixed, weighting=weighting, chunk=chunk, scheduler=scheduler,
+                          progress=progress, label=f"rms map {yn} x {xn}")
+    shape = (len(yv), len(xv))
+    res = RMSMap()
+    for nm in outputs:
+        res[nm] = ResponseMap(x_name=xn, x=xv, y_name=yn, y=yv, peak=vals[nm].reshape(shape),
+                              omega_peak=np.full(shape, np.nan), input="road", output=nm,
+                              omega_min=0.0, omega_max=np.inf, fixed=fixed)
+    res.n_fallback = nf
+    return res

@@ -1,0 +1,163 @@
+"""Batched exact RMS (halfcar_isd.rmsmap) against per-point stochastic_rms."""
+
+import functools
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+
+import halfcar_isd as hc
+from halfcar_isd import layouts
+from halfcar_isd.rmsmap import _rms_chunk, rms_map, rms_points
+
+VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+ROAD = hc.ISORoad(Gd0=1e-4)
+
+
+def _qc(layout, **p):
+    return hc.QuarterCar(VEH, getattr(layouts, layout)(**p))
+
+
+def _hc(params, layout, **p):
+    strut = getattr(layouts, layout)(**p)
+    return hc.HalfCar(params, strut, strut)
+
+
+def _reference(model, road, speed, names, weighting=None):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            ref = hc.stochastic_rms(model, road, speed, weighting=weighting)
+        except ValueError:
+            return None
+    return np.array([ref[n] for n in names])
+
+
+def _compare(build, params, road, speed, names, weighting=None, min_checked=4):
+    vals, _ = rms_points(build, params, road, speed, names, weighting=weighting)
+    N = len(next(iter(params.values())))
+    checked = 0
+    for i in range(N):
+        model = build(**{k: float(v[i]) for k, v in params.items()})
+        ref = _reference(model, road, speed, names, weighting)
+        if ref is None:       # stochastic_rms refuses this point: nothing to compare with
+            continue
+        got = np.array([vals[n][i] for n in names])
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+        checked += 1
+    assert checked >= min_checked
+
+
+@pytest.mark.parametrize("layout, names", [
+    ("conventional", ("k", "c")),
+    ("series_inerter", ("k", "c", "b")),
+    ("parallel_inerter", ("k", "c", "b")),
+    ("paper_isd", ("k1", "k2", "c", "b")),
+])
+def test_quarter_car_random_points_match_stochastic_rms(layout, names):
+    rng = np.random.default_rng(7)
+    N = 8
+    lo = {"k": 1e4, "k1": 1e4, "k2": 5e3, "c": 3e2, "b": 5.0}
+    hi = {"k": 1.2e5, "k1": 1.2e5, "k2": 1e5, "c": 1e4, "b": 500.0}
+    params = {n: 10 ** rng.uniform(np.log10(lo[n]), np.log10(hi[n]), N) for n in names}
+    build = functools.partial(_qc, layout)
+    _compare(build, params, ROAD, 25.0, ("body_acc", "defl", "tire"))
+
+
+def test_quarter_car_wk_weighting_matches():
+    params = {"k": np.array([3e4, 8e4, 5e4, 2e4]), "c": np.array([1e3, 3e3, 2e3, 700.0]),
+              "b": np.array([20.0, 200.0, 80.0, 5.0])}
+    _compare(functools.partial(_qc, "series_inerter"), params, ROAD, 25.0,
+             ("body_acc", "body_acc_wk"), weighting="Wk")
+
+
+@pytest.mark.parametrize("js", [1093.75, 1400.0])
+def test_half_car_with_wheelbase_delay_matches(js):
+    # js = ms lf lr (the paper's value) makes the half car split into two identical
+    # quarter cars: repeated eigenvalues; js = 1400 couples bounce and pitch
+    params = hc.HalfCarParams(js=js, lf=1.1 if js != 1093.75 else 1.25,
+                              lr=1.4 if js != 1093.75 else 1.25)
+    rng = np.random.default_rng(3)
+    N = 5
+    p = {"k1": rng.uniform(20e3, 100e3, N), "k2": np.full(N, 10e3),
+         "c": rng.uniform(300, 2000, N), "b": rng.uniform(20, 220, N)}
+    build = functools.partial(_hc, params, "paper_isd")
+    names = ("body_acc", "pitch_acc", "defl_f", "defl_r", "tire_f", "tire_r")
+    _compare(build, p, hc.ISORoad("B"), 40 / 3.6, names, min_checked=5)
+
+
+def test_half_car_different_front_and_rear_layouts():
+    params = hc.HalfCarParams(js=1300.0)
+
+    def build(c, b):
+        return hc.HalfCar(params, layouts.series_inerter(30e3, c, b),
+                          layouts.conventional(25e3, c))
+
+    p = {"c": np.array([800.0, 1500.0, 2500.0]), "b": np.array([30.0, 90.0, 250.0])}
+    _compare(build, p, hc.ISORoad("C"), 20.0, ("body_acc", "pitch_acc", "tire_r"),
+             min_checked=3)
+
+
+def test_other_roads_fall_back_point_by_point():
+    p = {"k": np.array([3e4, 6e4]), "c": np.array([1e3, 2e3])}
+    road = hc.ISORoad(Gd0=1e-4, waviness=2.5)
+    vals, nf = rms_points(functools.partial(_qc, "conventional"), p, road, 25.0,
+                          ("body_acc",))
+    assert nf == 2
+    ref = _reference(_qc("conventional", k=3e4, c=1e3), road, 25.0, ("body_acc",))
+    np.testing.assert_allclose(vals["body_acc"][0], ref[0], rtol=1e-12)
+
+
+def test_rms_map_shape_type_and_pointwise_values():
+    rm = rms_map(lambda c, b: hc.QuarterCar(VEH, layouts.series_inerter(60e3, c, b)),
+                 x=("c", np.geomspace(3e2, 1e4, 4)), y=("b", np.geomspace(5, 1e3, 3)),
+                 road=ROAD, speed=25.0, outputs=("body_acc", "tire", "defl"))
+    assert set(rm) == {"body_acc", "tire", "defl"}
+    m = rm["body_acc"]
+    assert isinstance(m, hc.ResponseMap) and m.shape == (3, 4)
+    ref = _reference(_qc("series_inerter", k=60e3, c=float(m.x[2]), b=float(m.y[1])), ROAD,
+                     25.0, ("body_acc",))
+    np.testing.assert_allclose(m.peak[1, 2], ref[0], rtol=1e-9)
+    best = m.argmin()
+    assert best["peak"] == np.nanmin(m.peak)
+
+
+def test_conventional_closed_form_white_velocity_road():
+    # J1^2 = q (c^2 kt + k^2 (ms + mu)) / (2 c ms^2), defl^2 = q (ms + mu) / (2 c),
+    # q = velocity_intensity = 4 pi^2 kappa V (kappa two-sided, Gd0 = 2 kappa / n0^2)
+    k, c = np.array([2e4, 6e4, 1e5]), np.array([500.0, 2e3, 6e3])
+    vals, nf = rms_points(functools.partial(_qc, "conventional"), {"k": k, "c": c}, ROAD,
+                          25.0, ("body_acc", "defl"))
+    q = ROAD.velocity_intensity(25.0)
+    ms, mu, kt = VEH.ms, VEH.mu, VEH.kt
+    np.testing.assert_allclose(vals["body_acc"] ** 2,
+                               q * (c**2 * kt + k**2 * (ms + mu)) / (2 * c * ms**2), rtol=1e-10)
+    np.testing.assert_allclose(vals["defl"] ** 2, q * (ms + mu) / (2 * c), rtol=1e-10)
+    assert nf == 0
+
+
+def test_chunks_are_picklable_and_chunking_does_not_change_values():
+    build = functools.partial(_qc, "parallel_inerter")
+    p = {"k": np.linspace(2e4, 1e5, 7), "c": np.linspace(500, 4000, 7),
+         "b": np.linspace(5, 300, 7)}
+    a, _ = rms_points(build, p, ROAD, 25.0, ("body_acc", "tire"))
+    b, _ = rms_points(build, p, ROAD, 25.0, ("body_acc", "tire"), chunk=3)
+    np.testing.assert_array_equal(a["body_acc"], b["body_acc"])
+    desc = dict(build=build, params={k: v[:2] for k, v in p.items()}, fixed={}, road=ROAD,
+                speed=25.0, outputs=("body_acc",), weighting=None)
+    vals, nf, fails = _rms_chunk(pickle.loads(pickle.dumps(desc)))
+    np.testing.assert_allclose(vals[:, 0], a["body_acc"][:2], rtol=1e-14)
+    assert nf == 0 and fails == []
+
+
+def test_argument_errors():
+    build = functools.partial(_qc, "conventional")
+    with pytest.raises(ValueError, match="equal lengths"):
+        rms_points(build, {"k": [1e4, 2e4], "c": [1e3]}, ROAD, 25.0)
+    with pytest.raises(ValueError, match="needs weighting='Wk'"):
+        rms_points(build, {"k": [1e4], "c": [1e3]}, ROAD, 25.0, outputs="body_acc_wk")
+    with pytest.raises(ValueError, match="chunk"):
+        rms_points(build, {"k": [1e4], "c": [1e3]}, ROAD, 25.0, chunk=0)
+    with pytest.raises(ValueError, match="same parameter"):
+        rms_map(build, x=("k", [1e4]), y=("k", [2e4]), road=ROAD, speed=25.0)

@@ -344,6 +344,40 @@ def _k_regular(mck):
     return lam.min() > 1e-12 * max(np.abs(lam).max(), 1e-300)
 
 
+def _undamped_visible(mck, inp, out, p, X, pk, Cn):
+    """Does the eigenspace of ``pk`` hold an undamped mode (no damper force, ``C u = 0``)
+    that this channel excites and sees?
+
+    Asked only for a computed mode ``x`` with ``C x`` at rounding level (so ``x`` lies in
+    the null space of ``C`` restricted to the span below). Next to a close frequency the
+    eigensolver mixes the modes by ~eps ||A|| / gap (a js = ms lf lr car: front and rear
+    body modes 3e-7 apart; the rear one undamped and exactly decoupled from the front
+    road, the front one damped by a front tire damper, zeta ~ 2e-9): the computed rear
+    vector then has a 3e-11 front-wheel component, which makes its (zero) residue look
+    visible. The span of all pencil eigenvectors within 1e-4 of ``pk`` is free of that
+    mixing; its undamped directions (null space of ``C`` on it, which contains the mode)
+    count when the residue ``(row . u)(u . f)`` of one of them is above the rounding
+    level 1e-11 of ``|row| |f|``.
+    """
+    near = np.flatnonzero((np.abs(p - pk) <= 1e-4 * abs(pk)) & (np.sign(p.imag)
+                                                                  == np.sign(pk.imag)))
+    Q, _ = np.linalg.qr(X[:, near])
+    C = np.asarray(mck.C, float)
+    _, sv, Wh = np.linalg.svd(C @ Q)
+    U = Q @ Wh.conj().T[:, sv <= 1e-9 * Cn]
+    if U.shape[1] == 0:
+        return False
+    ii, oo = mck.inputs.index(inp), mck.outputs.index(out)
+    w = abs(pk.imag)
+    f = np.asarray(mck.Bk, float)[:, ii] + 1j * w * np.asarray(mck.Bc, float)[:, ii]
+    row = (np.asarray(mck.Cd, float)[oo] + 1j * w * np.asarray(mck.Cv, float)[oo]
+           - w**2 * np.asarray(mck.Ca, float)[oo])
+    # an undamped direction's residue: project on the undamped subspace as a whole (an
+    # arbitrary basis of it mixes visible and invisible modes again)
+    G = (row @ U)[:, None] * (U.T @ f)[None, :]
+    return bool(np.abs(G).max() > 1e-11 * np.linalg.norm(row) * np.linalg.norm(f))
+
+
 def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
     """Independent sup of |H(i w)| over [wmin, wmax] (see the module docstring)."""
     h = ChannelFRF(mck, inp, out)
@@ -368,7 +402,8 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
         # wheel's tire, zeta ~ 2e-10, computed as < 1e-12; direct solves show its finite
         # half-width), so such modes are "near undamped": inf with a warning or the
         # matching finite peak are both accepted
-        truly = zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
+        truly = (zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
+                 and _undamped_visible(mck, inp, out, p, X, pk, Cn))
         if not truly and zeta >= NEAR_UNDAMPED:
             continue                         # an ordinary (if light) resonance
         # visibility: |H| grows like 1/delta approaching a pole with a residue; offsets
@@ -1017,6 +1052,33 @@ def test_state_space_path_of_stiff_series_inerters_is_exact():
     assert _close(peak, _ref(*cases[0]).peak) and w == 1.0
 
 
+def test_tire_damped_front_and_undamped_rear_at_one_frequency():
+    """Class 4 (issue 7): js = ms lf lr splits the car into two quarter cars whose body
+    modes are 3e-7 apart; the front one is damped by the front tire damper only
+    (zeta ~ 2e-9), the rear one is undamped and exactly decoupled from the front road.
+    The reference used to call the channel infinite (the computed rear eigenvector mixes
+    in a rounding-level front-wheel part; see ``_undamped_visible``). The front quarter
+    car alone proves the finite value: zs = (lr z_f + lf z_r)/(lf + lr) = z_f / 2."""
+    params = dict(ms=158.5, mu_f=499.8, mu_r=74.76, kt_f=30000.0, lf=1.0, ct_f=1.0,
+                  ct_r=0.0, kt_r=30000.0, lr=1.0, js=158.5)
+    car = hc.HalfCar(hc.HalfCarParams(**params), hc.Spring(10.0), hc.Spring(10.0))
+    front = hc.QuarterCar(hc.QuarterCarParams(ms=79.25, mu=499.8, kt=30000.0, ct=1.0),
+                          hc.Spring(10.0))
+    q = _ref(front, "zr", "zs", 1.0)
+    assert q.status == "finite" and 1e8 < q.peak < 1e9
+    ref = _ref(car, "zr_f", "zs", 1.0)
+    assert ref.status == "finite" and _close(ref.peak, q.peak / 2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        peak, w = hc.frf_peak(car, "zr_f", "zs", omega_max=1.0)
+    assert _close(peak, q.peak / 2) and abs(w - q.omega) <= 1e-9 * q.omega
+    # the rear road and the body force excite the undamped rear mode: infinite, named
+    for inp in ("zr_r", "F_s"):
+        assert _ref(car, inp, "zs", 1.0).status == "inf"
+        with pytest.warns(RuntimeWarning, match=r"undamped mode at 0\.355163 rad/s"):
+            assert np.isinf(hc.frf_peak(car, inp, "zs", omega_max=1.0)[0])
+
+
 def test_omega_max_string_raises_type_error():
     with pytest.raises(TypeError, match="omega_max"):
         hc.frf_peak(hc.paper_model(), omega_max="50")
@@ -1072,9 +1134,6 @@ _OPEN = [
      "hc.Spring(10.0) + hc.Damper(1.0))", "zr_f", "zs", 1.0, 0.5000070461),
     ("hc.HalfCar(hc.HalfCarParams(), hc.Inerter(31.62) + hc.Spring(10000.0), "
      "hc.Inerter(31.62) + hc.Spring(10000.0))", "Fa_f", "defl_r", 1.0, np.inf),
-    ("hc.HalfCar(hc.HalfCarParams(ms=158.5, mu_f=499.8, mu_r=74.76, kt_f=30000.0, lf=1.0, "
-     "ct_f=1.0, ct_r=0.0, kt_r=30000.0, lr=1.0, js=158.5), hc.Spring(10.0), hc.Spring(10.0))",
-     "zr_f", "zs", 1.0, np.inf),
 ]
 
 

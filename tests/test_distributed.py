@@ -1,0 +1,212 @@
+"""Sweeps on Dask: a real 2-worker LocalCluster (processes) and Dask's local schedulers.
+
+Every result is compared bit for bit with the in-process run; a worker is killed in the
+middle of a map; user errors must name the parameters of the failing chunk.
+"""
+
+import logging
+import os
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from halfcar_isd._dispatch import map_chunks
+from halfcar_isd.sweep import response_map
+from halfcar_isd.vehicle import paper_model
+
+distributed = pytest.importorskip("distributed")
+
+from halfcar_isd import distributed as hdist  # noqa: E402  (after the importorskip)
+
+KS = np.linspace(20e3, 100e3, 9)
+BS = np.linspace(20.0, 220.0, 13)
+MAP = dict(x=("k1", KS), y=("b", BS), fixed={"c": 1100.0}, chunk=18)   # 2 rows per task
+
+
+@pytest.fixture(scope="module")
+def client():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0", silence_logs=logging.ERROR) as cl, \
+            distributed.Client(cl) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return response_map(paper_model, **MAP)
+
+
+def same(a, b):
+    np.testing.assert_array_equal(a.peak, b.peak)
+    np.testing.assert_array_equal(a.omega_peak, b.omega_peak)
+    assert (a.x_name, a.y_name, a.fixed) == (b.x_name, b.y_name, b.fixed)
+
+
+def messages(record):
+    return [(w.category, str(w.message)) for w in record]
+
+
+# ---- builds used on the workers (module level: picklable) -------------------------------
+def dying_build(k1, b, c, flag):
+    """Kills its worker process once (the first broadcast call on a worker for row 6)."""
+    in_worker = True
+    try:
+        distributed.get_worker()
+    except ValueError:
+        in_worker = False
+    if in_worker and np.any(np.asarray(b) == BS[6]) and not os.path.exists(flag):
+        with open(flag, "w") as fh:
+            fh.write(str(os.getpid()))
+        os._exit(1)
+    return paper_model(k1=k1, b=b, c=c)
+
+
+def failing_build(k1, b, c):
+    """Scalar-only build (float() fails on arrays) that raises for b = BS[8] only."""
+    b = float(b)
+    if b == BS[8]:
+        raise ValueError(f"no model for b = {b:g} kg")
+    return paper_model(k1=float(k1), b=b, c=c)
+
+
+def broken_build(k1, b, c):
+    """Raises an error the broadcast fallback does not catch, for the block with BS[6]."""
+    if np.ndim(b) and np.any(np.asarray(b) == BS[6]):
+        raise RuntimeError("solver diverged")
+    return paper_model(k1=k1, b=b, c=c)
+
+
+def warning_build(k1, b, c):
+    if np.ndim(b):
+        warnings.warn(f"broadcast build for b = {np.ravel(b)[0]:g}", UserWarning, stacklevel=2)
+    return paper_model(k1=k1, b=b, c=c)
+
+
+# ---- identity ---------------------------------------------------------------------------
+def test_cluster_map_is_identical_to_in_process(client, reference):
+    m = response_map(paper_model, scheduler=client, progress=False, **MAP)
+    same(m, reference)
+    assert not m.peak.flags.writeable
+
+
+def test_address_string_and_cluster_object(client, reference):
+    same(response_map(paper_model, scheduler=client.scheduler.address, progress=False, **MAP),
+         reference)
+    same(response_map(paper_model, scheduler=client.cluster, progress=False, **MAP), reference)
+
+
+@pytest.mark.parametrize("name", ["threads", "processes", "synchronous"])
+def test_local_dask_schedulers_are_identical(name, reference):
+    same(response_map(paper_model, scheduler=name, **MAP), reference)
+
+
+def test_undamped_warnings_are_the_same_on_the_cluster(client):
+    kw = dict(x=("c", [0.0, 500.0, 1000.0]), y=("b", [20.0, 60.0, 100.0, 140.0]),
+              fixed={"k1": 22e3}, chunk=3)
+    with warnings.catch_warnings(record=True) as here:
+        warnings.simplefilter("always")
+        ref = response_map(paper_model, **kw)
+    with warnings.catch_warnings(record=True) as there:
+        warnings.simplefilter("always")
+        m = response_map(paper_model, scheduler=client, progress=False, **kw)
+    same(m, ref)
+    assert np.all(np.isinf(m.peak[:, 0]))
+    assert messages(there) == messages(here)
+    assert any("undamped mode" in msg for _, msg in messages(there))
+
+
+def test_worker_warnings_are_reissued_on_the_client(client):
+    with pytest.warns(UserWarning) as record:
+        response_map(warning_build, scheduler=client, progress=False, **MAP)
+    got = {str(w.message) for w in record}
+    assert got == {f"broadcast build for b = {b:g}" for b in BS[::2]}     # first of 2 rows
+
+
+def test_progress_line_names_the_scheduler(client, capsys):
+    response_map(paper_model, scheduler=client, progress=True, **MAP)
+    err = capsys.readouterr().err
+    assert f"response_map: 7 chunks on Dask scheduler {client.scheduler.address}" in err
+    assert "100.0%" in err
+
+
+# ---- the dispatch mechanism -------------------------------------------------------------
+def test_map_chunks_order_and_bounded_window(client):
+    pulled, seen = [0], []
+
+    def source():
+        for i in range(12):
+            pulled[0] += 1
+            yield -i
+
+    def on_result(i, r):
+        seen.append((i, r, pulled[0]))
+
+    map_chunks(abs, source(), client, on_result=on_result, total=12, progress=False)
+    assert sorted((i, r) for i, r, _ in seen) == [(i, i) for i in range(12)]
+    # never more than the window (2 x 2 threads) submitted beyond what was delivered
+    assert all(p - k <= 4 for k, (_, _, p) in enumerate(seen))
+    assert map_chunks(abs, [-3, 1, -2], client, progress=False) == [3, 1, 2]
+    assert map_chunks(abs, [-3, 1, -2], "threads") == [3, 1, 2]
+
+
+def test_scheduler_values_are_checked():
+    with pytest.raises(ValueError, match="scheduler 'thread' is not 'threads'"):
+        response_map(paper_model, scheduler="thread", **MAP)
+    with pytest.raises(TypeError, match="scheduler must be None"):
+        response_map(paper_model, scheduler=2, **MAP)
+    assert hdist.resolve_scheduler("scheduler.example.org:8786")[0] == "address"
+
+
+def test_missing_dask_is_a_clear_import_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask", None)        # import dask -> ImportError
+    with pytest.raises(ImportError, match=r'pip install "halfcar_isd\[dask\]"'):
+        response_map(paper_model, scheduler="threads", **MAP)
+
+
+def test_in_process_run_never_imports_dask():
+    code = ("import sys, numpy as np, halfcar_isd as hc\n"
+            "from halfcar_isd.sweep import response_map\n"
+            "response_map(hc.paper_model, x=('k1', [2e4, 4e4]), y=('b', [20.0, 50.0]))\n"
+            "assert not [m for m in sys.modules if m.split('.')[0] in "
+            "('dask', 'distributed')], 'dask imported'\n")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120,
+                   env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+
+
+# ---- faults -----------------------------------------------------------------------------
+@pytest.mark.parametrize("where", ["here", "cluster"])
+def test_user_error_names_the_failing_point(client, where):
+    scheduler = client if where == "cluster" else None
+    with pytest.raises(ValueError, match=r"no model for b = 153\.333 kg") as info:
+        response_map(failing_build, scheduler=scheduler, progress=False, **MAP)
+    notes = "\n".join(getattr(info.value, "__notes__", []))
+    assert "build raised at k1=20000, b=153.333, c=1100.0" in notes
+    assert "raised while computing chunk 5 of 7 (b=153.333 .. 170 (2 rows), k1=20000 " \
+           ".. 100000 (9 values), c=1100.0)" in notes
+    assert ("on the Dask cluster tcp://" in notes) == (where == "cluster")
+
+
+def test_user_error_in_a_broadcast_call_names_the_chunk(client):
+    with pytest.raises(RuntimeError, match="solver diverged") as info:
+        response_map(broken_build, scheduler=client, progress=False, **MAP)
+    notes = "\n".join(info.value.__notes__)
+    assert "response_map: raised while computing chunk 4 of 7 (b=120 .. 136.667 (2 rows)" in notes
+
+
+def test_error_on_a_local_dask_scheduler_names_the_chunk():
+    with pytest.raises(ValueError, match="no model") as info:
+        response_map(failing_build, scheduler="threads", **MAP)
+    assert "chunk 5 of 7 (b=153.333" in "\n".join(info.value.__notes__)
+
+
+def test_a_worker_killed_mid_map_is_recomputed(client, reference, tmp_path):
+    flag = tmp_path / "killed"
+    m = response_map(dying_build, scheduler=client, progress=False,
+                     **{**MAP, "fixed": {"c": 1100.0, "flag": str(flag)}})
+    assert flag.exists()                                  # a worker really died
+    np.testing.assert_array_equal(m.peak, reference.peak)
+    np.testing.assert_array_equal(m.omega_peak, reference.omega_peak)
+    client.wait_for_workers(2, timeout=60)                # the nanny restarted it

@@ -103,7 +103,7 @@ def _wk_append(A, B, C, D, E, row):
     return A2, B2, C2, D2, E2
 
 
-def _modal_variances(A, B, C, D, E, taus, q):
+def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
     r"""Variances (N, p) and an accepted mask (N, p) for one batch of state spaces.
 
     ``B, D, E`` hold the road columns only (front[, rear]); ``taus`` (N, nch) their
@@ -149,7 +149,7 @@ def _modal_variances(A, B, C, D, E, taus, q):
         var = q * var
         est = _EPS * (cond[:, None] * q * err + 10 * n * np.abs(var)) / np.abs(var)
     ok = (eligible & stable[:, None] & np.isfinite(var) & (var >= 0)
-          & (est <= MODAL_RTOL))
+          & (est <= rtol))
     return var, ok, est
 
 
@@ -203,6 +203,7 @@ def _rms_chunk(desc):
     build, params, fixed = desc["build"], desc["params"], desc["fixed"]
     road, speed, names, weighting = (desc["road"], desc["speed"], desc["outputs"],
                                      desc["weighting"])
+    rtol = desc.get("rtol", MODAL_RTOL)
     N = len(next(iter(params.values())))
     out = np.full((N, len(names)), np.nan)
     ok = np.zeros((N, len(names)), bool)
@@ -216,7 +217,7 @@ def _rms_chunk(desc):
         except (TypeError, ValueError, AttributeError, IndexError):
             mck = None
         if mck is not None and mck.shape == (N,):
-            _batched_values(mck, model, names, weighting, road, speed, out, ok)
+            _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol)
     bad = np.flatnonzero(~ok.all(axis=1))
     failures = []
     for i in bad:
@@ -226,7 +227,7 @@ def _rms_chunk(desc):
     return out, len(bad), failures
 
 
-def _batched_values(mck, model, names, weighting, road, speed, out, ok):
+def _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol):
     N = mck.size
     base = [nm for nm in names if nm != "body_acc_wk"]
     if any(nm not in mck.outputs for nm in base):
@@ -251,7 +252,7 @@ def _batched_values(mck, model, names, weighting, road, speed, out, ok):
             A, B, C, D, E = _wk_append(A, B, C, D, E, mck.outputs.index("body_acc"))
             sel.append(C.shape[1] - 1)
         var, good, _ = _modal_variances(A, B, C[:, sel], D[:, sel], E[:, sel],
-                                        taus[g.index], q)
+                                        taus[g.index], q, rtol)
         order = [base.index(nm) if nm != "body_acc_wk" else len(base) for nm in names]
         out[g.index] = np.sqrt(np.maximum(var[:, order], 0.0))
         ok[g.index] = good[:, order]
@@ -280,7 +281,8 @@ def _describe_chunk(desc):
 
 
 def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
-               weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms"):
+               weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms",
+               rtol=MODAL_RTOL, warn=True):
     r"""Exact RMS of some outputs for a batch of models given by parameter arrays.
 
     Parameters
@@ -310,6 +312,14 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         Passed to :func:`halfcar_isd._dispatch.map_chunks`.
     progress : bool, optional
         Progress bar (``None``: shown when predicted to take over 2 s).
+    label : str
+        Names the computation in progress and messages.
+    rtol : float
+        Accepted estimated relative error of a modal variance (default
+        :data:`MODAL_RTOL`); the optimisers screen populations with a looser value and
+        re-evaluate their optimum with the default.
+    warn : bool
+        Warn about points that could not be computed (NaN).
 
     Returns
     -------
@@ -351,7 +361,8 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
     chunks = [dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
                    fixed=fixed, road=road, speed=float(speed), outputs=outputs,
-                   weighting=weighting) for s in range(0, N, int(chunk))]
+                   weighting=weighting, rtol=float(rtol))
+              for s in range(0, N, int(chunk))]
     if progress is not False and len(chunks) > 1 and scheduler is None:
         bar = _Progress(label, progress)
         results = []
@@ -365,7 +376,7 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
     vals = np.concatenate([r[0] for r in results], axis=0) if results else \
         np.zeros((0, len(outputs)))
     fails = [(ci * int(chunk) + i, msg) for ci, r in enumerate(results) for i, msg in r[2]]
-    if fails:
+    if fails and warn:
         i, msg = fails[0]
         where = ", ".join(f"{k}={arrs[k][i]:g}" for k in arrs)
         warnings.warn(f"{label}: {len(fails)} of {N} points could not be computed exactly "

@@ -132,6 +132,8 @@ def _masses_block(plant, b_infs):
         add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
         add(f"zw{a.sfx}", eye[a.wheel], np.zeros(n))
         add(f"vw{a.sfx}", np.zeros(n), eye[a.wheel], dzr=MiBc[a.wheel])
+    for name, dof in plant.vel_outputs:                 # qdot = w + MiBc zr
+        add(name, np.zeros(n), eye[dof], dzr=MiBc[dof])
     states = [f"{q}_dot" for q in plant.dofs] + list(plant.dofs)
     sys = ct.ss(A, B, np.array(rows_C), np.array(rows_D), inputs=names, outputs=outs,
                 states=states, name="masses")
@@ -190,7 +192,8 @@ def interconnect_plant(plant, name=None):
     outlist = ([f"masses.{n}" for n, _ in plant.disp_outputs]
                + [f"masses.{n}" for n, _ in plant.acc_outputs]
                + [f"masses.x{a.sfx}" for a in plant.axles]
-               + [f"tire{a.sfx}.Ft" for a in plant.axles])
+               + [f"tire{a.sfx}.Ft" for a in plant.axles]
+               + [f"masses.{n}" for n, _ in plant.vel_outputs])
     sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,
                           outlist=outlist, inputs=inputs, outputs=list(plant.outputs),
                           name=name)

@@ -463,6 +463,8 @@ def assemble(plant):
         Cd[..., i, dof] = 1.0
     for i, (_, dof) in enumerate(plant.acc_outputs):
         Ca[..., nd + i, dof] = 1.0
+    for i, (_, dof) in enumerate(plant.vel_outputs):     # after defl and tire rows
+        Cv[..., nd + nacc + 2 * na + i, dof] = 1.0
     for j, (_, gen) in enumerate(plant.loads):
         Bk[..., :, na + j] = _pad(gen, n)
     for i, axle in enumerate(plant.axles):

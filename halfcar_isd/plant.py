@@ -70,6 +70,9 @@ class Plant:
         External load inputs and their generalized-force vectors (``F_s``, ``M_s``).
     disp_outputs, acc_outputs : tuple of (str, int)
         Outputs equal to a rigid coordinate or to its second derivative.
+    vel_outputs : tuple of (str, int)
+        Outputs equal to the first derivative of a rigid coordinate (listed last, after
+        the tire loads, so that the earlier outputs keep their positions).
     """
 
     dofs: tuple
@@ -78,6 +81,7 @@ class Plant:
     loads: tuple
     disp_outputs: tuple
     acc_outputs: tuple
+    vel_outputs: tuple = ()
 
     @property
     def n_rigid(self):
@@ -91,7 +95,8 @@ class Plant:
 
     @property
     def outputs(self):
-        """Output names: displacements, accelerations, deflections, dynamic tire loads."""
+        """Output names: displacements, accelerations, deflections, tire loads, velocities."""
         return (tuple(n for n, _ in self.disp_outputs) + tuple(n for n, _ in self.acc_outputs)
                 + tuple(f"defl{a.sfx}" for a in self.axles)
-                + tuple(f"tire{a.sfx}" for a in self.axles))
+                + tuple(f"tire{a.sfx}" for a in self.axles)
+                + tuple(n for n, _ in self.vel_outputs))

@@ -139,6 +139,8 @@ _P = np.polynomial.legendre.legvander(_GL_X, _NG - 1)          # P_k(x_i), (node
 _TO_LEG = (_P * _GL_W[:, None] * (2 * _K + 1) / 2).T           # values -> Legendre coefs
 _ZERO_NOISE = 1e3   # a Taylor coefficient below this many times its rounding noise is 0 ...
 _GRAY_NOISE = 1e6   # ... above this many times it is not; in between the call refuses
+_ZERO_RESIDUE = 10.0     # the same for the solver's remaining error (an error estimate,
+_GRAY_RESIDUE = 1e3      # not a perturbation, so smaller factors)
 _F_EPS = 1e-10      # f_eps relative to the slowest time scale
 _F_B = 1e8          # f_B relative to the fastest
 _CHUNK = 4096       # quadrature nodes per resolvent evaluation
@@ -419,23 +421,37 @@ class _LowFreq:
     X1: np.ndarray           # A^{-1} B
 
 
-def _solve(A, B):
+def _solve(A, B, with_error=False):
     r""":math:`A^{-1}B` with two steps of iterative refinement, the residual in extended
     precision (``np.longdouble``): forward error about :math:`\kappa(A)\epsilon_{ld}`
-    instead of :math:`\kappa(A)\epsilon` (stiff tires give :math:`\kappa \sim 10^6`)."""
+    instead of :math:`\kappa(A)\epsilon` (stiff tires give :math:`\kappa \sim 10^6`).
+
+    With ``with_error`` also the size of one more correction,
+    :math:`|A^{-1}(B - AX)|` entry by entry: the solver's remaining error. An entry that
+    is exactly zero (a velocity at DC) comes out as a rounding residue of about that
+    size, which no perturbation of the data reveals (the perturbed system has the same
+    exact zero)."""
     X = np.linalg.solve(A, B)
     Al, Bl = A.astype(np.longdouble), B.astype(np.longdouble)
     Xl = X.astype(np.longdouble)
     for _ in range(2):
         R = Bl - Al @ Xl
         Xl = Xl + np.linalg.solve(A, R.astype(float)).astype(np.longdouble)
-    return Xl.astype(float)
+    if not with_error:
+        return Xl.astype(float)
+    err = np.abs(np.linalg.solve(A, (Bl - Al @ Xl).astype(float)))
+    return Xl.astype(float), err
 
 
-def _classify(value, noise):
-    """Three-way decision per entry: 0 zero, 1 non-zero, -1 undecidable (gray zone)."""
+def _classify(value, noise, residue=0.0):
+    """Three-way decision per entry: 0 zero, 1 non-zero, -1 undecidable (gray zone).
+
+    ``noise``: the effect of rounding the data; ``residue``: the solver's remaining
+    error (an estimate of the error itself, hence the smaller factors)."""
     v = np.abs(value)
-    return np.where(v <= _ZERO_NOISE * noise, 0, np.where(v >= _GRAY_NOISE * noise, 1, -1))
+    zero = _ZERO_NOISE * noise + _ZERO_RESIDUE * residue
+    sure = _GRAY_NOISE * noise + _GRAY_RESIDUE * residue
+    return np.where(v <= zero, 0, np.where(v >= sure, 1, -1))
 
 
 def _taylor(A, B, C, D, E, taus, K):
@@ -443,21 +459,33 @@ def _taylor(A, B, C, D, E, taus, K):
 
     :math:`H(s) = D - \sum_{m \ge 0} C A^{-(m+1)} B s^m + sE` per channel, times
     :math:`e^{-s\tau_{ch}} = \sum_j (-\tau_{ch} s)^j / j!`, summed over the channels.
-    Returns ``(g0, c, X1)``: shapes (rows, channels), (K + 1, rows), :math:`A^{-1}B`.
+    Returns ``(g0, c, X1, g0_res, c_res)``: shapes (rows, channels), (K + 1, rows),
+    :math:`A^{-1}B`, and the solver residues of ``g0`` and ``c`` (:func:`_solve`;
+    the residue of :math:`A^{-m}B` is carried through the later solves).
     """
-    X, Xs = [], B
+    X, R, Xs, Rs = [], [], B, np.zeros_like(B)
     for _ in range(K + 1):
-        Xs = _solve(A, Xs) if A.shape[0] else Xs[:0]
+        if A.shape[0]:
+            Xs, own = _solve(A, Xs, with_error=True)
+            Rs = own + np.abs(np.linalg.solve(A, Rs))
+        else:
+            Xs, Rs = Xs[:0], Rs[:0]
         X.append(Xs)
+        R.append(Rs)
+    Ca = np.abs(C)
     g = [D - C @ X[0]] + [-C @ X[m] for m in range(1, K + 1)]
+    gr = [Ca @ R[m] for m in range(K + 1)]
     c = np.zeros((K + 1, C.shape[0]))
+    cr = np.zeros((K + 1, C.shape[0]))
     for k in range(K + 1):
         for ch, tau in enumerate(taus):
             for m in range(k + 1):
-                c[k] += g[m][:, ch] * (-tau) ** (k - m) / math.factorial(k - m)
+                f = (-tau) ** (k - m) / math.factorial(k - m)
+                c[k] += g[m][:, ch] * f
+                cr[k] += gr[m][:, ch] * abs(f)
             if k >= 1:
                 c[k] += E[:, ch] * (-tau) ** (k - 1) / math.factorial(k - 1)
-    return g[0], c, X[0]
+    return g[0], c, X[0], gr[0], cr
 
 
 def _low_frequency(prob, K, w):
@@ -469,8 +497,11 @@ def _low_frequency(prob, K, w):
     the coefficients are recomputed with every entry of ``A, B, C, D, E`` perturbed by a
     random relative :math:`\delta = 10^{-10}` (exact zeros stay zero), and
     :math:`\nu = |\Delta c|\,\epsilon/\delta` is the effect of rounding the data. A
-    coefficient is zero if :math:`|c| \le 10^3\nu`, non-zero if :math:`|c| \ge 10^6\nu`,
-    undecidable in between.
+    coefficient is zero if :math:`|c| \le 10^3\nu + 10\rho`, non-zero if
+    :math:`|c| \ge 10^6\nu + 10^3\rho`, undecidable in between, where :math:`\rho` is
+    the solver's remaining error (:func:`_solve`): an exactly zero coefficient (the DC
+    gain of a velocity) is computed as a residue of that size, which the perturbation
+    does not reveal.
 
     Row by row, the first clearly non-zero coefficient is :math:`c_{k_0}`; the search
     also stops at the first order with :math:`2k + 1 > w` (the integrand
@@ -481,19 +512,19 @@ def _low_frequency(prob, K, w):
     """
     A, B, C, D, E = prob.A, prob.B, prob.C, prob.D, prob.E
     names = prob.names
-    g0, c, X1 = _taylor(A, B, C, D, E, prob.taus, K)
+    g0, c, X1, g0_res, c_res = _taylor(A, B, C, D, E, prob.taus, K)
     rng = np.random.default_rng(20240611)        # local generator: thread-safe, repeatable
     delta = 1e-10
 
     def jiggle(M):
         return M * (1 + delta * rng.uniform(-1, 1, M.shape))
 
-    g0p, cp, _ = _taylor(*(jiggle(M) for M in (A, B, C, D, E)), prob.taus, K)
+    g0p, cp, *_ = _taylor(*(jiggle(M) for M in (A, B, C, D, E)), prob.taus, K)
     scale = _EPS / delta
-    g0_state = _classify(g0, np.abs(g0p - g0) * scale)
+    g0_state = _classify(g0, np.abs(g0p - g0) * scale, g0_res)
     g0 = np.where(g0_state == 0, 0.0, g0)
     noise = np.abs(cp - c) * scale
-    state = _classify(c, noise)
+    state = _classify(c, noise, c_res)
     nrow = C.shape[0]
     k0 = np.full(nrow, K + 1)
     ck = np.zeros(nrow)

@@ -18,11 +18,13 @@ outputs    ``zs``, ``theta``, ``zu_f``, ``zu_r``; ``body_acc`` (m/s^2),
            ``pitch_acc`` (rad/s^2); ``defl_f``, ``defl_r`` body point minus wheel
            displacement (m); ``tire_f``, ``tire_r`` dynamic tire load
            :math:`k_t (z_r - z_u) + c_t (\dot z_r - \dot z_u)` (N, compression
-           positive)
+           positive); ``body_vel`` :math:`\dot z_s` (m/s) and ``pitch_vel``
+           :math:`\dot\theta` (rad/s), absolute velocities (skyhook control
+           measures them)
 =========  =======================================================================
 
 A quarter car has inputs ``zr``, ``F_s``, ``Fa`` and outputs ``zs``, ``zu``,
-``body_acc``, ``defl``, ``tire``.
+``body_acc``, ``defl``, ``tire``, ``body_vel``.
 """
 
 from __future__ import annotations
@@ -239,6 +241,7 @@ class HalfCar(_Vehicle):
             loads=(("F_s", np.array([1.0, 0, 0, 0])), ("M_s", np.array([0, 1.0, 0, 0]))),
             disp_outputs=(("zs", 0), ("theta", 1), ("zu_f", 2), ("zu_r", 3)),
             acc_outputs=(("body_acc", 0), ("pitch_acc", 1)),
+            vel_outputs=(("body_vel", 0), ("pitch_vel", 1)),
         )
 
     def __repr__(self):
@@ -281,6 +284,7 @@ class QuarterCar(_Vehicle):
             axles=(Axle("", self.strut, np.array([1.0, 0.0]), 1, p.kt, p.ct),),
             loads=(("F_s", np.array([1.0, 0.0])),),
             disp_outputs=(("zs", 0), ("zu", 1)), acc_outputs=(("body_acc", 0),),
+            vel_outputs=(("body_vel", 0),),
         )
 
     def __repr__(self):

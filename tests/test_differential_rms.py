@@ -68,6 +68,7 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
+import pytest
 import scipy.linalg
 import scipy.special
 from hypothesis import HealthCheck, assume, given, note, settings
@@ -864,3 +865,18 @@ def test_stochastic_rms_stiff_tires(spec, road, speed):
        n2=log_uniform(0.05, 5.0, digits=3))
 def test_stochastic_rms_bands_near_zero(spec, road, speed, n1, n2):
     check_case(spec, road, speed, (n1, n2))
+
+
+@pytest.mark.parametrize("band", [None, (0.0, 1.0)])
+def test_velocity_dc_gain_is_an_exact_zero(band):
+    """Found by the harness: the DC gain of ``body_vel`` is exactly zero, but the solve
+    leaves a residue of 1e-35 that perturbing the data does not reveal (the perturbed
+    system has the same exact zero); it was classified non-zero and the RMS reported
+    inf. The solver's remaining error now enters the zero test."""
+    model = hc.QuarterCar(hc.QuarterCarParams(kt=30510.0, ct=0.0),
+                          hc.Spring(22000.0) | hc.Damper(27380.0) | hc.Spring(10.0))
+    road = hc.ISORoad(Gd0=1e-3, waviness=2)
+    got = hc.stochastic_rms(model, road, 1.0, band=band)
+    ref = reference_rms(model, road, 1.0, band)
+    assert ref.rel_err["body_vel"] < 1e-9
+    assert got["body_vel"] == pytest.approx(ref.rms["body_vel"], rel=RTOL)

@@ -10,7 +10,7 @@ import halfcar_isd as hc
 W = np.concatenate([[0.0], np.geomspace(0.05, 500.0, 120)])
 HALF_IN = ["zr_f", "zr_r", "F_s", "M_s", "Fa_f", "Fa_r"]
 HALF_OUT = ["zs", "theta", "zu_f", "zu_r", "body_acc", "pitch_acc", "defl_f", "defl_r",
-            "tire_f", "tire_r"]
+            "tire_f", "tire_r", "body_vel", "pitch_vel"]
 
 
 def paper_matrices(ms=700.0, js=1093.75, muf=50.0, mur=50.0, k1=22e3, k2=10e3, c=1100.0,
@@ -64,7 +64,7 @@ def test_signals_and_state_counts():
                                     "zs", "theta", "zu_f", "zu_r"]
     q = hc.quarter_car(hc.QuarterCarParams(ms=350, mu=50, kt=200e3), hc.paper_isd())
     assert q.input_labels == ["zr", "F_s", "Fa"]
-    assert q.output_labels == ["zs", "zu", "body_acc", "defl", "tire"]
+    assert q.output_labels == ["zs", "zu", "body_acc", "defl", "tire", "body_vel"]
     assert q.nstates == 6
     # python-control accepts it everywhere and keeps names through indexing
     sub = isd[["body_acc"], ["zr_f"]]
@@ -137,7 +137,7 @@ def test_broadcast_grid_equals_pointwise():
                 W[:20], inputs="F_s", outputs=["zs", "tire_r"])
             assert_frf_close(H[i, j], ref)
     A, _, _, D = hc.paper_model(k1=ks, b=220.0).matrices().state_matrices()
-    assert A.shape == (3, 12, 12) and D.shape == (3, 10, 6)
+    assert A.shape == (3, 12, 12) and D.shape == (3, 12, 6)
 
 
 @pytest.mark.parametrize("strut", [hc.paper_isd(),
@@ -223,3 +223,30 @@ def test_singular_impedance_at_zero_frequency_gives_the_limit():
     np.testing.assert_allclose(H0, near, rtol=1e-9)
     Kr_inv = np.linalg.inv(model.matrices().K[:4, :4])   # rigid block: the node decouples
     np.testing.assert_allclose(Zi0[:4, :4], Kr_inv, rtol=1e-9, atol=1e-12 * np.abs(Kr_inv).max())
+
+
+@pytest.mark.parametrize("model", [
+    hc.paper_model("isd", ct_f=300.0, ct_r=150.0),
+    hc.QuarterCar(hc.QuarterCarParams(ct=400.0), hc.paper_isd()),
+], ids=["half", "quarter"])
+def test_velocity_outputs_are_derivatives(model):
+    """``body_vel`` is j w times ``zs`` and ``body_acc`` is j w times ``body_vel``, on
+    both assembly paths, from every input (road inputs with tire damping included)."""
+    w = np.array([0.3, 2.0, 9.0, 40.0])
+    pairs = [("zs", "body_vel"), ("body_vel", "body_acc")]
+    if "theta" in model.outputs:
+        pairs += [("theta", "pitch_vel"), ("pitch_vel", "pitch_acc")]
+    sys = model.system()
+    E = model.rate_feedthrough()
+    mck = model.matrices()
+    for u in model.inputs:
+        j = model.inputs.index(u)
+        for lo, hi in pairs:
+            a, b = model.outputs.index(lo), model.outputs.index(hi)
+            H = np.asarray(ct.frequency_response(sys, w).complex)[:, j, :]
+            H = H + 1j * w * E[:, j, None]                # the road-velocity feedthrough
+            np.testing.assert_allclose(H[b], 1j * w * H[a], rtol=1e-9,
+                                       atol=1e-12 * np.abs(H[b]).max())
+            G = mck.frf(w, u, [lo, hi])[:, :, 0]
+            np.testing.assert_allclose(G[:, 1], 1j * w * G[:, 0], rtol=1e-10,
+                                       atol=1e-13 * np.abs(G[:, 1]).max())

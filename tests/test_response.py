@@ -21,7 +21,7 @@ def test_returns_python_control_response_with_names(isd):
     assert isinstance(resp, ct.TimeResponseData)
     assert resp.output_labels == list(isd.system().output_labels)
     assert resp.input_labels[:2] == ["zr_f", "zr_r"]
-    assert resp.outputs.shape == (10, resp.time.size)
+    assert resp.outputs.shape == (12, resp.time.size)
     np.testing.assert_allclose(np.diff(resp.time), default_dt(isd), rtol=1e-9)
     out = resp.plot()
     assert out is not None
@@ -138,7 +138,7 @@ def test_memory_budget_refuses_before_allocating():
     dt = default_dt(stiff)
     assert dt <= 1e-5
     with pytest.raises(ValueError, match=r"road_response would need about .* GiB \(\d+ "
-                                         r"samples of dt = .* s x \(6 inputs \+ 10 outputs "
+                                         r"samples of dt = .* s x \(6 inputs \+ 12 outputs "
                                          r"\+ 12 states \+ time\) x 8 bytes\), more than "
                                          r"max_memory = 2.14748e\+09 bytes \(2 GiB\): use a "
                                          r"shorter duration"):

@@ -1,19 +1,30 @@
 """The ``halfcar-isd`` command (also ``python -m halfcar_isd``).
 
-``halfcar-isd reproduce [--out DIR]`` reproduces the source paper on default settings:
-modal summary of the paper's vehicle, FRF summary, and the paper's figures and tables
-where available. ``halfcar-isd modes`` prints the modes of the ISD and conventional cars.
+Subcommands, each a thin layer over the public API (no second implementation):
 
-The output folder is checked (created if missing, writable) before anything is
-computed; the files are written to temporary names and renamed into place only once
-all are complete, so a failed or interrupted rerun leaves earlier results intact.
+* ``reproduce`` -- the whole paper into one folder with a report
+  (:mod:`halfcar_isd.report`);
+* ``modes`` -- natural frequencies, damping ratios and mode shapes
+  (:func:`~halfcar_isd.modes.modes`, :func:`~halfcar_isd.plot.plot_modes`);
+* ``frf`` -- FRF magnitudes of named layouts (``control.frequency_response``,
+  :func:`~halfcar_isd.plot.plot_frf`);
+* ``map`` -- an FRF-peak response map over two parameters
+  (:func:`~halfcar_isd.sweep.response_map`);
+* ``road`` -- RMS on a random road, simulated and exact
+  (:func:`~halfcar_isd.compare.compare`).
+
+The car comes from ``--params FILE`` (TOML, :mod:`halfcar_isd.paramfile`; default the
+shipped ``paper.toml``, Table 1). Output files are written atomically: to temporary
+names, renamed into place only once all are complete, so a failed or interrupted rerun
+leaves earlier results intact; the folders are checked before anything is computed.
 Errors are reported in one line on stderr with exit status 2 (``--debug``: the full
-traceback).
+traceback); no subcommand prints the help and exits with status 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import pathlib
 import signal
 import sys
 import threading
@@ -21,30 +32,9 @@ import traceback
 
 import numpy as np
 
-from .atomic import AtomicBatch, check_writable_dir, write_text_atomic
+from .atomic import AtomicBatch, check_writable_dir
 
 __all__ = ["main"]
-
-
-def _print_modes(out):
-    from .modes import modes
-    from .vehicle import paper_model
-
-    for suspension in ("isd", "conventional"):
-        print(f"\nModes of paper_model({suspension!r}):", file=out)
-        print(modes(paper_model(suspension)), file=out)
-
-
-def _frf_summary(out):
-    from .vehicle import paper_model
-
-    w = np.linspace(0.0, 50.0, 5001)
-    print("\nBody displacement receptance |[Z(w)^-1]_00| (F_s -> zs), 0-50 rad/s:", file=out)
-    for suspension in ("isd", "conventional"):
-        H = np.abs(paper_model(suspension).matrices().frf(w, "F_s", "zs")[:, 0, 0])
-        i = int(np.argmax(H))
-        print(f"  {suspension:>12}: peak {H[i]:.4e} m/N at {w[i]:.2f} rad/s "
-              f"(static {H[0]:.4e} m/N; 0.01 rad/s grid)", file=out)
 
 
 class CommandError(Exception):
@@ -55,26 +45,157 @@ class _Terminated(BaseException):
     """SIGTERM, raised as an exception so that temporary files are removed."""
 
 
-#: the files ``reproduce`` writes
-ARTEFACTS = ("figure2_map1.csv", "figure2_map2.csv", "figure2.png", "figure2_log_contour.png",
-             "table2.md", "figure3.png")
+def __getattr__(name):            # ARTEFACTS lives with the report
+    if name == "ARTEFACTS":
+        from .report import ARTEFACTS
+
+        return ARTEFACTS
+    raise AttributeError(name)
 
 
-def _output_folder(out_dir):
+# -- shared helpers ----------------------------------------------------------------------------
+def _output_folder(out_dir, names=None):
     """The output folder, created and proved writable before anything is computed."""
+    from .report import ARTEFACTS
+
     try:
         folder = check_writable_dir(out_dir)
     except (OSError, ValueError) as err:
         raise CommandError(f"--out {str(out_dir)!r}: {err}") from err
-    for name in ARTEFACTS:
+    for name in ARTEFACTS if names is None else names:
         if (folder / name).is_dir():
             raise CommandError(f"--out {str(out_dir)!r}: {folder / name} is a folder; the "
                                f"command writes a file of that name")
     return folder
 
 
-def reproduce(out_dir, stream=None):
-    """Run the paper reproduction and write its artefacts into ``out_dir``.
+def _output_file(option, path):
+    """``path`` checked as a file the command can write (its folder created if missing)."""
+    if path is None:
+        return None
+    target = pathlib.Path(path)
+    if str(path).strip() == "":
+        raise CommandError(f"{option}: the file name is empty")
+    if target.is_dir():
+        raise CommandError(f"{option} {str(path)!r}: is a folder, not a file name")
+    try:
+        check_writable_dir(target.parent if str(target.parent) else ".")
+    except (OSError, ValueError) as err:
+        raise CommandError(f"{option} {str(path)!r}: {err}") from err
+    return target
+
+
+def _write(batch, target, writer):
+    """``writer(path)`` into the batch's temporary file for ``target``."""
+    try:
+        writer(batch.path(target))
+    except OSError as err:
+        raise CommandError(f"cannot write {target}: {err.strerror or err}") from err
+
+
+def _commit(batch_files, stream):
+    """Write ``{target: writer}`` together (all or none)."""
+    if not batch_files:
+        return
+    batch = AtomicBatch()
+    try:
+        with batch:
+            for target, writer in batch_files.items():
+                _write(batch, target, writer)
+    except OSError as err:
+        raise CommandError(f"cannot move the new files into place: "
+                           f"{err.strerror or err}") from err
+    for target in batch_files:
+        print(f"wrote {target}", file=stream)
+
+
+def _setup(path):
+    from .paramfile import ParamFileError, load_params, paper_setup
+
+    if path is None:
+        return paper_setup()
+    try:
+        return load_params(path)
+    except ParamFileError as err:
+        raise CommandError(f"--params: {err}") from err
+
+
+def _models(setup, layouts):
+    out = {}
+    for name in layouts:
+        try:
+            out[name] = setup.layout_model(name)
+        except (TypeError, ValueError) as err:
+            raise CommandError(f"--layout {name}: {err}") from err
+    return out
+
+
+def _check_signal(option, name, pool):
+    if name not in pool:
+        raise CommandError(f"{option} {name!r}: unknown signal; available: {', '.join(pool)}")
+
+
+def _road(spec):
+    """Road from a command-line spec: ``iso:B``, ``iso:Gd0=6.4e-5``, ``white:STD[:DT]``."""
+    from .road import ISORoad, WhiteNoiseRoad
+
+    text = str(spec).strip()
+    kind, _, rest = text.partition(":")
+    try:
+        if kind == "iso" and rest:
+            if rest.startswith("Gd0="):
+                return ISORoad(Gd0=float(rest[4:]))
+            return ISORoad(rest)
+        if kind == "white" and rest:
+            parts = rest.split(":")
+            if len(parts) > 2:
+                raise ValueError("expected white:STD or white:STD:DT")
+            std = float(parts[0])
+            dt = float(parts[1]) if len(parts) == 2 else 0.01
+            return WhiteNoiseRoad(std, dt)
+    except (TypeError, ValueError) as err:
+        raise CommandError(f"--road {text!r}: {err}") from err
+    raise CommandError(f"--road {text!r}: expected iso:CLASS (A-H), iso:Gd0=VALUE (m^3), "
+                       f"white:STD (m) or white:STD:DT (m, s)")
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg")             # files only; the CLI never opens a window
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _savefig(fig, dpi=120):
+    plt = _mpl()
+
+    def writer(path):
+        try:
+            fig.savefig(path, dpi=dpi)
+        finally:
+            plt.close(fig)
+
+    return writer
+
+
+def _csv_writer(rows):
+    import csv
+
+    def writer(path):
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+    return writer
+
+
+# -- reproduce ---------------------------------------------------------------------------------
+def reproduce(out_dir, stream=None, *, params=None, roads=None, conventional="both", grid=101,
+              quiet=False, progress=None):
+    """Run the paper reproduction and write its report and artefacts into ``out_dir``.
 
     The folder is created if missing and checked to be writable before anything is
     computed. Every artefact goes to a temporary file beside its target; the targets are
@@ -86,97 +207,412 @@ def reproduce(out_dir, stream=None):
     CommandError
         The output folder is unusable, or an artefact could not be written.
     """
+    from . import report
+
     stream = sys.stdout if stream is None else stream
     out_dir = _output_folder(out_dir)
-    print("halfcar_isd: reproducing 'Use of the inerter device in automotive suspensions: "
-          "parametric study'", file=stream)
-    _print_modes(stream)
-    _frf_summary(stream)
+    setup = _setup(params)
+    if not (isinstance(grid, int) and grid >= 2):
+        raise CommandError(f"--grid {grid!r}: must be an integer >= 2 (points per map axis)")
+
+    def log(line):
+        if not quiet:
+            print(line, file=stream, flush=True)
+
+    log("halfcar_isd: reproducing 'Use of the inerter device in automotive suspensions: "
+        "parametric study'")
+    try:
+        rep = report.run(setup, roads=roads, conventional=conventional, grid=grid,
+                         progress=progress, log=log)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
     batch = AtomicBatch()
     try:
         with batch:
-            _figure2(out_dir, stream, batch)
-            _table2_and_figure3(out_dir, stream, batch)
+            report.write(rep, out_dir, batch, writer=_write)
     except CommandError as err:
         raise CommandError(f"{err}; the files already in {out_dir} were left as they "
                            f"were") from err
     except OSError as err:          # renaming the complete files into place
         raise CommandError(f"cannot move the new files into {out_dir}: "
                            f"{err.strerror or err}") from err
-    print(f"\nWrote the artefacts to {out_dir}/", file=stream)
+    if not quiet:
+        print("\nTable 2 (ours beside the paper's):\n", file=stream)
+        print(rep.table.to_markdown(), file=stream)
+        for c in rep.claims:
+            print(f"- {c.verdict}: {c.statement}", file=stream)
+        print(f"\nWrote the report and artefacts to {out_dir}/ (open "
+              f"{out_dir / 'report.html'})", file=stream)
     return 0
 
 
-def _write(batch, target, writer):
-    """``writer(path)`` into the batch's temporary file for ``target``."""
+# -- modes -------------------------------------------------------------------------------------
+def _cmd_modes(args, out):
+    from .modes import modes
+    from .plot import plot_modes
+
+    setup = _setup(args.params)
+    csv_path = _output_file("--csv", args.csv)
+    plot_path = _output_file("--plot", args.plot)
+    models = _models(setup, args.layout)
+    rows, files = [], {}
+    for name, mdl in models.items():
+        md = modes(mdl)
+        print(f"\nModes of {name} ({setup.source}):", file=out)
+        print(md, file=out)
+        for i, (f, z, d) in enumerate(zip(md.frequency, md.damping, md.dominant(),
+                                          strict=True)):
+            rows.append({"layout": name, "mode": i + 1, "frequency_hz": float(f),
+                         "damping_ratio": float(z), "dominant": d})
+        if plot_path is not None and name == args.layout[0]:
+            fig, _ = plot_modes(mdl, md)
+            fig.suptitle(f"Mode shapes: {name}")
+            files[plot_path] = _savefig(fig)
+    if csv_path is not None:
+        files[csv_path] = _csv_writer(rows)
+    _commit(files, out)
+    return 0
+
+
+# -- frf ---------------------------------------------------------------------------------------
+def _cmd_frf(args, out):
+    import control as ct
+
+    from .plot import plot_frf
+
+    setup = _setup(args.params)
+    csv_path = _output_file("--csv", args.csv)
+    plot_path = _output_file("--plot", args.plot)
+    if not (0 < args.omega_min < args.omega_max) or not np.isfinite(args.omega_max):
+        raise CommandError(f"--omega-min {args.omega_min:g}, --omega-max {args.omega_max:g}: "
+                           f"need 0 < omega-min < omega-max (rad/s)")
+    if args.points < 2:
+        raise CommandError(f"--points {args.points}: need at least 2 frequencies")
+    models = _models(setup, args.layout)
+    w = np.geomspace(args.omega_min, args.omega_max, args.points)
+    rows = [{"omega_rad_s": float(x), "f_hz": float(x / (2 * np.pi))} for x in w]
+    unit = "Hz" if args.hz else "rad/s"
+    for name, mdl in models.items():
+        sys_ = mdl.system()
+        ins, outs = list(sys_.input_labels), list(sys_.output_labels)
+        _check_signal("--input", args.input, ins)
+        for o in args.output:
+            _check_signal("--output", o, outs)
+        fr = ct.frequency_response(sys_[list(args.output), [args.input]], w, squeeze=False)
+        for k, o in enumerate(args.output):
+            mag = fr.magnitude[k, 0]
+            i = int(np.argmax(mag))
+            f = fr.omega[i] / (2 * np.pi) if args.hz else fr.omega[i]
+            print(f"{name:>20}: |{o}/{args.input}| max {mag[i]:.5g} at {f:.4g} {unit} "
+                  f"(grid of {args.points} points)", file=out)
+            for r, m, ph in zip(rows, mag, fr.phase[k, 0], strict=True):
+                r[f"{name}:{o}:magnitude"] = float(m)
+                r[f"{name}:{o}:phase_rad"] = float(ph)
+    files = {}
+    if plot_path is not None:
+        fig, _ = plot_frf(list(models.values()), input=args.input, outputs=list(args.output),
+                          omega=w, Hz=args.hz, labels=list(models))
+        fig.suptitle(f"FRF magnitudes from {args.input} ({setup.source})")
+        files[plot_path] = _savefig(fig)
+    if csv_path is not None:
+        files[csv_path] = _csv_writer(rows)
+    _commit(files, out)
+    return 0
+
+
+# -- map ---------------------------------------------------------------------------------------
+def _axis_spec(option, text):
+    name, eq, rng = str(text).partition("=")
+    parts = rng.split(":")
+    if not eq or not name.strip() or len(parts) != 3:
+        raise CommandError(f"{option} {text!r}: expected NAME=START:STOP:COUNT, e.g. "
+                           f"k1=20e3:100e3:41 (SI units)")
     try:
-        writer(batch.path(target))
-    except OSError as err:
-        raise CommandError(f"cannot write {target}: {err.strerror or err}") from err
+        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise CommandError(f"{option} {text!r}: START and STOP must be numbers and COUNT an "
+                           f"integer") from None
+    if count < 1 or not (np.isfinite(start) and np.isfinite(stop)):
+        raise CommandError(f"{option} {text!r}: COUNT must be >= 1 and the ends finite")
+    return name.strip(), np.linspace(start, stop, count)
 
 
-def _figure2(out_dir, out, batch, n=101):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .paper_fig2 import paper_figure2, paper_figure2_maps
-
-    maps = paper_figure2_maps(n=n)
-    for i, m in enumerate(maps, start=1):
-        _write(batch, out_dir / f"figure2_map{i}.csv", m.to_csv)
-        j, k = np.unravel_index(np.argmin(m.peak), m.peak.shape)
-        print(f"\nFig. 2 map {i} ({m.x_name} x {m.y_name}, {n}x{n}, exact peaks over "
-              f"0-50 rad/s): peak {m.peak.min():.4g} .. {m.peak.max():.4g} m/N; "
-              f"minimum at {m.x_name} = {m.x[k]:.4g}, {m.y_name} = {m.y[j]:.4g}", file=out)
-    for kind in ("surface", "contour"):
-        fig = paper_figure2(maps=maps, kind=kind, log=kind == "contour")
-        name = "figure2.png" if kind == "surface" else "figure2_log_contour.png"
+def _fixed_spec(items):
+    fixed = {}
+    for text in items or ():
+        name, eq, value = str(text).partition("=")
         try:
-            _write(batch, out_dir / name, lambda p, fig=fig: fig.savefig(p, dpi=120))
-        finally:
-            plt.close(fig)
-        print(f"Fig. 2 ({kind}) -> {out_dir / name}", file=out)
+            if not eq or not name.strip():
+                raise ValueError
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            raise CommandError(f"--fixed {text!r}: expected NAME=VALUE, e.g. c=1100 "
+                               f"(SI units)") from None
+    return fixed
 
 
-def _table2_and_figure3(out_dir, out, batch):
-    import matplotlib
+def _cmd_map(args, out):
+    from .sweep import response_map
 
-    matplotlib.use("Agg")  # files only; the CLI never opens a window
-    import matplotlib.pyplot as plt
+    setup = _setup(args.params)
+    csv_path = _output_file("--csv", args.csv)
+    plot_path = _output_file("--plot", args.plot)
+    x, y = _axis_spec("--x", args.x), _axis_spec("--y", args.y)
+    fixed = _fixed_spec(args.fixed)
+    build = setup.builder(args.layout)
+    probe = _models(setup, [args.layout])[args.layout]
+    _check_signal("--input", args.input, list(probe.inputs))
+    _check_signal("--output", args.output, list(probe.outputs))
+    kw = {}
+    if args.scheduler is not None:
+        import inspect
 
-    from .paper_fig3 import paper_figure3, paper_table2
-
-    table = paper_table2()
-    _write(batch, out_dir / "table2.md",
-           lambda p: write_text_atomic(p, table.to_markdown() + "\n"))
-    print("\nTable 2 (ours beside the paper's; the paper's road and conventional suspension "
-          "are unspecified, see docs/road_responses.rst):\n", file=out)
-    print(table.to_markdown(), file=out)
-    fig = paper_figure3()
+        if "scheduler" not in inspect.signature(response_map).parameters:
+            raise CommandError("--scheduler: this installation's response_map() has no "
+                               "scheduler= (distributed maps are not available)")
+        kw["scheduler"] = args.scheduler
     try:
-        _write(batch, out_dir / "figure3.png", lambda p: fig.savefig(p, dpi=120))
-    finally:
-        plt.close(fig)
-    print(f"Fig. 3 -> {out_dir / 'figure3.png'}", file=out)
+        m = response_map(build, x=x, y=y, fixed=fixed, input=args.input, output=args.output,
+                         omega_max=args.omega_max, omega_min=args.omega_min,
+                         progress=None if not args.quiet else False, **kw)
+    except (TypeError, ValueError) as err:
+        raise CommandError(f"map: {err}") from err
+    best = m.argmin()
+    fin = m.peak[np.isfinite(m.peak)]
+    scale = 1 / (2 * np.pi) if args.hz else 1.0
+    unit = "Hz" if args.hz else "rad/s"
+    print(f"{m.shape[0]} x {m.shape[1]} map of the peak |{args.output}/{args.input}| over "
+          f"{args.omega_min:g}-{args.omega_max:g} rad/s ({args.layout}, {setup.source}): "
+          f"{fin.min():.5g} .. {fin.max():.5g}; minimum {best['peak']:.5g} at "
+          f"{m.x_name} = {best[m.x_name]:g}, {m.y_name} = {best[m.y_name]:g} "
+          f"({best['omega_peak'] * scale:.4g} {unit})", file=out)
+    files = {}
+    if csv_path is not None:
+        files[csv_path] = m.to_csv
+    if plot_path is not None:
+        plt = _mpl()
+        fig = plt.figure(figsize=(7.5, 5.5))
+        ax = fig.add_subplot(111, projection="3d" if args.kind == "surface" else None)
+        m.plot(kind=args.kind, ax=ax, log=args.log,
+               title=f"peak |{args.output}/{args.input}|, {args.layout} layout")
+        files[plot_path] = _savefig(fig)
+    _commit(files, out)
+    return 0
+
+
+# -- road --------------------------------------------------------------------------------------
+_SPEED_UNITS = {"km/h": 1 / 3.6, "m/s": 1.0, "mph": 0.44704}
+
+
+def _cmd_road(args, out):
+    from .compare import compare
+    from .paper_fig3 import paper_figure3, road_words
+
+    setup = _setup(args.params)
+    table_path = _output_file("--table", args.table)
+    plot_path = _output_file("--plot", args.plot)
+    road = _road(args.road)
+    if not (np.isfinite(args.speed) and args.speed > 0):
+        raise CommandError(f"--speed {args.speed:g}: must be > 0 {args.unit}")
+    if not (np.isfinite(args.duration) and args.duration > 0):
+        raise CommandError(f"--duration {args.duration:g}: must be > 0 s")
+    if not (0 <= args.skip < args.duration):
+        raise CommandError(f"--skip {args.skip:g}: must be >= 0 s and below --duration")
+    speed = args.speed * _SPEED_UNITS[args.unit]
+    models = _models(setup, args.layout)
+    try:
+        table = compare(models, road, speed, duration=args.duration, seed=args.seed,
+                        skip=args.skip, exact=args.exact, simulate=True)
+    except (TypeError, ValueError) as err:
+        raise CommandError(f"road: {err}") from err
+    print(f"RMS on a {road_words(road)} at {args.speed:g} {args.unit} ({speed:.4g} m/s), "
+          f"{args.duration:g} s simulated (seed {args.seed}, first {args.skip:g} s "
+          f"skipped); % change vs {table.baseline}:\n", file=out)
+    print(table.to_markdown(), file=out)
+    files = {}
+    if table_path is not None:
+        files[table_path] = table.to_csv
+    if plot_path is not None:
+        names = list(models)
+        if len(names) == 2 and names[0] == "isd" and names[1] in ("conventional",
+                                                                  "conventional_rigid"):
+            fig = paper_figure3(road, conventional=names[1], speed=speed,
+                                duration=args.duration, seed=args.seed, skip=args.skip,
+                                models={"ISD": models["isd"], names[1]: models[names[1]]},
+                                detail=True)
+        else:
+            fig = _traces(models, road, speed, args)
+        files[plot_path] = _savefig(fig)
+    _commit(files, out)
+    return 0
+
+
+def _traces(models, road, speed, args):
+    from .response import road_response
+
+    plt = _mpl()
+    outs = ("body_acc", "pitch_acc", "defl_f", "tire_f")
+    fig, axes = plt.subplots(len(outs), 1, figsize=(8, 9), sharex=True, layout="constrained")
+    for name, mdl in models.items():
+        resp = road_response(mdl, road, speed, args.duration, seed=args.seed, warn=False)
+        labels = list(resp.output_labels)
+        keep = resp.time >= args.skip
+        for ax, o in zip(axes, outs, strict=True):
+            ax.plot(resp.time[keep], resp.outputs[labels.index(o)][keep], lw=0.8, label=name)
+            ax.set_ylabel(o)
+    for ax in axes:
+        ax.legend(fontsize="small")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    return fig
+
+
+# -- the parser --------------------------------------------------------------------------------
+_LAYOUT_HELP = ("layout(s): 'file' = the struts as written in --params; 'isd' = "
+                "k1 | ((k2 | c) + b); 'conventional' = k1 | c (same static stiffness); "
+                "'conventional_rigid' = (k1 + k2) | c; the named layouts take their values "
+                "from the --params file's [front]/[rear] layouts")
+_LAYOUTS = ("file", "isd", "conventional", "conventional_rigid")
 
 
 def _parser():
+    from . import __version__
+
     parser = argparse.ArgumentParser(
         prog="halfcar-isd",
-        description="Inerter-spring-damper half-car toolbox: reproduce the source paper "
-                    "(Fig. 2 maps, Table 2, Fig. 3) or print the vehicles' modes.")
+        description="Inerter-spring-damper half-car toolbox on python-control: reproduce "
+                    "the source paper with a report, or compute modes, FRFs, response maps "
+                    "and road responses of a car described by a TOML parameter file. SI "
+                    "units throughout (N/m, N s/m, kg, m, rad, s).",
+        epilog="Run 'halfcar-isd COMMAND --help' for the options of a command.")
+    parser.add_argument("--version", action="version",
+                        version=f"halfcar-isd {__version__} (halfcar_isd {__version__})")
     debug = dict(action="store_true", help="on an error, show the full traceback")
     parser.add_argument("--debug", default=False, **debug)
-    sub = parser.add_subparsers(dest="command")
-    rep = sub.add_parser("reproduce", help="reproduce the paper (default)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    def add(name, help, description):
+        p = sub.add_parser(name, help=help, description=description)
+        # SUPPRESS: a subcommand's default must not undo ``halfcar-isd --debug reproduce``
+        p.add_argument("--debug", default=argparse.SUPPRESS, **debug)
+        return p
+
+    def params(p):
+        p.add_argument("--params", metavar="FILE", default=None,
+                       help="car parameter file (TOML: [vehicle], [front], [rear]); default "
+                            "the shipped paper.toml (Table 1 of the paper)")
+
+    rep = add("reproduce", "reproduce the paper into one folder with a report",
+              "Reproduce 'Use of the inerter device in automotive suspensions: parametric "
+              "study': modes, FRFs with invariant points, both Fig. 2 response maps with the "
+              "paper's claims checked, Table 2 beside the paper's values, Fig. 3. Writes "
+              "report.md, a self-contained report.html, figures, CSV tables and "
+              "manifest.json (SHA-256 of every file, versions, options). Can be rerun into "
+              "the same folder: the files are replaced only once all are complete.")
     rep.add_argument("--out", default="results",
                      help="output folder, created if missing (default: results)")
-    # SUPPRESS: a subcommand's default must not undo ``halfcar-isd --debug reproduce``
-    rep.add_argument("--debug", default=argparse.SUPPRESS, **debug)
-    modes = sub.add_parser("modes", help="print the modes of the paper's vehicles")
-    modes.add_argument("--debug", default=argparse.SUPPRESS, **debug)
+    params(rep)
+    rep.add_argument("--road", nargs="+", metavar="ROAD", default=None,
+                     help="road(s) of Table 2 and Fig. 3 (the first): iso:CLASS (ISO 8608, "
+                          "A-H), iso:Gd0=VALUE (m^3), white:STD[:DT] (white-noise road "
+                          "displacement, std in m, sample time in s, default 0.01 s); "
+                          "default: white:0.01:0.01 white:0.01:0.001 iso:B iso:C")
+    rep.add_argument("--conventional", choices=("same-static", "rigid-inerter", "both"),
+                     default="both",
+                     help="the paper's unspecified conventional suspension: same-static = "
+                          "k1 | c, rigid-inerter = (k1 + k2) | c, both (default)")
+    rep.add_argument("--grid", type=int, default=101, metavar="N",
+                     help="grid points per axis of the Fig. 2 maps (default 101)")
+    rep.add_argument("--quiet", action="store_true",
+                     help="print nothing but errors")
+
+    md = add("modes", "natural frequencies, damping ratios and mode shapes",
+             "Modes of the car from the quadratic eigenproblem of M, C, K: natural "
+             "frequency (Hz), damping ratio and dominant coordinate of each mode.")
+    params(md)
+    md.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
+                    help=_LAYOUT_HELP + " (default: isd conventional)")
+    md.add_argument("--csv", metavar="FILE", help="write the modes table as CSV")
+    md.add_argument("--plot", metavar="FILE",
+                    help="draw the mode shapes of the first layout (PNG, PDF, SVG)")
+
+    fr = add("frf", "FRF magnitudes of one or more layouts",
+             "Frequency-response magnitudes |output/input| of the car with one or more "
+             "layouts (python-control frequency_response), on a logarithmic grid.")
+    params(fr)
+    fr.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
+                    help=_LAYOUT_HELP + " (default: isd conventional)")
+    fr.add_argument("--input", default="zr_f",
+                    help="input signal: zr_f, zr_r (road, m), F_s (N), M_s (N m), Fa_f, Fa_r "
+                         "(actuators, N); default zr_f")
+    fr.add_argument("--output", nargs="+", default=["body_acc"],
+                    help="output signal(s): zs (m), theta (rad), zu_f, zu_r (m), body_acc "
+                         "(m/s^2), pitch_acc (rad/s^2), defl_f, defl_r (m), tire_f, tire_r "
+                         "(N), body_vel (m/s), pitch_vel (rad/s); default body_acc")
+    fr.add_argument("--omega-min", type=float, default=0.1, help="lowest frequency, rad/s "
+                                                                 "(default 0.1)")
+    fr.add_argument("--omega-max", type=float, default=300.0, help="highest frequency, rad/s "
+                                                                   "(default 300)")
+    fr.add_argument("--points", type=int, default=400, help="frequencies (default 400)")
+    fr.add_argument("--hz", action="store_true", help="report and plot frequencies in Hz "
+                                                      "(the grid is still given in rad/s)")
+    fr.add_argument("--plot", metavar="FILE", help="write the Bode magnitude plot")
+    fr.add_argument("--csv", metavar="FILE",
+                    help="write magnitude (output units per input unit) and phase (rad)")
+
+    mp = add("map", "FRF-peak response map over two parameters",
+             "Exact peak of |output/input| over [omega-min, omega-max] for every point of a "
+             "grid of two parameters (the paper's Fig. 2 with the defaults --x "
+             "k1=20e3:100e3:41 --y b=20:220:41 --fixed c=1100).")
+    params(mp)
+    mp.add_argument("--layout", choices=_LAYOUTS[1:], default="isd",
+                    help="layout whose values are swept (default isd); " + _LAYOUT_HELP)
+    mp.add_argument("--x", default="k1=20e3:100e3:41", metavar="NAME=START:STOP:COUNT",
+                    help="first parameter and its linear grid, SI units (a strut value k1, "
+                         "k2 (N/m), c (N s/m), b (kg), or a vehicle field ms, js, ...); "
+                         "default k1=20e3:100e3:41")
+    mp.add_argument("--y", default="b=20:220:41", metavar="NAME=START:STOP:COUNT",
+                    help="second parameter (default b=20:220:41)")
+    mp.add_argument("--fixed", nargs="*", metavar="NAME=VALUE", default=None,
+                    help="other values held fixed, SI units (e.g. c=1100)")
+    mp.add_argument("--input", default="F_s", help="input signal (default F_s, N)")
+    mp.add_argument("--output", default="zs", help="output signal (default zs, m)")
+    mp.add_argument("--omega-min", type=float, default=0.0, help="rad/s (default 0)")
+    mp.add_argument("--omega-max", type=float, default=50.0, help="rad/s (default 50)")
+    mp.add_argument("--hz", action="store_true", help="report the peak frequency in Hz")
+    mp.add_argument("--kind", choices=("surface", "contour"), default="contour",
+                    help="plot kind (default contour)")
+    mp.add_argument("--log", action="store_true", help="logarithmic magnitude scale")
+    mp.add_argument("--csv", metavar="FILE", help="write the map (readable by "
+                                                  "ResponseMap.from_csv)")
+    mp.add_argument("--plot", metavar="FILE", help="write the map plot")
+    mp.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                    help="compute the map on a Dask scheduler at ADDRESS (needs dask)")
+    mp.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    rd = add("road", "RMS on a random road, simulated and exact",
+             "Simulate the car with one or more layouts on one road realisation "
+             "(python-control forced_response) and tabulate the RMS of every output, with "
+             "the % change against the last layout; --exact adds the exact expected RMS.")
+    params(rd)
+    rd.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
+                    help=_LAYOUT_HELP + " (default: isd conventional; the last is the "
+                                        "baseline)")
+    rd.add_argument("--road", default="iso:B",
+                    help="iso:CLASS (A-H), iso:Gd0=VALUE (m^3) or white:STD[:DT] (m, s); "
+                         "default iso:B")
+    rd.add_argument("--speed", type=float, default=40.0, help="vehicle speed (default 40)")
+    rd.add_argument("--unit", choices=tuple(_SPEED_UNITS), default="km/h",
+                    help="unit of --speed (default km/h)")
+    rd.add_argument("--duration", type=float, default=20.0, help="simulated time, s "
+                                                                 "(default 20)")
+    rd.add_argument("--skip", type=float, default=2.0,
+                    help="start transient left out of the RMS, s (default 2)")
+    rd.add_argument("--seed", type=int, default=1, help="road realisation (default 1)")
+    rd.add_argument("--exact", action="store_true",
+                    help="also the exact expected RMS (stationary roads)")
+    rd.add_argument("--plot", metavar="FILE", help="write the time histories")
+    rd.add_argument("--table", metavar="FILE", help="write the RMS table as CSV")
     return parser
 
 
@@ -209,23 +645,28 @@ def main(argv=None):
     """Entry point of the ``halfcar-isd`` command; returns the exit status.
 
     0 on success; 2 on an error, reported in one line on stderr (``--debug`` shows the
-    traceback instead); 130 when interrupted (Ctrl-C), 143 on SIGTERM. Files written
-    before are never left damaged (see :func:`reproduce`).
+    traceback instead), and without a subcommand (the help is printed); 130 when
+    interrupted (Ctrl-C), 143 on SIGTERM. Files written before are never left damaged.
     """
     parser = _parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:                    # --help, or a usage error (status 2)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
     debug = bool(getattr(args, "debug", False))
     handle_term = threading.current_thread() is threading.main_thread()
     if handle_term:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        if args.command == "modes":
-            _print_modes(sys.stdout)
-            return 0
-        return reproduce(getattr(args, "out", "results"))
+        if args.command == "reproduce":
+            roads = None if args.road is None else [_road(r) for r in args.road]
+            return reproduce(args.out, params=args.params, roads=roads,
+                             conventional=args.conventional, grid=args.grid,
+                             quiet=args.quiet)
+        return globals()[f"_cmd_{args.command}"](args, sys.stdout)
     except KeyboardInterrupt:
         _report("interrupted", debug)
         return 130

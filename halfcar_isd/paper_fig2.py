@@ -19,7 +19,7 @@ from .vehicle import paper_model
 __all__ = ["paper_figure2", "paper_figure2_maps"]
 
 
-def paper_figure2_maps(n=41, omega_max=50.0, progress=None):
+def paper_figure2_maps(n=41, omega_max=50.0, progress=None, build=None):
     """Compute the two response maps of the paper's Fig. 2.
 
     Parameters
@@ -30,6 +30,10 @@ def paper_figure2_maps(n=41, omega_max=50.0, progress=None):
         Upper end of the frequency interval, rad/s. Default 50 (the paper's).
     progress : bool, optional
         Progress bar (default: automatic, see :func:`~halfcar_isd.sweep.response_map`).
+    build : callable, optional
+        Model builder taking ``k1``, ``c``, ``b`` as keywords (default
+        :func:`~halfcar_isd.paper_model`; e.g. ``CarSetup.builder('isd')`` of a parameter
+        file, :mod:`halfcar_isd.paramfile`).
 
     Returns
     -------
@@ -46,10 +50,11 @@ def paper_figure2_maps(n=41, omega_max=50.0, progress=None):
     if int(nx) < 2 or int(ny) < 2:
         raise ValueError(f"n must be >= 2 grid points per axis; got {n!r}")
     b = np.linspace(20.0, 220.0, int(ny))
-    m1 = response_map(paper_model, x=("k1", np.linspace(20e3, 100e3, int(nx))), y=("b", b),
+    build = paper_model if build is None else build
+    m1 = response_map(build, x=("k1", np.linspace(20e3, 100e3, int(nx))), y=("b", b),
                       fixed={"c": 1100.0}, input="F_s", output="zs", omega_max=omega_max,
                       progress=progress)
-    m2 = response_map(paper_model, x=("c", np.linspace(50.0, 2000.0, int(nx))), y=("b", b),
+    m2 = response_map(build, x=("c", np.linspace(50.0, 2000.0, int(nx))), y=("b", b),
                       fixed={"k1": 22e3}, input="F_s", output="zs", omega_max=omega_max,
                       progress=progress)
     return m1, m2

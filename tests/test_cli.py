@@ -1,7 +1,8 @@
 """The ``halfcar-isd`` command: output folder checks, one-line errors, no data loss.
 
 The paper computations are replaced by fast stand-ins (5x5 maps, exact-only Table 2, a
-1 s Fig. 3) except in tests/test_examples_cli.py, which runs the real thing once.
+1 s Fig. 3) except in tests/test_examples_cli.py, which runs the real thing once; the
+other subcommands run end to end through the installed console script there too.
 """
 
 import errno
@@ -16,12 +17,14 @@ import warnings
 
 import pytest
 
+import halfcar_isd.atomic as atomic
 import halfcar_isd.paper_fig2 as fig2
 import halfcar_isd.paper_fig3 as fig3
+import halfcar_isd.report as report
 from halfcar_isd import cli
 from halfcar_isd.sweep import ResponseMap
 
-ARTEFACTS = sorted(cli.ARTEFACTS)
+ARTEFACTS = sorted(report.ARTEFACTS)
 
 _ORIG = {"maps": fig2.paper_figure2_maps, "table": fig3.paper_table2,
          "fig3": fig3.paper_figure3}
@@ -38,17 +41,17 @@ def _table():
 
 def stub_compute(monkeypatch, n=5, fail_in=None, exc=None):
     """Fast stand-ins for the paper computations; ``fail_in`` one of them raises ``exc``."""
-    def maps(n_=None, **kw):
+    def maps(n_=None, **kw):          # keeps the builder of the run (--params)
         if fail_in == "maps":
             raise exc
-        return _ORIG["maps"](n=n, progress=False)
+        return _ORIG["maps"](n=n, progress=False, build=kw.get("build"))
 
-    def table(**kw):
+    def table(*a, **kw):
         if fail_in == "table":
             raise exc
         return _table()
 
-    def figure3(**kw):
+    def figure3(*a, **kw):
         if fail_in == "fig3":
             raise exc
         return _ORIG["fig3"](duration=1.0)
@@ -88,8 +91,7 @@ def previous(good_run, tmp_path):
 def no_compute(monkeypatch):
     """Record any computation: a bad --out must be refused before it."""
     calls = []
-    for name in ("_print_modes", "_frf_summary", "_figure2", "_table2_and_figure3"):
-        monkeypatch.setattr(cli, name, lambda *a, _n=name, **k: calls.append(_n))
+    monkeypatch.setattr(report, "run", lambda *a, **k: calls.append("run"))
     monkeypatch.setattr(fig2, "paper_figure2_maps", lambda *a, **k: calls.append("maps"))
     return calls
 
@@ -111,7 +113,7 @@ def test_rerun_replaces_all_files(previous, monkeypatch, capsys):
     assert sorted(after) == ARTEFACTS                     # nothing else, no temporary files
     assert after["figure2_map1.csv"] != before["figure2_map1.csv"]
     assert ResponseMap.from_csv(folder / "figure2_map1.csv").shape == (4, 4)
-    assert "Wrote the artefacts to" in capsys.readouterr().out
+    assert "Wrote the report and artefacts to" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("fail_in", ["table", "fig3"])
@@ -135,7 +137,7 @@ def test_partial_write_then_error_keeps_previous_files(previous, monkeypatch, ca
             fh.write(text[: len(text) // 2])
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr(cli, "write_text_atomic", half_then_full)
+    monkeypatch.setattr(atomic, "write_text_atomic", half_then_full)
     assert cli.main(["reproduce", "--out", str(folder)]) == 2
     line = one_error_line(capsys.readouterr().err)
     assert f"cannot write {folder / 'table2.md'}: No space left on device" in line
@@ -185,7 +187,7 @@ _STUBBED = textwrap.dedent("""
         import halfcar_isd.paper_fig3 as fig3
         real = fig3.paper_figure3
 
-        def figure3(**kw):
+        def figure3(*a, **kw):
             os.kill(os.getpid(), signal.SIGTERM)
             return real(duration=1.0)
         mp.setattr(fig3, "paper_figure3", figure3)
@@ -222,7 +224,7 @@ def test_sigterm_in_a_subprocess(previous):
 
 def test_sigterm_handler_is_restored(monkeypatch, capsys):
     before = signal.getsignal(signal.SIGTERM)
-    monkeypatch.setattr(cli, "_print_modes", lambda out: None)
+    monkeypatch.setattr(cli, "_cmd_modes", lambda args, out: 0)
     assert cli.main(["modes"]) == 0
     assert signal.getsignal(signal.SIGTERM) is before
 
@@ -291,11 +293,20 @@ def test_missing_folder_and_parents_are_created(tmp_path, monkeypatch, capsys):
         assert stat.S_IMODE(os.stat(out / name).st_mode) == 0o666 & ~umask
 
 
-def test_default_command_and_folder(tmp_path, monkeypatch, capsys):
+def test_no_command_prints_help_and_fails(tmp_path, monkeypatch, capsys, no_compute):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main([]) == 2
+    captured = capsys.readouterr()
+    assert "usage: halfcar-isd" in captured.err and "reproduce" in captured.err
+    assert captured.out == "" and no_compute == [] and os.listdir(tmp_path) == []
+
+
+def test_default_folder(tmp_path, monkeypatch, capsys):
     stub_compute(monkeypatch, n=3)
     monkeypatch.chdir(tmp_path)
-    assert cli.main([]) == 0
+    assert cli.main(["reproduce", "--quiet"]) == 0
     assert sorted(os.listdir(tmp_path / "results")) == ARTEFACTS
+    assert capsys.readouterr().out == ""                 # --quiet
 
 
 # -- one line, or the traceback with --debug ---------------------------------------------------
@@ -310,10 +321,10 @@ def test_debug_shows_the_traceback(argv, tmp_path, no_compute, capsys):
 
 
 def test_unexpected_errors_are_one_line_too(tmp_path, monkeypatch, capsys):
-    def boom(out):
+    def boom(args, out):
         raise ZeroDivisionError("float division by zero\nsecond line")
 
-    monkeypatch.setattr(cli, "_print_modes", boom)
+    monkeypatch.setattr(cli, "_cmd_modes", boom)
     assert cli.main(["modes"]) == 2
     assert one_error_line(capsys.readouterr().err) == (
         "halfcar-isd: error: ZeroDivisionError: float division by zero second line")
@@ -322,10 +333,10 @@ def test_unexpected_errors_are_one_line_too(tmp_path, monkeypatch, capsys):
 
 
 def test_keyboard_interrupt_in_modes(monkeypatch, capsys):
-    def interrupt(out):
+    def interrupt(args, out):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_print_modes", interrupt)
+    monkeypatch.setattr(cli, "_cmd_modes", interrupt)
     assert cli.main(["modes"]) == 130
     assert capsys.readouterr().err == "halfcar-isd: interrupted\n"
 

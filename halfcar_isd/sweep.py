@@ -124,7 +124,9 @@ class ResponseMap:
     def plot(self, kind="surface", ax=None, **kwargs):
         """Plot the map: 3-D surface with contour projection (Fig. 2), or contours.
 
-        See :func:`halfcar_isd.plot.plot_response_map` for the options.
+        See :func:`halfcar_isd.plot.plot_response_map` for the options: ``log``,
+        ``vmin``/``vmax`` (one colour scale for side-by-side maps), ``mark_min``,
+        ``colorbar``, and ``kind='frequency'`` with ``Hz=True`` for the peak frequency.
 
         Returns
         -------
@@ -141,6 +143,28 @@ class ResponseMap:
         from .plot import plot_response_map
 
         return plot_response_map(self, kind=kind, ax=ax, **kwargs)
+
+    def to_pandas(self, Hz=False):
+        """The map as a long :class:`pandas.DataFrame`, one row per grid point (needs pandas).
+
+        Columns ``<x_name>``, ``<y_name>`` (SI units), ``peak`` (output units per input
+        unit) and ``omega_peak`` (rad/s) or, with ``Hz=True``, ``f_peak`` (Hz); ``x``
+        varies fastest, as in :meth:`to_csv`.
+
+        Examples
+        --------
+        >>> from halfcar_isd.vehicle import paper_model
+        >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]))
+        >>> list(m.to_pandas(Hz=True).columns)      # doctest: +SKIP
+        ['k1', 'b', 'peak', 'f_peak']
+        """
+        import pandas as pd
+
+        X, Y = np.meshgrid(self.x, self.y)
+        name, freq = ("f_peak", self.omega_peak / (2 * np.pi)) if Hz else ("omega_peak",
+                                                                            self.omega_peak)
+        return pd.DataFrame({self.x_name: X.ravel(), self.y_name: Y.ravel(),
+                             "peak": self.peak.ravel(), name: np.asarray(freq).ravel()})
 
     # -- csv round trip -------------------------------------------------------------------
     def to_csv(self, path):
@@ -451,29 +475,66 @@ def _axis(spec, which):
 
 
 class _Progress:
-    """Plain-text progress bar on stderr, shown once a map is predicted to take > 2 s."""
+    """Progress of a map on stderr, shown once a map is predicted to take > 2 s.
+
+    On a terminal: a ``tqdm`` bar (or, without tqdm, one line redrawn in place). Not on
+    a terminal (log files, pipes): silent unless asked for with ``enabled=True``, and
+    then whole lines at each quarter, never carriage returns.
+    """
 
     def __init__(self, label, enabled=None, after=2.0, stream=None):
         self.label, self.enabled, self.after = label, enabled, after
         self.stream = sys.stderr if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.t0 = time.perf_counter()
         self.shown = False
+        self.bar = None
+        self.next_quarter = 1
 
     def __call__(self, done, total):
-        if self.enabled is False:
+        if self.enabled is False or (self.enabled is None and not self.tty):
             return
         el = time.perf_counter() - self.t0
         predicted = el * total / max(done, 1)
         if not self.shown and not (self.enabled or predicted > self.after):
             return
         self.shown = True
+        if self.tty:
+            self._terminal(done, total, el, predicted)
+            return
+        while self.next_quarter <= 4 and done >= self.next_quarter * total / 4:
+            self.next_quarter += 1
+        if done < total and self.next_quarter - 1 == getattr(self, "_printed", 0):
+            return
+        self._printed = self.next_quarter - 1
+        self.stream.write(self._line(done, total, el, predicted) + "\n")
+        self.stream.flush()
+
+    def _line(self, done, total, el, predicted):
         frac = done / total
         bar = "#" * int(30 * frac)
-        eta = predicted - el
-        end = "\n" if done >= total else ""
-        self.stream.write(f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}% "
-                          f"{el:6.1f} s elapsed, ~{max(eta, 0):.0f} s left{end}")
-        self.stream.flush()
+        return (f"{self.label} [{bar:<30}] {100 * frac:5.1f}% {el:6.1f} s elapsed, "
+                f"~{max(predicted - el, 0):.0f} s left")
+
+    def _terminal(self, done, total, el, predicted):
+        if self.bar is None:
+            try:
+                from tqdm.auto import tqdm
+            except ImportError:
+                tqdm = None
+            self.bar = False if tqdm is None else tqdm(total=total, desc=self.label,
+                                                       unit="pt", file=self.stream,
+                                                       leave=False)
+            self._n = 0
+        if self.bar is False:
+            end = "\n" if done >= total else ""
+            self.stream.write("\r" + self._line(done, total, el, predicted) + end)
+            self.stream.flush()
+            return
+        self.bar.update(done - self._n)
+        self._n = done
+        if done >= total:
+            self.bar.close()
 
 
 def _model_mck(model, where):

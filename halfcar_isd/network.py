@@ -221,10 +221,12 @@ class OnePort(Frozen):
         """
         raise NotImplementedError
 
-    def admittance(self):
+    def admittance(self, name=None):
         r"""Admittance :math:`Y(s) = F(s)/V(s)` as a :class:`control.TransferFunction`.
 
-        Force transmitted per unit relative velocity of the terminals (N s/m). The
+        Force transmitted per unit relative velocity of the terminals (N s/m), with
+        named signals: input ``'v'`` (relative velocity, m/s), output ``'F'`` (force,
+        N); ``name`` names the system (default: python-control's ``sys[k]``). The
         result may be improper (a parallel inerter gives a pole at infinity,
         :math:`Y \to b_\infty s`). Exact common factors of :math:`s` are cancelled,
         identical sub-denominators are merged, and pole/zero pairs that coincide to
@@ -236,15 +238,20 @@ class OnePort(Frozen):
         >>> Y = (Spring(2e4) | Damper(1e3)).admittance()
         >>> Y.num_array[0, 0], Y.den_array[0, 0]
         (array([ 1000., 20000.]), array([1., 0.]))
+        >>> Y.input_labels, Y.output_labels
+        (['v'], ['F'])
         """
         import control as ct
 
         self._require_scalar("admittance()")
         reduced = self.simplify()
+        labels = dict(inputs="v", outputs="F")
+        if name is not None:
+            labels["name"] = name
         if reduced is None:
-            return ct.tf([0.0], [1.0])
+            return ct.tf([0.0], [1.0], **labels)
         num, den = _cancel(*reduced._rational())
-        return ct.tf(num, den)
+        return ct.tf(num, den, **labels)
 
     def _require_scalar(self, what):
         if not self.is_scalar:

@@ -291,10 +291,11 @@ class QuarterCar(_Vehicle):
         return f"QuarterCar({self.params!r}, strut={self.strut!r})"
 
 
-def half_car(params=None, front=None, rear=None):
+def half_car(params=None, front=None, rear=None, name="half_car"):
     """Half-car :class:`control.StateSpace` from parameters and two struts.
 
-    Equivalent to ``HalfCar(params, front, rear).system()``.
+    Equivalent to ``HalfCar(params, front, rear, name=name).system()``; ``name`` is the
+    system's name (legends, python-control messages).
 
     Examples
     --------
@@ -303,11 +304,13 @@ def half_car(params=None, front=None, rear=None):
     >>> sys.nstates, sys.input_labels[:2], sys.output_labels[-2:]
     (8, ['zr_f', 'zr_r'], ['tire_f', 'tire_r'])
     """
-    return HalfCar(params, front, rear).system()
+    return HalfCar(params, front, rear, name=name).system()
 
 
-def quarter_car(params=None, strut=None):
+def quarter_car(params=None, strut=None, name="quarter_car"):
     """Quarter-car :class:`control.StateSpace` from parameters and a strut.
+
+    Equivalent to ``QuarterCar(params, strut, name=name).system()``.
 
     Examples
     --------
@@ -316,7 +319,7 @@ def quarter_car(params=None, strut=None):
     >>> q.nstates, q.output_labels
     (6, ['zs', 'zu', 'body_acc', 'defl', 'tire'])
     """
-    return QuarterCar(params, strut).system()
+    return QuarterCar(params, strut, name=name).system()
 
 
 _SUSPENSION_KEYS = {"isd": ("k1", "k2", "c", "b"), "conventional": ("k1", "c"),
@@ -325,7 +328,7 @@ _STRUT_KEYS = {"k1": ("main spring stiffness", "N/m"), "k2": ("secondary spring 
                "c": ("damping", "N s/m"), "b": ("inertance", "kg")}
 
 
-def paper_model(suspension="isd", **kwargs):
+def paper_model(suspension="isd", *, name=None, **kwargs):
     """The paper's half car (Table 1) with the same strut on both axles.
 
     Parameters
@@ -338,6 +341,8 @@ def paper_model(suspension="isd", **kwargs):
         Strut values (N/m, N/m, N s/m, kg), both axles; defaults are the paper's
         time-domain study: 22e3, 10e3, 1100, 220. Only the keys the layout uses are
         accepted.
+    name : str, optional
+        Model name (plots, legends, the system's name); default ``'paper_<suspension>'``.
     **kwargs
         Any :class:`HalfCarParams` field (``ms``, ``js``, ``lf``, ...).
 
@@ -362,6 +367,7 @@ def paper_model(suspension="isd", **kwargs):
                 for k in keys if k in kwargs}
     params = HalfCarParams(**kwargs)
     strut = LAYOUTS[suspension](**strut_kw)
-    return HalfCar(params, strut, strut, name=f"paper_{suspension}")
+    return HalfCar(params, strut, strut,
+                   name=f"paper_{suspension}" if name is None else name)
 
 

@@ -144,6 +144,25 @@ class ComparisonTable:
         return {"exact": self.exact, "simulated": self.simulated,
                 "baseline": self.baseline, "metrics": self.metrics}
 
+    def to_pandas(self):
+        """The table as a :class:`pandas.DataFrame` indexed by metric (needs pandas).
+
+        The columns are those of :meth:`rows` (``unit``, ``<model> exact``,
+        ``<model> simulated``, ``<model> vs <baseline> exact (%)``, ...).
+
+        Examples
+        --------
+        >>> import halfcar_isd as hc
+        >>> t = compare({'ISD': hc.paper_model('isd'), 'conv': hc.paper_model('conventional')},
+        ...             hc.ISORoad('B'), speed=40 / 3.6, simulate=False)
+        >>> df = t.to_pandas()                                 # doctest: +SKIP
+        >>> round(df.loc['body_acc', 'ISD vs conv exact (%)'], 1)  # doctest: +SKIP
+        -5.8
+        """
+        import pandas as pd
+
+        return pd.DataFrame(self.rows()).set_index("metric")
+
     def __repr__(self):
         return f"ComparisonTable({self.description})\n" + self.to_markdown()
 

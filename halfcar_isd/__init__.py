@@ -17,7 +17,8 @@ from .network import OnePort, Parallel, Series
 from .paper_fig2 import paper_figure2, paper_figure2_maps
 from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
 from .params import HalfCarParams, QuarterCarParams
-from .plot import plot_frf, plot_response_map
+from .paramfile import CarSetup, load_params, parse_strut
+from .plot import plot_frf, plot_modes, plot_response_map
 from .response import default_dt, rms, road_response
 from .road import (
     ISO_CLASSES,
@@ -44,6 +45,7 @@ __all__ = [
     "PAPER_TABLE2",
     "Admittance",
     "Bump",
+    "CarSetup",
     "ComparisonTable",
     "Damper",
     "Element",
@@ -76,6 +78,7 @@ __all__ = [
     "frf_peak",
     "half_car",
     "layouts",
+    "load_params",
     "modes",
     "paper_figure2",
     "paper_figure2_maps",
@@ -83,7 +86,9 @@ __all__ = [
     "paper_isd",
     "paper_model",
     "paper_table2",
+    "parse_strut",
     "plot_frf",
+    "plot_modes",
     "plot_response_map",
     "quarter_car",
     "response_map",

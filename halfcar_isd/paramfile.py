@@ -179,6 +179,12 @@ class CarSetup:
         (``None`` for an expression).
     source : str
         The file it came from (for messages).
+
+    Examples
+    --------
+    >>> setup = paper_setup()
+    >>> setup.model().system().nstates, setup.layout_model('conventional', c=900.0).front
+    (12, Spring(k=22000) | Damper(c=900))
     """
 
     params: HalfCarParams

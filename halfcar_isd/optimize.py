@@ -196,7 +196,7 @@ class _Problem:
     def penalized(self, Z):
         met = self.evaluate(Z)
         f = self.objective_value(met)
-        return np.where(np.isfinite(f), f * (1.0 + _PENALTY * self.violation(met)), 1e300)
+        return np.where(np.isfinite(f), f * (1.0 + _PENALTY * self.violation(met)), 1e30)
 
 
 def _check_bounds(name, pair):
@@ -473,10 +473,13 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
 
     Parameters
     ----------
-    layout : str, LayoutInfo or (str, str)
+    layout : str, LayoutInfo, (str, str) or builder
         A name of :func:`halfcar_isd.layouts.catalogue`; for a half car a pair
         ``(front, rear)`` gives separate layouts (parameters ``<name>_f``, ``<name>_r``),
-        a single name the same layout and values on both axles.
+        a single name the same layout and values on both axles. A builder with the
+        interface of :class:`LayoutBuild` (``parameters``, ``default_bounds``,
+        ``static_parameters``, ``half``, ``vehicle``, called with parameter arrays)
+        brings its own vehicle.
     vehicle : QuarterCarParams or HalfCarParams
     road : ISORoad
         The road (any road of :func:`~halfcar_isd.stochastic.stochastic_rms`; an ISO
@@ -517,7 +520,10 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
     1.0
     """
     t0 = time.perf_counter()
-    if isinstance(layout, (tuple, list)):
+    if callable(layout) and hasattr(layout, "default_bounds"):
+        # a builder with the LayoutBuild interface (e.g. a network of search_layouts)
+        build, name = layout, getattr(layout, "name", type(layout).__name__)
+    elif isinstance(layout, (tuple, list)):
         if len(layout) != 2:
             raise ValueError(f"layout pair must be (front, rear); got {layout!r}")
         build = LayoutBuild(vehicle, layout[0], layout[1])

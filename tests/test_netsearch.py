@@ -1,0 +1,83 @@
+"""Network enumeration (against an independent count) and the layout search."""
+
+import numpy as np
+import pytest
+
+import halfcar_isd as hc
+from halfcar_isd.netsearch import (
+    NetworkBuild,
+    count_networks,
+    enumerate_networks,
+    network_expression,
+    search_layouts,
+)
+from halfcar_isd.optimize import optimize_layout
+
+VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+ROAD = hc.ISORoad(Gd0=1e-4)
+
+
+def test_unlabelled_counts_are_oeis_a000084():
+    # series-parallel networks with n unlabelled edges: 1, 2, 4, 10, 24, 66 (A000084)
+    got = [len(enumerate_networks(n, ("spring",))) for n in range(1, 7)]
+    assert got == [1, 2, 4, 10, 24, 66]
+
+
+@pytest.mark.parametrize("kinds", [("spring", "damper"), ("spring", "damper", "inerter")])
+def test_enumeration_count_matches_generating_function(kinds):
+    for n in range(1, 6):
+        nets = enumerate_networks(n, kinds)
+        assert len(nets) == count_networks(n, len(kinds))
+        assert len({network_expression(x) for x in nets}) == len(nets)     # distinct
+
+
+def test_small_counts_by_hand():
+    # two kinds, two elements: series or parallel of {kk, kc, cc}
+    assert len(enumerate_networks(2, ("spring", "damper"))) == 6
+    # three elements of one kind: k+k+k, k|k|k, (k|k)+k, (k+k)|k
+    exprs = sorted(network_expression(x) for x in enumerate_networks(3, ("spring",)))
+    assert exprs == ["(k + k) | k", "(k | k) + k", "k + k + k", "k | k | k"]
+
+
+def test_network_build_static_stiffness_and_values():
+    net = ("P", ("k", ("S", ("c", "k"))))          # k | (c + k): static = first spring
+    b = NetworkBuild(net, VEH, 50e3)
+    assert b.parameters == ("c1", "k2")
+    strut = b.strut(c1=1e3, k2=2e4)
+    assert strut.static_stiffness() == pytest.approx(50e3, rel=1e-14)
+    net2 = ("S", (("P", ("c", "k")), "k"))         # (c | k) + k: static = series springs
+    b2 = NetworkBuild(net2, VEH, 40e3)
+    vals = b2.values(c1=np.array([1e3, 2e3]), k2=np.array([1e5, 3e5]))
+    k1, k2 = vals[1], vals[2]
+    np.testing.assert_allclose(k1 * k2 / (k1 + k2), 40e3, rtol=1e-14)
+    with pytest.raises(ValueError, match="no static stiffness"):
+        NetworkBuild(("P", ("b", "c")), VEH, 1e4)
+
+
+def test_search_ranks_known_layouts_and_counts():
+    best = search_layouts(3, vehicle=VEH, road=ROAD, speed=25.0, static_stiffness=60e3,
+                          progress=False)
+    exprs = [r["expression"] for r in best.ranking]
+    # size 3 with a damper and static stiffness, not reducible: (b + c) | k, b | c | k,
+    # (c + k) | k, (c | k) + k, and the conventional c | k
+    assert set(exprs) == {"c | k", "(b + c) | k", "b | c | k", "(c + k) | k", "(c | k) + k"}
+    assert best.counts[3] == {"distinct": 56, "reducible": 36, "no_static": 14,
+                              "undamped": 2, "optimised": 4}
+    values = [r["value"] for r in best.ranking]
+    assert values == sorted(values)
+    # the series inerter at 60 kN/m agrees with optimize_layout of the named layout
+    si = next(r for r in best.ranking if r["expression"] == "(b + c) | k")
+    ref = optimize_layout("series_inerter", VEH, ROAD, 25.0, fixed={"k": 60e3}, seed=0)
+    np.testing.assert_allclose(si["value"], ref.value, rtol=1e-6)
+    conv = next(r for r in best.ranking if r["expression"] == "c | k")
+    assert conv["improvement"] == 0 and si["improvement"] > 0
+    assert "(b + c) | k" in best.table(3)
+
+
+def test_argument_errors():
+    with pytest.raises(ValueError, match="max_elements"):
+        search_layouts(0, vehicle=VEH, road=ROAD, speed=25.0)
+    with pytest.raises(ValueError, match="kinds"):
+        enumerate_networks(2, ("spring", "mass"))
+    with pytest.raises(TypeError, match="needs vehicle"):
+        search_layouts(2)

@@ -13,13 +13,17 @@ from .frequency import Admittance, admittance_matrix, frf_peak
 from .layouts import conventional, conventional_rigid, paper_isd
 from .mck import MCK
 from .modes import Modes, modes
+from .netsearch import SearchResult, search_layouts
 from .network import OnePort, Parallel, Series
+from .optimize import OptimizeResult, optimize_layout
 from .paper_fig2 import paper_figure2, paper_figure2_maps
 from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
-from .params import HalfCarParams, QuarterCarParams
 from .paramfile import CarSetup, load_params, parse_strut
+from .params import HalfCarParams, QuarterCarParams
+from .pareto import ParetoFront, pareto_front
 from .plot import plot_frf, plot_modes, plot_response_map
 from .response import default_dt, rms, road_response
+from .rmsmap import RMSMap, rms_map
 from .road import (
     ISO_CLASSES,
     Bump,
@@ -33,6 +37,7 @@ from .road import (
     WhiteNoiseRoad,
 )
 from .stochastic import stochastic_rms
+from .study import LayoutStudy, layout_study
 from .sweep import ResponseMap, response_map
 from .vehicle import HalfCar, QuarterCar, half_car, paper_model, quarter_car
 from .weighting import wk_filter, wk_gain
@@ -53,18 +58,23 @@ __all__ = [
     "HalfCarParams",
     "ISORoad",
     "Inerter",
+    "LayoutStudy",
     "Modes",
     "OnePort",
+    "OptimizeResult",
     "PaperTable2",
     "Parallel",
+    "ParetoFront",
     "Pothole",
     "Profile",
     "QuarterCar",
     "QuarterCarParams",
+    "RMSMap",
     "Ramp",
     "ResponseMap",
     "Road",
     "SampledProfile",
+    "SearchResult",
     "Series",
     "Sine",
     "Spring",
@@ -77,15 +87,18 @@ __all__ = [
     "default_dt",
     "frf_peak",
     "half_car",
+    "layout_study",
     "layouts",
     "load_params",
     "modes",
+    "optimize_layout",
     "paper_figure2",
     "paper_figure2_maps",
     "paper_figure3",
     "paper_isd",
     "paper_model",
     "paper_table2",
+    "pareto_front",
     "parse_strut",
     "plot_frf",
     "plot_modes",
@@ -93,7 +106,9 @@ __all__ = [
     "quarter_car",
     "response_map",
     "rms",
+    "rms_map",
     "road_response",
+    "search_layouts",
     "stochastic_rms",
     "wk_filter",
     "wk_gain",

@@ -328,6 +328,18 @@ class SearchResult:
         Optimal objective of the conventional strut ``k | c`` at the same stiffness.
     time : float
         Wall-clock seconds of the whole search.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> best = hc.search_layouts(3, kinds=('spring', 'damper'),
+    ...                          vehicle=hc.QuarterCarParams(ms=250, mu=35, kt=150e3),
+    ...                          road=hc.ISORoad(Gd0=1e-4), speed=25.0, progress=False)
+    >>> print(best.counts_table())
+    size  distinct  reducible  no static  undamped  optimised
+       1         2          0          1         1          0
+       2         6          4          1         0          1
+       3        20         16          2         0          2
     """
 
     ranking: list

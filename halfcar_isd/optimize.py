@@ -298,6 +298,17 @@ class OptimizeResult:
         Model evaluations.
     time : float
         Wall-clock seconds.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> res = hc.optimize_layout('parallel_inerter', hc.QuarterCarParams(ms=250, mu=35,
+    ...                          kt=150e3), hc.ISORoad(Gd0=1e-4), 25.0, fixed={'k': 40e3},
+    ...                          bounds={'b': (0.1, 1.0)}, seed=0)
+    >>> res.on_bound, res.feasible, res.verified
+    ({'b': 'upper'}, True, True)
+    >>> round(res.improvement_over('conventional'), 2)
+    0.63
     """
 
     layout: str

@@ -35,6 +35,15 @@ class ParetoFront:
         Objective values along the front (sorted by the second objective).
     points : list of OptimizeResult
         The optimum behind each row.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> front = hc.pareto_front('conventional', hc.QuarterCarParams(ms=250, mu=35, kt=150e3),
+    ...                         hc.ISORoad(Gd0=1e-4), 25.0, objectives=('body_acc', 'defl'),
+    ...                         fixed={'k': 40e3}, n=3)
+    >>> len(front), front.objectives
+    (3, ('body_acc', 'defl'))
     """
 
     layout: str

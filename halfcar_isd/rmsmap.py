@@ -395,6 +395,16 @@ class RMSMap(dict):
     ----------
     n_fallback : int
         Points computed one by one by :func:`~halfcar_isd.stochastic.stochastic_rms`.
+
+    Examples
+    --------
+    >>> import numpy as np, halfcar_isd as hc
+    >>> veh = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+    >>> rm = hc.rms_map(lambda k, c: hc.QuarterCar(veh, hc.conventional(k, c)),
+    ...                 x=('c', [1e3, 2e3, 4e3]), y=('k', [2e4, 6e4]),
+    ...                 road=hc.ISORoad(Gd0=1e-4), speed=25.0, outputs=('body_acc', 'defl'))
+    >>> sorted(rm), rm['defl'].shape, rm.n_fallback
+    (['body_acc', 'defl'], (2, 3), 0)
     """
 
     n_fallback = 0
@@ -430,7 +440,7 @@ def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighti
     >>> import numpy as np, halfcar_isd as hc
     >>> veh = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
     >>> rm = rms_map(lambda c, b: hc.QuarterCar(veh, hc.layouts.series_inerter(60e3, c, b)),
-    ...              x=('c', np.geomspace(1e2, 1e4, 5)), y=('b', np.geomspace(1, 1e3, 4)),
+    ...              x=('c', np.geomspace(3e2, 1e4, 5)), y=('b', np.geomspace(5, 1e3, 4)),
     ...              road=hc.ISORoad(Gd0=1e-4), speed=25.0, outputs=('body_acc', 'defl'))
     >>> rm['body_acc'].shape
     (4, 5)

@@ -61,6 +61,17 @@ class LayoutStudy:
     objective : str or dict
     time : float
         Wall-clock seconds.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> st = hc.layout_study(['conventional', 'series_inerter'], [60e3],
+    ...                      hc.QuarterCarParams(ms=250, mu=35, kt=150e3),
+    ...                      hc.ISORoad(Gd0=1e-4), 25.0, progress=False)
+    >>> print(st.table())                                  # doctest: +NORMALIZE_WHITESPACE
+    % improvement over conventional (RMS body_acc)
+     k_s (kN/m)            conventional          series_inerter
+           60.0                      0                   9.936
     """
 
     layouts: tuple

@@ -1,7 +1,8 @@
 """Sweeps on Dask: a real 2-worker LocalCluster (processes) and Dask's local schedulers.
 
-Every result is compared bit for bit with the in-process run; a worker is killed in the
-middle of a map; user errors must name the parameters of the failing chunk.
+Every result (response map, RMS map, layout study, network search, optimiser) is compared
+bit for bit with the in-process run; a worker is killed in the middle of a map; user
+errors must name the parameters of the failing chunk.
 """
 
 import logging
@@ -13,6 +14,7 @@ import warnings
 import numpy as np
 import pytest
 
+import halfcar_isd as hc
 from halfcar_isd._dispatch import map_chunks
 from halfcar_isd.sweep import response_map
 from halfcar_isd.vehicle import paper_model
@@ -28,9 +30,10 @@ MAP = dict(x=("k1", KS), y=("b", BS), fixed={"c": 1100.0}, chunk=18)   # 2 rows 
 
 @pytest.fixture(scope="module")
 def client():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0", silence_logs=logging.ERROR) as cl, \
-            distributed.Client(cl) as c:
+    """The issue's ``Client(n_workers=2, threads_per_worker=1)``: a LocalCluster of processes."""
+    with distributed.Client(n_workers=2, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.ERROR) as c:
+        assert len(c.nthreads()) == 2
         yield c
 
 
@@ -130,6 +133,73 @@ def test_progress_line_names_the_scheduler(client, capsys):
     err = capsys.readouterr().err
     assert f"response_map: 7 chunks on Dask scheduler {client.scheduler.address}" in err
     assert "100.0%" in err
+
+
+QCAR = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+ROAD = hc.ISORoad(Gd0=1e-4)
+
+
+def qcar_series_inerter(c, b):
+    return hc.QuarterCar(QCAR, hc.layouts.series_inerter(60e3, c, b))
+
+
+def without_times(obj):
+    """Results of optimisations minus their wall-clock ``time`` entries."""
+    if isinstance(obj, dict):
+        return {k: without_times(v) for k, v in obj.items() if k != "time"}
+    if isinstance(obj, (list, tuple)):
+        return [without_times(v) for v in obj]
+    return obj
+
+
+def assert_same_tree(a, b):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for k in a:
+            assert_same_tree(a[k], b[k])
+    elif isinstance(a, list):
+        assert len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            assert_same_tree(x, y)
+    elif isinstance(a, (float, np.ndarray, np.floating)):
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a == b
+
+
+def test_issue_api_block_on_the_cluster(client):
+    """The four calls of the issue's API block, each identical to its in-process run."""
+    kw = dict(x=("k1", KS[::2]), y=("b", BS[::3]), fixed={"c": 1100.0})
+    same(hc.response_map(hc.paper_model, scheduler=client, progress=False, **kw),
+         hc.response_map(hc.paper_model, progress=False, **kw))
+
+    rkw = dict(x=("c", np.geomspace(3e2, 3e3, 5)), y=("b", np.geomspace(10, 300, 4)),
+               road=ROAD, speed=25.0, outputs=("body_acc", "defl"), chunk=6)
+    rm, rm0 = hc.rms_map(qcar_series_inerter, scheduler=client, **rkw), \
+        hc.rms_map(qcar_series_inerter, **rkw)
+    assert list(rm) == list(rm0) == ["body_acc", "defl"] and rm.n_fallback == rm0.n_fallback
+    for name in rm0:
+        np.testing.assert_array_equal(rm[name].peak, rm0[name].peak)
+        assert np.all(np.isfinite(rm0[name].peak))
+
+    skw = dict(layouts=["conventional", "parallel_inerter"], static_stiffness=[40e3, 80e3],
+               vehicle=QCAR, road=ROAD, speed=25.0, progress=False)
+    st, st0 = hc.layout_study(scheduler=client, **skw), hc.layout_study(**skw)
+    np.testing.assert_array_equal(st.values, st0.values)
+    np.testing.assert_array_equal(st.improvement, st0.improvement)
+    assert_same_tree(without_times(st.results), without_times(st0.results))
+
+    nkw = dict(max_elements=2, vehicle=QCAR, road=ROAD, speed=25.0, progress=False)
+    best, best0 = hc.search_layouts(scheduler=client, **nkw), hc.search_layouts(**nkw)
+    assert [r["expression"] for r in best.ranking] == [r["expression"] for r in best0.ranking]
+    assert_same_tree(without_times(best.ranking), without_times(best0.ranking))
+
+
+def test_optimiser_populations_on_the_cluster(client):
+    kw = dict(layout="conventional", vehicle=QCAR, road=ROAD, speed=25.0, fixed={"k": 60e3},
+              seed=0)
+    res, res0 = hc.optimize_layout(scheduler=client, **kw), hc.optimize_layout(**kw)
+    assert res.params == res0.params and res.value == res0.value and res.nfev == res0.nfev
 
 
 # ---- the dispatch mechanism -------------------------------------------------------------

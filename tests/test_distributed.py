@@ -222,6 +222,27 @@ def test_map_chunks_order_and_bounded_window(client):
     assert map_chunks(abs, [-3, 1, -2], "threads") == [3, 1, 2]
 
 
+def megabytes(i):
+    """A task whose result is 8 MB."""
+    return np.full(1_000_000, float(i))
+
+
+def test_client_memory_is_bounded_by_the_window(client):
+    """20 results of 8 MB each are streamed: the client never holds them all."""
+    import tracemalloc
+
+    sums = {}
+    tracemalloc.start()
+    try:
+        map_chunks(megabytes, range(20), client, progress=False,
+                   on_result=lambda i, r: sums.__setitem__(i, float(r[0])))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert sums == {i: float(i) for i in range(20)}
+    assert peak < 60e6, f"client peak {peak / 1e6:.0f} MB for 160 MB of results"
+
+
 def test_scheduler_values_are_checked():
     with pytest.raises(ValueError, match="scheduler 'thread' is not 'threads'"):
         response_map(paper_model, scheduler="thread", **MAP)

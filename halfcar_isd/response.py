@@ -123,6 +123,8 @@ def _road_inputs(names, model, wheelbase):
         params = getattr(model, "params", None)
         own = (float(params.lf) + float(params.lr)
                if params is not None and hasattr(params, "lf") else None)
+        if own is None and isinstance(getattr(model, "wheelbase", None), (int, float)):
+            own = float(model.wheelbase)     # a closed loop of halfcar_isd.control
         if wheelbase is None:
             if own is None:
                 raise TypeError(

@@ -1,0 +1,17 @@
+"""Active and semi-active suspensions designed with python-control.
+
+Controllers act through the vehicles' actuator inputs (``Fa`` / ``Fa_f``, ``Fa_r``: a
+force in parallel with each strut, positive extends it) and are closed in road-relative
+state coordinates (:mod:`halfcar_isd.control.relative`), so closed loops have zero DC
+gain from the road height to every deflection and force and finite RMS on ISO roads.
+Every closed loop is a ``control.StateSpace`` (linear designs) or a python-control
+nonlinear system (the clipped semi-active damper) with named signals, accepted by
+:func:`halfcar_isd.stochastic_rms`, :func:`halfcar_isd.road_response`,
+:func:`halfcar_isd.compare`, :func:`halfcar_isd.frf_peak` and
+:func:`halfcar_isd.plot_frf`.
+"""
+
+from .lqr import LQRDesign, lqr
+from .relative import RelativePlant, close_loop, relative_plant
+
+__all__ = ["LQRDesign", "RelativePlant", "close_loop", "lqr", "relative_plant"]

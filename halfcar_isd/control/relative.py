@@ -1,0 +1,315 @@
+r"""Road-relative state coordinates and closed loops of a vehicle with actuators.
+
+Absolute states do not suit control on a random road: an ISO road displacement is a
+random walk, so a gain on absolute displacements, :math:`u = -Kx`, makes the actuator
+push against the road height itself (the quarter car's DC gain from road to deflection
+becomes 1.13 with the naive LQR gain: infinite RMS deflection and force on an ISO road).
+
+Coordinates
+    The vehicle's exact first-order form (:func:`halfcar_isd.firstorder.first_order` of
+    its :math:`M, C, K` model), :math:`\dot x = A x + B_r z_r + B_l l + B_u u`,
+    :math:`y = C x + D_r z_r + D_l l + D_u u` (:math:`z_r` road displacements,
+    :math:`l` loads ``F_s``, ``M_s``, :math:`u` actuator forces ``Fa``), is written in
+    the state relative to the static equilibrium on the current road heights,
+
+    .. math::
+
+        x_{rel} = x - T z_r, \qquad T = -A^{-1} B_r, \qquad
+        \dot x_{rel} = A x_{rel} + B_u u + B_l l + B_w \dot z_r, \quad B_w = -T.
+
+    :math:`T z_r` is the configuration in which every spring, tire and strut is at its
+    static length (the car rides rigidly on the road heights), so the relative
+    positions (states ``<dof>_rel``) are linear combinations of the strut, tire and
+    inner-node deflections, and the velocity states (``<dof>_dot``) are the absolute
+    velocities. The disturbance is the road **velocity** :math:`\dot z_r`, white on an
+    ISO road with waviness 2.
+Outputs
+    :math:`y = C x_{rel} + (CT + D_r) z_r + \dots`: outputs with a zero DC gain
+    :math:`CT + D_r = 0` (accelerations, deflections, tire loads, absolute velocities)
+    depend on :math:`x_{rel}` and :math:`u` alone; only those can be weighted or
+    measured (``zs``, ``zu_f`` ... follow the road and are refused).
+Closed loops
+    A controller :math:`\dot x_c = A_k x_c + B_k m`, :math:`u = C_k x_c + D_k m` of
+    measured signals :math:`m = C_m x_{rel} + D_{mu} u + D_{ml} l + n` (``n``:
+    measurement noise) is closed exactly (the algebraic loop :math:`u = \dots + D_k D_{mu}
+    u` is solved, :math:`I - D_k D_{mu}` must be invertible) and returned as a
+    ``control.StateSpace`` with the road displacements as inputs (states: the absolute
+    plant states, then the controller's), the plant's outputs plus the actuator forces
+    as outputs, so every toolbox function that takes a vehicle's ``StateSpace`` takes
+    it. The closed loop keeps a ``wheelbase`` attribute (m) for the rear-road delay.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+__all__ = ["RelativePlant", "close_loop", "relative_plant"]
+
+
+@dataclass(frozen=True)
+class RelativePlant:
+    """A vehicle's first-order model with road-relative states (module docstring).
+
+    Attributes
+    ----------
+    model : HalfCar or QuarterCar
+        The passive vehicle (its struts stay in the loop; the actuators act in
+        parallel with them).
+    A : ndarray (n, n)
+    B, C, D : ndarray
+        Absolute first-order form over all the model's inputs.
+    inputs, outputs, states : tuple of str
+        ``states``: relative state names (``<dof>_dot`` velocities, ``<dof>_rel``
+        positions; ``x<i>`` for models with massless strut nodes).
+    abs_states : tuple of str
+        Names of the absolute states (the closed loop's).
+    road, loads, actuators : tuple of int
+        Input indices.
+    T : ndarray (n, n_road)
+        Static state per unit road displacement, :math:`-A^{-1}B_r`.
+    dc : ndarray (p, n_road)
+        DC gain of every output from the road displacements.
+    wheelbase : float
+        m (0 for a quarter car).
+    """
+
+    model: object
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    inputs: tuple
+    outputs: tuple
+    states: tuple
+    abs_states: tuple
+    road: tuple
+    loads: tuple
+    actuators: tuple
+    T: np.ndarray
+    dc: np.ndarray
+    wheelbase: float
+
+    @property
+    def Bu(self):
+        """Actuator input matrix :math:`B_u`."""
+        return self.B[:, list(self.actuators)]
+
+    @property
+    def Bw(self):
+        r"""Road-velocity input matrix :math:`B_w = A^{-1} B_r` of the relative state."""
+        return -self.T
+
+    @property
+    def actuator_names(self):
+        """Actuator input names (``Fa`` or ``Fa_f``, ``Fa_r``)."""
+        return tuple(self.inputs[i] for i in self.actuators)
+
+    @property
+    def road_names(self):
+        """Road input names (``zr`` or ``zr_f``, ``zr_r``)."""
+        return tuple(self.inputs[i] for i in self.road)
+
+    def zero_dc(self, tol=1e-9):
+        """Names of the outputs with zero DC gain from the road (weightable/measurable)."""
+        scale = np.abs(self.C).max(axis=1) * np.abs(self.T).max() + np.abs(
+            self.D[:, list(self.road)]).max(axis=1)
+        ok = np.all(np.abs(self.dc) <= tol * np.maximum(scale, 1e-300)[:, None], axis=1)
+        return tuple(n for n, k in zip(self.outputs, ok, strict=True) if k)
+
+    def signal_rows(self, names):
+        r"""Rows :math:`(C_m, D_{mu}, D_{ml})` of named signals on :math:`x_{rel}, u, l`.
+
+        ``names`` may be outputs with zero DC gain (see :meth:`zero_dc`), relative state
+        names and actuator names.
+
+        Raises
+        ------
+        ValueError
+            An unknown name, or an output that follows the road (nonzero DC gain).
+        """
+        n, na, nl = self.A.shape[0], len(self.actuators), len(self.loads)
+        Cm, Du, Dl = np.zeros((len(names), n)), np.zeros((len(names), na)), \
+            np.zeros((len(names), nl))
+        zero = self.zero_dc()
+        for i, name in enumerate(names):
+            if name in self.states:
+                Cm[i, self.states.index(name)] = 1.0
+            elif name in self.actuator_names:
+                Du[i, self.actuator_names.index(name)] = 1.0
+            elif name in self.outputs:
+                if name not in zero:
+                    raise ValueError(
+                        f"output {name!r} follows the road (DC gain "
+                        f"{self.dc[self.outputs.index(name)].round(6).tolist()} from "
+                        f"{list(self.road_names)}): its RMS is infinite on an ISO road and it "
+                        "cannot be weighted or measured; use deflections, accelerations, "
+                        f"tire loads or velocities ({', '.join(zero)})")
+                k = self.outputs.index(name)
+                Cm[i] = self.C[k]
+                Du[i] = self.D[k, list(self.actuators)]
+                Dl[i] = self.D[k, list(self.loads)]
+            else:
+                raise ValueError(f"unknown signal {name!r}; choose from the outputs "
+                                 f"{list(zero)}, the states {list(self.states)} or the "
+                                 f"actuators {list(self.actuator_names)}")
+        return Cm, Du, Dl
+
+    def system(self):
+        r"""The open-loop relative plant as a named ``StateSpace``.
+
+        Inputs: the actuators, then the road velocities ``<road>_dot`` (m/s), then the
+        loads; outputs: the zero-DC outputs, then the relative states.
+        """
+        zero = list(self.zero_dc())
+        Cm, Du, Dl = self.signal_rows(zero + list(self.states))
+        B = np.hstack([self.Bu, self.Bw, self.B[:, list(self.loads)]])
+        D = np.hstack([Du, np.zeros((len(Cm), len(self.road))), Dl])
+        inputs = (list(self.actuator_names) + [f"{r}_dot" for r in self.road_names]
+                  + [self.inputs[i] for i in self.loads])
+        return ct.ss(self.A, B, Cm, D, states=list(self.states), inputs=inputs,
+                     outputs=zero + [f"{s}" for s in self.states],
+                     name=f"{self.model.name}_relative")
+
+
+def relative_plant(model):
+    """Road-relative first-order model of a vehicle with actuator inputs.
+
+    Parameters
+    ----------
+    model : HalfCar or QuarterCar
+        Scalar parameters, statically supported (a spring path on each strut), no tire
+        damping (its road-velocity feedthrough has no proper closed-loop form).
+
+    Returns
+    -------
+    RelativePlant
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> from halfcar_isd.control import relative_plant
+    >>> p = relative_plant(hc.QuarterCar(hc.QuarterCarParams(), hc.conventional()))
+    >>> p.states
+    ('zs_dot', 'zu_dot', 'zs_rel', 'zu_rel')
+    >>> [round(float(v), 12) for v in p.T[2:, 0]]     # static state per unit road height
+    [1.0, 1.0]
+    """
+    from ..firstorder import first_order
+
+    if not (callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")):
+        raise TypeError(f"model must be a HalfCar or QuarterCar; got {type(model).__name__}")
+    if not model.is_scalar:
+        raise ValueError("the model holds arrays (a grid); control design needs one model")
+    mck = model.matrices()
+    inputs = tuple(mck.inputs)
+    road = tuple(i for i, s in enumerate(inputs) if s.startswith("zr"))
+    acts = tuple(i for i, s in enumerate(inputs) if s.startswith("Fa"))
+    loads = tuple(i for i in range(len(inputs)) if i not in road and i not in acts)
+    if not acts:
+        raise ValueError(f"the model has no actuator inputs (Fa...); inputs: {list(inputs)}")
+    (g,) = first_order(mck)
+    A, B, C, D, E = (np.asarray(m[0], float) for m in (g.A, g.B, g.C, g.D, g.E))
+    if np.any(E != 0):
+        raise ValueError("tire damping (ct > 0) makes the road velocity feed through to "
+                         "the tire loads: that improper term has no closed-loop state-space "
+                         "form; use ct = 0 for control design")
+    n = A.shape[0]
+    if g.regular:
+        rel = tuple(f"{d}_dot" for d in mck.dofs) + tuple(f"{d}_rel" for d in mck.dofs)
+        ab = tuple(f"{d}_dot" for d in mck.dofs) + tuple(mck.dofs)
+    else:
+        rel = tuple(f"x{i}_rel" for i in range(n))
+        ab = tuple(f"x{i}" for i in range(n))
+    try:
+        T = -np.linalg.solve(A, B[:, list(road)])
+    except np.linalg.LinAlgError:
+        raise ValueError("the state matrix is singular: the body is not statically "
+                         "supported (a strut without a spring path), so there is no static "
+                         "equilibrium on the road") from None
+    dc = C @ T + D[:, list(road)]
+    params = model.params
+    L = float(params.lf) + float(params.lr) if hasattr(params, "lf") else 0.0
+    return RelativePlant(model, A, B, C, D, inputs, tuple(mck.outputs), rel, ab, road, loads,
+                         acts, T, dc, L)
+
+
+def _static_controller(D, inputs, outputs, name):
+    D = np.atleast_2d(np.asarray(D, float))
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, D.shape[1])), np.zeros((D.shape[0], 0)), D,
+                 inputs=list(inputs), outputs=list(outputs), name=name)
+
+
+def close_loop(plant, controller, *, noise=False, name="closed_loop"):
+    r"""Close a vehicle's loop through a controller of named measured signals.
+
+    Parameters
+    ----------
+    plant : RelativePlant
+    controller : control.StateSpace
+        Inputs: measured signal names (zero-DC outputs, relative states, see
+        :meth:`RelativePlant.signal_rows`); outputs: the actuator names.
+    noise : bool
+        Add measurement-noise inputs ``noise_<signal>`` (same unit as the signal).
+    name : str
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs: road displacements, loads (and noise); outputs: the plant's outputs, then
+        the actuator forces; states: the plant's absolute states, then the controller's
+        (``<controller>_x<i>``). Attribute ``wheelbase`` (m).
+
+    Raises
+    ------
+    ValueError
+        Unknown signals, a missing actuator, or an ill-posed loop
+        (:math:`I - D_k D_{mu}` singular).
+    """
+    meas = list(controller.input_labels)
+    acts = list(plant.actuator_names)
+    if sorted(controller.output_labels) != sorted(acts):
+        raise ValueError(f"the controller must output every actuator {acts}; it outputs "
+                         f"{list(controller.output_labels)}")
+    order = [list(controller.output_labels).index(a) for a in acts]
+    Ak, Bk = np.asarray(controller.A, float), np.asarray(controller.B, float)
+    Ck, Dk = np.asarray(controller.C, float)[order], np.asarray(controller.D, float)[order]
+    Cm, Dmu, Dml = plant.signal_rows(meas)
+    na, nm, nk, n = len(acts), len(meas), Ak.shape[0], plant.A.shape[0]
+    W = np.eye(na) - Dk @ Dmu
+    if np.linalg.cond(W) > 1e12:
+        raise ValueError("ill-posed loop: the controller's feedthrough cancels the "
+                         "measurements' dependence on the actuator force (I - Dk Dmu singular)")
+    Wi = np.linalg.inv(W)
+    A, B, C, D, T = plant.A, plant.B, plant.C, plant.D, plant.T
+    r, lo = list(plant.road), list(plant.loads)
+    Bu, Du = plant.Bu, D[:, list(plant.actuators)]
+    # u = Gx x + Gc xc + Gz zr + Gl l + Gn n  (x absolute, x_rel = x - T zr)
+    Gx, Gc = Wi @ Dk @ Cm, Wi @ Ck
+    Gz, Gl, Gn = -Wi @ Dk @ Cm @ T, Wi @ Dk @ Dml, Wi @ Dk
+    # measured m = Cm (x - T zr) + Dmu u + Dml l + n
+    Mx, Mz, Ml, Mn = Cm + Dmu @ Gx, -Cm @ T + Dmu @ Gz, Dml + Dmu @ Gl, np.eye(nm) + Dmu @ Gn
+    Mc = Dmu @ Gc
+    Acl = np.block([[A + Bu @ Gx, Bu @ Gc], [Bk @ Mx, Ak + Bk @ Mc]])
+    Bz = np.vstack([B[:, r] + Bu @ Gz, Bk @ Mz])
+    Bl = np.vstack([B[:, lo] + Bu @ Gl, Bk @ Ml])
+    Bn = np.vstack([Bu @ Gn, Bk @ Mn])
+    Cy = np.hstack([C + Du @ Gx, Du @ Gc])
+    Cu = np.hstack([Gx, Gc])
+    Dz = np.vstack([D[:, r] + Du @ Gz, Gz])
+    Dl = np.vstack([D[:, lo] + Du @ Gl, Gl])
+    Dn = np.vstack([Du @ Gn, Gn])
+    Bcl, Dcl = np.hstack([Bz, Bl]), np.hstack([Dz, Dl])
+    inputs = [plant.inputs[i] for i in r + lo]
+    if noise:
+        Bcl, Dcl = np.hstack([Bcl, Bn]), np.hstack([Dcl, Dn])
+        inputs += [f"noise_{m}" for m in meas]
+    states = list(plant.abs_states) + [f"{controller.name}_x{i}" for i in range(nk)]
+    sys = ct.ss(Acl, Bcl, np.vstack([Cy, Cu]), Dcl, states=states, inputs=inputs,
+                outputs=list(plant.outputs) + acts, name=name)
+    sys.wheelbase = plant.wheelbase
+    if n + nk != sys.nstates:  # pragma: no cover - ct.ss never reduces
+        raise RuntimeError("state count changed")
+    return sys

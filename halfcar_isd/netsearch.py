@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import itertools
 import time
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -300,9 +301,18 @@ def _search_task(desc):
     from .optimize import optimize_layout
 
     build = NetworkBuild(desc["net"], desc["vehicle"], desc["static_stiffness"])
-    res = optimize_layout(build, vehicle=None, road=desc["road"], speed=desc["speed"],
-                          objective=desc["objective"], constraints=desc["constraints"],
-                          **desc["options"])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
+        res = optimize_layout(build, vehicle=None, road=desc["road"], speed=desc["speed"],
+                              objective=desc["objective"], constraints=desc["constraints"],
+                              **desc["options"])
+    if not np.isfinite(res.value):
+        # no parameter value inside the bounds gives a finite, computable RMS (e.g. an
+        # inerter-damper node whose motion is not stationary)
+        return {"expression": build.name, "net": desc["net"], "size": len(build.leaf_names),
+                "value": np.inf, "values": {}, "metrics": res.metrics, "on_bound": {},
+                "feasible": False, "verified": False, "time": res.time,
+                "note": str(caught[-1].message) if caught else ""}
     values = dict(zip(build.leaf_names, (float(v) for v in build.values(**res.params)),
                       strict=True))
     return {"expression": build.name, "net": desc["net"], "size": len(build.leaf_names),
@@ -323,7 +333,9 @@ class SearchResult:
         ``metrics``, ``on_bound``, ``feasible``, ``verified``, ``time``,
         ``improvement`` (% over the optimised conventional strut).
     counts : dict
-        Size -> ``{'distinct', 'reducible', 'no_static', 'undamped', 'optimised'}``.
+        Size -> ``{'distinct', 'reducible', 'no_static', 'undamped', 'optimised',
+        'no_rms'}``: ``no_rms`` networks were optimised but no parameter values inside
+        the bounds give a finite, computable RMS (they are not ranked).
     baseline : float
         Optimal objective of the conventional strut ``k | c`` at the same stiffness.
     time : float
@@ -336,10 +348,10 @@ class SearchResult:
     ...                          vehicle=hc.QuarterCarParams(ms=250, mu=35, kt=150e3),
     ...                          road=hc.ISORoad(Gd0=1e-4), speed=25.0, progress=False)
     >>> print(best.counts_table())
-    size  distinct  reducible  no static  undamped  optimised
-       1         2          0          1         1          0
-       2         6          4          1         0          1
-       3        20         16          2         0          2
+    size  distinct  reducible  no static  undamped  no RMS  ranked
+       1         2          0          1         1       0       0
+       2         6          4          1         0       0       1
+       3        20         16          2         0       0       2
     """
 
     ranking: list
@@ -364,11 +376,11 @@ class SearchResult:
     def counts_table(self):
         """Networks per size: distinct, screened out (by reason), optimised."""
         head = f"{'size':>4}{'distinct':>10}{'reducible':>11}{'no static':>11}" \
-               f"{'undamped':>10}{'optimised':>11}"
+               f"{'undamped':>10}{'no RMS':>8}{'ranked':>8}"
         rows = [head]
         for n, c in self.counts.items():
             rows.append(f"{n:>4}{c['distinct']:>10}{c['reducible']:>11}{c['no_static']:>11}"
-                        f"{c['undamped']:>10}{c['optimised']:>11}")
+                        f"{c['undamped']:>10}{c['no_rms']:>8}{c['optimised']:>8}")
         return "\n".join(rows)
 
     def __str__(self):
@@ -461,6 +473,13 @@ def search_layouts(max_elements=4, kinds=("spring", "damper", "inerter"), vehicl
                                      constraints=constraints, options=opts))["value"]
     for r in out:
         r["improvement"] = 100.0 * (baseline - r["value"]) / baseline
-    ranking = sorted(out, key=lambda r: (not r["feasible"], r["value"], r["size"]))
+    for c in counts.values():
+        c["no_rms"] = 0
+    for r in out:
+        if not np.isfinite(r["value"]):
+            counts[r["size"]]["no_rms"] += 1
+            counts[r["size"]]["optimised"] -= 1
+    ranking = sorted((r for r in out if np.isfinite(r["value"])),
+                     key=lambda r: (not r["feasible"], r["value"], r["size"]))
     return SearchResult(ranking, counts, baseline, objective, float(static_stiffness),
                         time.perf_counter() - t0)

@@ -414,9 +414,11 @@ def _polish(prob, z0, h=1e-5):
             dz = pts[1::2] - pts[2::2]
             steps = np.diag(dz)
             steps = np.where(steps > 0, steps, np.inf)
-            fg = (f[1::2] - f[2::2]) / steps
-            cons = [(1.0 - met[m] / b) for m, b in prob.constraints.items()]
-            cg = [(c[1::2] - c[2::2]) / steps for c in cons]
+            with np.errstate(invalid="ignore"):
+                fg = np.nan_to_num((f[1::2] - f[2::2]) / steps, posinf=0.0, neginf=0.0)
+                cons = [(1.0 - met[m] / b) for m, b in prob.constraints.items()]
+                cg = [np.nan_to_num((c[1::2] - c[2::2]) / steps, posinf=0.0, neginf=0.0)
+                      for c in cons]
             cache[key] = (float(f[0]), fg, [float(c[0]) for c in cons], cg, met)
         return cache[key]
 

@@ -112,7 +112,16 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
     n = A.shape[-1]
     nch = B.shape[-1]
     with np.errstate(all="ignore"):
-        Bt = np.linalg.solve(A, B)                                   # A^-1 B, (N, n, nch)
+        regular = np.ones(A.shape[0], bool)
+        try:
+            Bt = np.linalg.solve(A, B)                               # A^-1 B, (N, n, nch)
+        except np.linalg.LinAlgError:       # a zero pole somewhere: those points fall back
+            Bt = np.zeros(B.shape)
+            for i in range(A.shape[0]):
+                try:
+                    Bt[i] = np.linalg.solve(A[i], B[i])
+                except np.linalg.LinAlgError:
+                    regular[i] = False
         # size of a DC gain: the row's coefficients times the largest static state
         # response (a structurally zero entry, e.g. the rear tire of a decoupled half car
         # on the front road, is rounding noise relative to that, not to itself)
@@ -148,7 +157,7 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
             err = err + 2 * np.einsum("npi,nij,npj->np", np.abs(uph), W, ar)
         var = q * var
         est = _EPS * (cond[:, None] * q * err + 10 * n * np.abs(var)) / np.abs(var)
-    ok = (eligible & stable[:, None] & np.isfinite(var) & (var >= 0)
+    ok = (eligible & (stable & regular)[:, None] & np.isfinite(var) & (var >= 0)
           & (est <= rtol))
     return var, ok, est
 

@@ -62,7 +62,7 @@ def test_search_ranks_known_layouts_and_counts():
     # (c + k) | k, (c | k) + k, and the conventional c | k
     assert set(exprs) == {"c | k", "(b + c) | k", "b | c | k", "(c + k) | k", "(c | k) + k"}
     assert best.counts[3] == {"distinct": 56, "reducible": 36, "no_static": 14,
-                              "undamped": 2, "optimised": 4}
+                              "undamped": 2, "optimised": 4, "no_rms": 0}
     values = [r["value"] for r in best.ranking]
     assert values == sorted(values)
     # the series inerter at 60 kN/m agrees with optimize_layout of the named layout

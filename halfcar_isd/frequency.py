@@ -49,6 +49,8 @@ import warnings
 import numpy as np
 
 from .firstorder import first_order
+from .lowfreq import TOL as LOW_TOL
+from .lowfreq import static_limit
 from .mck import MCK
 
 __all__ = ["Admittance", "admittance_matrix", "frf_peak"]
@@ -460,7 +462,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     delta = 10 * ns * _EPS * Anorm[:, None] * kap
     r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
     rnoise = 10 * ns * _EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
-    r, rnoise = _merge_repeated(p, r, rnoise, delta)
+    r, rnoise = _merge_repeated(p, r, rnoise, delta, kap)
     visible = np.abs(r) > 10 * rnoise
     zero = np.abs(p) <= delta
     osc = (np.abs(p.real) <= delta) & ~zero
@@ -471,7 +473,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     return r, undamped, static, width, delta
 
 
-def _merge_repeated(p, r, rnoise, delta):
+def _merge_repeated(p, r, rnoise, delta, kap):
     r"""Poles closer than their rounding levels are one (repeated) pole: sum their residues.
 
     Within :math:`|p_i - p_j| \le \delta_i + \delta_j` the eigensolver cannot separate two
@@ -483,11 +485,19 @@ def _merge_repeated(p, r, rnoise, delta):
     :math:`r\,(p_1 - p_2)/(i\omega - p)^2` that grows without bound towards an undamped
     pole. The first pole of each cluster carries the sum (and the summed rounding level
     of its terms), the others get a zero residue.
+
+    Only eigenvalues with well-conditioned eigenvectors (condition number ``kap`` below
+    1e5) are merged: a *defective* eigenvalue (a Jordan block, e.g. the rigid-body drift
+    of an undamped, unsupported body, :math:`1/s^2`) splits into poles with nearly
+    parallel eigenvectors whose residues sum to the :math:`1/s` coefficient only; kept
+    apart, their large residues still tell that the channel sees the drift.
     """
     N, ns = p.shape
     if ns < 2:
         return r, rnoise
-    close = np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :]
+    good = kap < 1e5
+    close = ((np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :])
+             & good[:, :, None] & good[:, None, :]) | np.eye(ns, dtype=bool)
     if np.count_nonzero(close) == N * ns:          # no pole is close to another one
         return r, rnoise
     rep = np.argmax(close, axis=2)                 # first close pole (itself at the latest)
@@ -778,16 +788,21 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         h = _direct_h(A, B, C, d, e)
 
     delta = 1e3 * _EPS * scale
+    # ill-conditioned eigenvectors: a defective zero eigenvalue splits by ~sqrt(eps)
+    zero_level = 10 * math.sqrt(_EPS) * scale
+    # a singular K (exactly: the model's deflated structure) makes such a split pair a
+    # drift, not an oscillation: its effect is the exact w -> 0 limit of h
+    drift = getattr(h, "singular_k", False)
     for lk, vk in zip(p, V.T, strict=True):
         wk = abs(lk.imag)
+        if drift and abs(lk) <= zero_level:
+            continue
         if abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax:
             finite, _, _ = _resonance(h, wk, delta, wmin, wmax)
             if not finite:
                 out.peak[flat], out.omega[flat] = np.inf, wk
                 out.undamped.append((flat, wk, _dominant(vk, labels)))
                 return
-    # ill-conditioned eigenvectors: a defective zero eigenvalue splits by ~sqrt(eps)
-    zero_level = 10 * math.sqrt(_EPS) * scale
     width = np.where(np.abs(p) <= zero_level, zero_level, np.maximum(np.abs(p.real), delta))
     # far below every resolvable pole the FRF is its w -> 0 limit (to ~1e-8); solves
     # there only amplify rounding along free drifts
@@ -849,13 +864,23 @@ def _mck_exact(m, i):
     For ``w > 0``: solves of :math:`Z(\omega) = K - \omega^2 M + i\omega C` (exact
     entries, unlike a first-order matrix built from :math:`M^{-1}K`, whose rounding
     is a fake damping of order :math:`\epsilon\|M^{-1}K\|/\omega`), refined with
-    extended-precision residuals; ``w = 0`` is left to the first-order evaluator.
+    extended-precision residuals. ``w = 0``: the exact limit of the deflated structure
+    (:func:`~halfcar_isd.lowfreq.static_limit`) when :math:`K` is singular, otherwise the
+    first-order evaluator's refined static solve.
     """
     M, C, K = (np.asarray(getattr(m, f)[i], float) for f in ("M", "C", "K"))
     bk, bc = m.Bk[i][:, 0], m.Bc[i][:, 0]
     cd, cv, ca = m.Cd[i][0], m.Cv[i][0], m.Ca[i][0]
     dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]
     Ml, Cl, Kl = (x.astype(np.longdouble) for x in (M, C, K))
+    limit = []
+
+    def static(h_first_order):
+        """h(0): the exact limit of the deflated structure when K is singular."""
+        if not limit:
+            v = static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv)
+            limit.append(h_first_order(np.zeros(1))[0] if v is None else v)
+        return limit[0]
 
     def factory(j, h_first_order):
         def h(w):
@@ -863,7 +888,7 @@ def _mck_exact(m, i):
             res = np.empty(w.shape, complex)
             zero = w == 0.0
             if zero.any():
-                res[zero] = h_first_order(np.zeros(int(zero.sum())))
+                res[zero] = static(h_first_order)
             for k in np.flatnonzero(~zero):
                 wk = w[k]
                 Z = K - wk**2 * M + 1j * wk * C
@@ -891,8 +916,11 @@ def _mck_exact(m, i):
             return last[0]
 
         h.terms = terms
+        h.singular_k = singular_k
         return h
 
+    lam = np.abs(np.linalg.eigvalsh(K)) if K.size else np.zeros(0)
+    singular_k = bool(lam.size and np.any(lam <= LOW_TOL * max(lam.max(), 1e-300)))
     return factory
 
 

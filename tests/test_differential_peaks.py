@@ -295,14 +295,18 @@ def _static_probe(h, wmax):
     w = wmax * 10.0 ** -np.arange(0, 41)
     Hd, Td = hd(w, terms=True)
     conv_d = hd.last_rel <= 1e-8
-    Ho, _ = h(w, terms=True)
+    Ho, To = h(w, terms=True)
     conv_o = h.last_rel <= 1e-10
     gd, go = np.abs(Hd), np.abs(Ho)
     # rounding level (an exact zero, e.g. a decoupled channel), on the scale at wmax: the
     # scale at low frequencies can be inflated by a drift the channel does not see
     zero = 1e-11 * Td[0]
-    gd = np.where(gd <= zero, 0.0, gd)
-    go = np.where(go <= zero, 0.0, go)
+    # ... and pointwise on its own terms: an exactly decoupled channel of an unsupported
+    # body (Fa_f -> defl_r of a car with ms = js, lf = lr = 1: zero in exact arithmetic of
+    # the float model, see test_decoupled_channel_of_an_unsupported_body) is rounding
+    # noise that grows like the drift it does not see, 1/w^2, and is not a divergence
+    gd = np.where((gd <= zero) | (gd <= 1e-11 * Td), 0.0, gd)
+    go = np.where((go <= zero) | (go <= 1e-11 * To), 0.0, go)
     gd = np.where(conv_d, gd, np.nan)      # NaN: no plateau / decision through there
     L0, w_plateau = None, None
     for j in range(w.size - 4):                     # first plateau (4 flat decades)
@@ -502,7 +506,12 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
         loc = np.flatnonzero((G >= left) & (G >= right))
         loc = loc[np.argsort(-G[loc])][:n_refine]
         for k in loc:
-            cands = [(G[k], S[k])]
+            # only refined values are candidates: a local maximum outside the refined top
+            # samples may carry a plain-solve value, which is noise where Z is
+            # ill-conditioned (0.500007 instead of 0.5 at 1.9e-12 rad/s for zr_f -> zs of
+            # the (Spring(10) + Damper(1)) half car; exact rational arithmetic gives 0.5)
+            gk = float(h.mag(np.array([S[k]]))[0])
+            cands = [(gk, S[k])] if np.isfinite(gk) else []
             lo, hi = S[max(k - 1, 0)], S[min(k + 1, S.size - 1)]
             if hi > lo:
                 # local coordinate u in [0, 1]: Brent's tolerance sqrt(eps)*|u| is then
@@ -1126,28 +1135,77 @@ def _supported(spec):
         s is not None and float(s.static_stiffness()) > 0 for s in spec.struts)
 
 
-_OPEN = [
-    # (model code, input, output, omega_max, reference peak) -- found by the harness
+#: Reproducers of the former open failure class "omega -> 0 limits of unsupported bodies"
+#: (found by the harness), with what the exact arithmetic of the float model says
+_UNSUPPORTED = [
+    # (model code, input, output, omega_max, why)
     ("hc.HalfCar(hc.HalfCarParams(), hc.Spring(10.0) + hc.Inerter(1.0), "
-     "hc.Spring(10.0) + hc.Inerter(1.0))", "zr_f", "defl_f", 1.0, 0.9971509972),
+     "hc.Spring(10.0) + hc.Inerter(1.0))", "zr_f", "defl_f", 1.0, "finite static limit"),
+    # the reference's old 0.5000070 at 1.9e-12 rad/s was a plain-solve value (see
+    # reference_peak); exact rational arithmetic gives 0.5 there
     ("hc.HalfCar(hc.HalfCarParams(), hc.Spring(10.0) + hc.Damper(1.0), "
-     "hc.Spring(10.0) + hc.Damper(1.0))", "zr_f", "zs", 1.0, 0.5000070461),
+     "hc.Spring(10.0) + hc.Damper(1.0))", "zr_f", "zs", 1.0, "limit 0.5 approached from below"),
+    # decoupled to the rounding of its terms (|H|/(|row||x|) ~ 5e-18 down to 1e-12 rad/s):
+    # not a divergence (the reference's old verdict), a zero channel
     ("hc.HalfCar(hc.HalfCarParams(), hc.Inerter(31.62) + hc.Spring(10000.0), "
-     "hc.Inerter(31.62) + hc.Spring(10000.0))", "Fa_f", "defl_r", 1.0, np.inf),
+     "hc.Inerter(31.62) + hc.Spring(10000.0))", "Fa_f", "defl_r", 1.0, "zero channel"),
+    ("(lambda front: hc.HalfCar(hc.HalfCarParams(), front, front))(hc.Spring(10000.0) "
+     "+ hc.Spring(10000.0) + hc.Inerter(300.0))", "F_s", "zs", 1.0, "free drift: inf"),
+    ("hc.QuarterCar(hc.QuarterCarParams(), hc.Damper(1.0) + hc.Inerter(10.0) + "
+     "hc.Damper(3000.0) + hc.Spring(10000.0) + (hc.Damper(3000.0) | hc.Spring(10.0)))",
+     "zr", "zs", 908.0, "inerter-carried body: finite"),
+    ("hc.QuarterCar(hc.QuarterCarParams(), hc.Damper(500.0) + hc.Spring(10.0) + "
+     "hc.Spring(10.0) + hc.Damper(3000.0) + hc.Inerter(1.0) + hc.Spring(10000.0))",
+     "zr", "zs", 1.0, "finite"),
+    ("hc.QuarterCar(hc.QuarterCarParams(), hc.Inerter(50.0) | (hc.Inerter(220.0) + "
+     "hc.Damper(1.0)))", "zr", "zs", 1.0, "static limit b/(ms + b)"),
+    ("hc.QuarterCar(hc.QuarterCarParams(), hc.Damper(1.0) + hc.Inerter(200.0) + "
+     "hc.Damper(3000.0) + hc.Spring(10000.0) + (hc.Spring(10000.0) | hc.Spring(10.0)))",
+     "zr", "zs", 908.0, "static limit b/(ms + mu + b)"),
+    ("(lambda front: hc.HalfCar(hc.HalfCarParams(lr=1.0, lf=1.0, ms=1603.0, js=1603.0), "
+     "front, front))(hc.Spring(39640.0) + hc.Inerter(181.3))", "Fa_f", "defl_r", 2.35e7,
+     "exactly zero"),
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="known open failure class (docs/robustness.rst)")
-@pytest.mark.parametrize("code, inp, out, wmax, ref", _OPEN)
-def test_open_failure_classes(code, inp, out, wmax, ref):
+@pytest.mark.parametrize("code, inp, out, wmax, why", _UNSUPPORTED)
+def test_unsupported_body_limits(code, inp, out, wmax, why):
+    """Class 2 (issue 7): omega -> 0 of bodies without static support. frf_peak takes
+    the limit of the exact (deflated) structure (``halfcar_isd.lowfreq``) instead of
+    solves at representable small frequencies, where K's rounding acts as a spring."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = eval(code, {"hc": hc})
-        peak, _ = hc.frf_peak(model, inp, out, omega_max=wmax)
-    if np.isinf(ref):
-        assert np.isinf(peak)
-    else:
-        assert peak == pytest.approx(ref, rel=1e-6)
+    ref = _ref(model, inp, out, wmax)
+    got, exc, msgs = call_frf_peak(model, inp, out, 0.0, wmax)
+    v = judge_values(ref, 0.0, wmax, got, exc, msgs)
+    # (a zero channel may report the omega of an undamped pole, where the reference does
+    # not converge; its value is checked in exact arithmetic below)
+    assert v.ok and (v.cls != "skip" or why == "exactly zero"), (why, v)
+
+
+def test_unsupported_body_limits_in_exact_arithmetic():
+    """The limits above against exact rational arithmetic of the float model (fractions)
+    at small frequencies, independent of both the package and the reference."""
+    S, D, In = hc.Spring, hc.Damper, hc.Inerter
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        qc = hc.QuarterCar(hc.QuarterCarParams(), In(50.0) | (In(220.0) + D(1.0)))
+        hcar = hc.HalfCar(hc.HalfCarParams(), S(10.0) + In(1.0), S(10.0) + In(1.0))
+        zero = hc.HalfCar(hc.HalfCarParams(lr=1.0, lf=1.0, ms=1603.0, js=1603.0),
+                          S(39640.0) + In(181.3), S(39640.0) + In(181.3))
+        free = hc.HalfCar(hc.HalfCarParams(), S(1e4) + S(1e4) + In(300.0),
+                          S(1e4) + S(1e4) + In(300.0))
+    assert hc.frf_peak(qc, "zr", "zs", omega_max=1.0)[0] == pytest.approx(
+        exact_frf(qc.matrices(), "zr", "zs", 1e-9), rel=1e-9)
+    assert hc.frf_peak(hcar, "zr_f", "defl_f", omega_max=1.0)[0] == pytest.approx(
+        exact_frf(hcar.matrices(), "zr_f", "defl_f", 1e-9), rel=1e-9)
+    assert exact_frf(zero.matrices(), "Fa_f", "defl_r", 1e-12) == 0.0
+    assert hc.frf_peak(zero, "Fa_f", "defl_r", omega_max=10.0)[0] <= 1e-12
+    g = [exact_frf(free.matrices(), "F_s", "zs", w) for w in (1e-3, 1e-4)]
+    assert g[1] >= 90 * g[0]                          # grows like 1/w^2: a free drift
+    with pytest.warns(RuntimeWarning, match="static response .* infinite"):
+        assert np.isinf(hc.frf_peak(free, "F_s", "zs", omega_max=1.0)[0])
 
 
 @harness_settings(60)

@@ -1,4 +1,5 @@
-"""Design an LQR active suspension on the toolbox's quarter car with python-control.
+"""Design an LQR active suspension on the toolbox's quarter car with python-control
+================================================================================
 
 The actuator input ``Fa`` (force in parallel with the strut, positive extends it) makes every
 vehicle model a plant for control design; the road input ``zr`` is the disturbance.

@@ -1,4 +1,5 @@
-"""Compose suspension layouts, mount them on the paper's half car and compare them.
+"""Compose suspension layouts, mount them on the paper's half car and compare them
+===============================================================================
 
 Run:  python examples/compose_and_analyse.py   (writes compose_and_analyse.png)
 """

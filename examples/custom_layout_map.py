@@ -1,4 +1,5 @@
-"""A response map of your own layout: any builder that takes the swept names as keywords.
+"""A response map of your own layout: any builder that takes the swept names as keywords
+=====================================================================================
 
 Here: a strut with the inerter in parallel (k | c | b) on the paper's half car, mapped over
 damping and inertance for the peak of the body acceleration per road displacement.

@@ -1,4 +1,5 @@
-"""Compare ISD and conventional half cars on roads: exact RMS, a simulated bump, Wk comfort.
+"""Compare ISD and conventional half cars on roads: exact RMS, a simulated bump, Wk comfort
+========================================================================================
 
 Run:  python examples/road_comparison.py   (writes road_comparison.png)
 """

@@ -513,8 +513,7 @@ def _sections(rep):
             _md_table(["output", "w (rad/s)", "theory"] + [_WORDS[n] for n in rep.models] +
                       ["relative spread"],
                       rows), "", "![FRF comparison](frf.png)", "",
-            "Tire load has no invariant point of this kind; the crossing of the curves "
-            "near the wheel-hop frequency is where the inerter's effect changes sign."]
+            "Tire load has no invariant point of this kind."]
     secs.append(("Frequency responses and invariant points", "\n".join(body)))
 
     m1, m2 = rep.maps
@@ -593,6 +592,8 @@ def _anchor(title):
 
 def report_markdown(rep, files=None):
     """The report (markdown text)."""
+    from .paper_fig3 import road_words
+
     secs = _sections(rep)
     v = _versions()
     head = ["# Reproduction of \"Use of the inerter device in automotive suspensions: "
@@ -601,7 +602,8 @@ def report_markdown(rep, files=None):
             f"{v['numpy']}, scipy {v['scipy']}, matplotlib {v['matplotlib']}, Python "
             f"{v['python']}) on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} "
             f"UTC. Options: " + ", ".join(f"{k} = {val}" for k, val in rep.options.items()
-                                          if k != "roads") + ".", "",
+                                          if k not in ("roads", "fig3_road")) +
+            f"; Fig. 3 road: {road_words(rep.fig3_road)}.", "",
             "Every number below was computed by this run. The paper's equations of motion "
             "(eq. 2-7) are used as they stand; its state matrix (eq. 11) is garbled and is "
             "derived from M, C, K instead.", "", "## Contents", "", _toc(secs), ""]
@@ -654,7 +656,7 @@ def markdown_to_html(md, images, title="report"):
         s = line.strip()
         if s.startswith("|"):
             cells = [c.strip() for c in s.strip("|").split(" | ")]
-            if all(re.fullmatch(r"-+:?", c.replace(" ", "")) for c in cells):
+            if re.fullmatch(r"\|[-:| ]+\|", s):     # the header separator
                 continue
             table = (table or []) + [cells]
             continue
@@ -691,6 +693,71 @@ def markdown_to_html(md, images, title="report"):
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>'
             f"{html.escape(title)}</title><style>{style}</style></head><body>\n" +
             "\n".join(out) + "\n</body></html>\n")
+
+
+def _rst_inline(text):
+    text = re.sub(r"\[(.+?)\]\((#.+?)\)", r"\1", text)
+    out = []
+    for k, part in enumerate(re.split(r"(`[^`]+`)", text)):
+        if k % 2:
+            out.append(f"`{part}`")                    # ``literal``
+            continue
+        bold = part.split("**")
+        esc = [re.sub(r"([|*\\])", r"\\\1", b) for b in bold]
+        out.append("".join(e if i % 2 == 0 else f"**{e}**" for i, e in enumerate(esc)))
+    return "".join(out)
+
+
+def markdown_to_rst(md, image_dir):
+    """The report's markdown as reStructuredText for Sphinx (images from ``image_dir``).
+
+    The title and the contents list are left out (Sphinx has its own); ``##`` sections
+    become ``---`` sections, tables become ``list-table`` directives.
+    """
+    out, table = [], None
+
+    def flush():
+        nonlocal table
+        if table is not None:
+            out.append(".. list-table::\n   :header-rows: 1\n   :class: wide\n")
+            for row in table:
+                for j, cell in enumerate(row):
+                    text = _rst_inline(cell)
+                    if text[:1] in "-+*•":       # not a nested bullet list
+                        text = "\\" + text
+                    out.append(("   * - " if j == 0 else "     - ") + (text or "\\"))
+            out.append("")
+            table = None
+
+    skip = False
+    for line in md.splitlines():
+        s = line.strip()
+        if s.startswith("|"):
+            cells = [c.strip() for c in s.strip("|").split(" | ")]
+            if not re.fullmatch(r"\|[-:| ]+\|", s):     # not the header separator
+                table = (table or []) + [cells]
+            continue
+        flush()
+        if s.startswith("# "):
+            continue
+        if s.startswith("## "):
+            title = s[3:]
+            skip = title == "Contents"
+            if not skip:
+                out += [title, "-" * len(title), ""]
+            continue
+        if skip:
+            continue
+        img = re.match(r"^!\[(.*)\]\((.+)\)$", s)
+        if img:
+            out += [f".. figure:: {image_dir}/{img.group(2)}", "   :width: 100%", "",
+                    f"   {_rst_inline(img.group(1))}", ""]
+        elif s.startswith("* "):
+            out.append("* " + _rst_inline(s[2:]))
+        else:
+            out.append(_rst_inline(s))
+    flush()
+    return "\n".join(out) + "\n"
 
 
 # -- writing -----------------------------------------------------------------------------------

@@ -7,9 +7,11 @@ named signals.
 """
 
 from . import layouts
+from .builder import RigidBody, Vehicle, VehicleModel
 from .compare import ComparisonTable, compare
 from .elements import Damper, Element, Inerter, Spring, Tire
 from .frequency import Admittance, admittance_matrix, frf_peak
+from .fullcar import FullCar, full_car
 from .layouts import conventional, conventional_rigid, paper_isd
 from .mck import MCK
 from .modes import Modes, modes
@@ -19,7 +21,7 @@ from .optimize import OptimizeResult, optimize_layout
 from .paper_fig2 import paper_figure2, paper_figure2_maps
 from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
 from .paramfile import CarSetup, load_params, parse_strut
-from .params import HalfCarParams, QuarterCarParams
+from .params import FullCarParams, HalfCarParams, QuarterCarParams
 from .pareto import ParetoFront, pareto_front
 from .plot import plot_frf, plot_modes, plot_response_map
 from .response import default_dt, rms, road_response
@@ -54,6 +56,8 @@ __all__ = [
     "ComparisonTable",
     "Damper",
     "Element",
+    "FullCar",
+    "FullCarParams",
     "HalfCar",
     "HalfCarParams",
     "ISORoad",
@@ -72,6 +76,7 @@ __all__ = [
     "RMSMap",
     "Ramp",
     "ResponseMap",
+    "RigidBody",
     "Road",
     "SampledProfile",
     "SearchResult",
@@ -79,6 +84,8 @@ __all__ = [
     "Sine",
     "Spring",
     "Tire",
+    "Vehicle",
+    "VehicleModel",
     "WhiteNoiseRoad",
     "admittance_matrix",
     "compare",
@@ -86,6 +93,7 @@ __all__ = [
     "conventional_rigid",
     "default_dt",
     "frf_peak",
+    "full_car",
     "half_car",
     "layout_study",
     "layouts",

@@ -32,7 +32,7 @@ def _mass_matrix(plant, b_infs):
     """Rigid mass matrix plus the struts' parallel inertances on their deflections."""
     n = plant.n_rigid
     M = np.array(plant.mass, dtype=float)
-    for a, b in zip(plant.axles, b_infs, strict=True):
+    for a, b in zip(plant.connections, b_infs, strict=True):
         d = a.d_rigid(n)
         M = M + b * np.outer(d, d)
     return M
@@ -59,7 +59,8 @@ def rate_feedthrough(plant, b_infs=None):
     ----------
     plant : Plant
     b_infs : sequence of float, optional
-        Parallel inertance of each axle's strut (default: from its Foster split).
+        Parallel inertance of each network of ``plant.connections`` (default: from its
+        Foster split).
 
     Returns
     -------
@@ -73,12 +74,15 @@ def rate_feedthrough(plant, b_infs=None):
     (300.0, 300.0)
     """
     if b_infs is None:
-        b_infs = [foster_split(a.strut).b_inf for a in plant.axles]
+        b_infs = [foster_split(a.strut).b_inf for a in plant.connections]
     MiBc = _road_velocity_gain(plant, np.linalg.inv(_mass_matrix(plant, b_infs)))
     outs, ins = plant.outputs, plant.inputs
     E = np.zeros((len(outs), len(ins)))
     for name, dof in plant.acc_outputs:
         E[outs.index(name), : len(plant.axles)] = MiBc[dof]
+    for name, order, g in plant.point_outputs:
+        if order == 2:
+            E[outs.index(name), : len(plant.axles)] = np.asarray(g, float) @ MiBc
     for i, a in enumerate(plant.axles):
         E[outs.index(f"tire{a.sfx}"), i] = a.ct
     return E
@@ -88,12 +92,13 @@ def _masses_block(plant, b_infs):
     import control as ct
 
     n = plant.n_rigid
-    ds = [a.d_rigid(n) for a in plant.axles]
+    conns = plant.connections
+    ds = [a.d_rigid(n) for a in conns]
     Minv = np.linalg.inv(_mass_matrix(plant, b_infs))
     na = len(plant.axles)
     # generalized force per block input
     cols, names = [], []
-    for a, d in zip(plant.axles, ds, strict=True):
+    for a, d in zip(conns, ds, strict=True):
         cols.append(-d)
         names.append(f"F{a.sfx}")
     for a in plant.axles:
@@ -104,7 +109,7 @@ def _masses_block(plant, b_infs):
     for lname, gen in plant.loads:
         cols.append(np.asarray(gen, float))
         names.append(lname)
-    for a, d in zip(plant.axles, ds, strict=True):
+    for a, d in zip(plant.axles, ds[:na], strict=True):
         cols.append(d)
         names.append(f"Fa{a.sfx}")
     G = np.column_stack(cols)
@@ -127,13 +132,24 @@ def _masses_block(plant, b_infs):
         add(name, eye[dof], np.zeros(n))
     for name, dof in plant.acc_outputs:
         add(name, np.zeros(n), np.zeros(n), df=(Minv @ G)[dof])
-    for a, d in zip(plant.axles, ds, strict=True):
+    for a, d in zip(plant.axles, ds[:na], strict=True):
         add(f"x{a.sfx}", d, np.zeros(n))
         add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
         add(f"zw{a.sfx}", eye[a.wheel], np.zeros(n))
         add(f"vw{a.sfx}", np.zeros(n), eye[a.wheel], dzr=MiBc[a.wheel])
+    for a, d in zip(plant.links, ds[na:], strict=True):
+        add(f"x{a.sfx}", d, np.zeros(n))
+        add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
     for name, dof in plant.vel_outputs:                 # qdot = w + MiBc zr
         add(name, np.zeros(n), eye[dof], dzr=MiBc[dof])
+    for name, order, g in plant.point_outputs:
+        g = np.asarray(g, dtype=float)
+        if order == 0:
+            add(name, g, np.zeros(n))
+        elif order == 1:
+            add(name, np.zeros(n), g, dzr=g @ MiBc)
+        else:
+            add(name, np.zeros(n), np.zeros(n), df=g @ (Minv @ G))
     states = [f"{q}_dot" for q in plant.dofs] + list(plant.dofs)
     sys = ct.ss(A, B, np.array(rows_C), np.array(rows_D), inputs=names, outputs=outs,
                 states=states, name="masses")
@@ -169,18 +185,20 @@ def interconnect_plant(plant, name=None):
     import control as ct
 
     blocks, b_infs = [], []
-    for a in plant.axles:
+    for a in plant.connections:
         blk, b_inf = strut_block(a.strut, f"strut{a.sfx}")
         blocks.append(blk)
         b_infs.append(b_inf)
     masses = _masses_block(plant, b_infs)
     tires = [_tire_block(a) for a in plant.axles]
     conns = []
+    for a in plant.connections:
+        s = a.sfx
+        conns += [[f"strut{s}.x", f"masses.x{s}"], [f"strut{s}.v", f"masses.v{s}"],
+                  [f"masses.F{s}", f"strut{s}.F"]]
     for a in plant.axles:
         s, t = a.sfx, f"tire{a.sfx}"
         conns += [
-            [f"strut{s}.x", f"masses.x{s}"], [f"strut{s}.v", f"masses.v{s}"],
-            [f"masses.F{s}", f"strut{s}.F"],
             [f"{t}.zu", f"masses.zw{s}"], [f"{t}.vu", f"masses.vw{s}"],
             [f"masses.Ft{s}", f"{t}.Ft"],
         ]
@@ -193,7 +211,8 @@ def interconnect_plant(plant, name=None):
                + [f"masses.{n}" for n, _ in plant.acc_outputs]
                + [f"masses.x{a.sfx}" for a in plant.axles]
                + [f"tire{a.sfx}.Ft" for a in plant.axles]
-               + [f"masses.{n}" for n, _ in plant.vel_outputs])
+               + [f"masses.{n}" for n, _ in plant.vel_outputs]
+               + [f"masses.{n}" for n, _, _ in plant.point_outputs])
     sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,
                           outlist=outlist, inputs=inputs, outputs=list(plant.outputs),
                           name=name)

@@ -423,22 +423,25 @@ def assemble(plant):
 
     dofs = list(plant.dofs)
     per_axle = []
-    for axle in plant.axles:
-        strut = axle.strut
+    ends = [(("body", a.g_body), ("dof", a.wheel)) for a in plant.axles]
+    ends += [(("body", lk.g_a), ("body", lk.g_b)) for lk in plant.links]
+    for k, (conn, (top, bottom)) in enumerate(zip(plant.connections, ends, strict=True)):
+        strut = conn.strut
         if strut is not None and strut.is_scalar:
             strut = strut.simplify()
         edges = []
         first = counter[0]
         if strut is not None:
-            _expand(strut, ("body", axle), ("dof", axle.wheel), new_node, edges)
-        dofs += [f"zn{axle.sfx}{i + 1}" for i in range(counter[0] - first)]
+            _expand(strut, top, bottom, new_node, edges)
+        label = conn.sfx if k < len(plant.axles) else f"_{conn.name}"
+        dofs += [f"zn{label}{i + 1}" for i in range(counter[0] - first)]
         per_axle.append(edges)
     n = counter[0]
 
     def vec(node):
         kind, ref = node
         if kind == "body":
-            return _pad(ref.g_body, n)
+            return _pad(ref, n)
         v = np.zeros(n)
         v[ref] = 1.0
         return v
@@ -454,7 +457,8 @@ def assemble(plant):
     m, p = len(inputs), len(outputs)
     grid = np.broadcast_shapes(*(np.shape(a.kt) for a in plant.axles),
                                *(np.shape(a.ct) for a in plant.axles),
-                               *(np.shape(a.g_body)[:-1] for a in plant.axles))
+                               *(np.shape(a.g_body)[:-1] for a in plant.axles),
+                               *(np.shape(g)[:-1] for _, _, g in plant.point_outputs))
     Bk, Bc = np.zeros(grid + (n, m)), np.zeros(grid + (n, m))
     Cd, Cv, Ca = (np.zeros(grid + (p, n)) for _ in range(3))
     Dd, Dv = np.zeros(grid + (p, m)), np.zeros(grid + (p, m))
@@ -465,6 +469,9 @@ def assemble(plant):
         Ca[..., nd + i, dof] = 1.0
     for i, (_, dof) in enumerate(plant.vel_outputs):     # after defl and tire rows
         Cv[..., nd + nacc + 2 * na + i, dof] = 1.0
+    first = nd + nacc + 2 * na + len(plant.vel_outputs)
+    for i, (_, order, g) in enumerate(plant.point_outputs):
+        (Cd, Cv, Ca)[order][..., first + i, :] = _pad(g, n)
     for j, (_, gen) in enumerate(plant.loads):
         Bk[..., :, na + j] = _pad(gen, n)
     for i, axle in enumerate(plant.axles):

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from ._frozen import readonly, value_key
 from ._validate import check_value
 
-__all__ = ["HalfCarParams", "QuarterCarParams"]
+__all__ = ["FullCarParams", "HalfCarParams", "QuarterCarParams"]
 
 
 def _field(default, label, unit, positive=True):
@@ -148,3 +148,80 @@ class QuarterCarParams(_Params):
     mu: float = _field(50.0, "unsprung mass", "kg")
     kt: float = _field(200e3, "tire stiffness", "N/m")
     ct: float = _field(0.0, "tire damping", "N s/m", positive=False)
+
+
+@dataclass(frozen=True, eq=False)
+class FullCarParams(_Params):
+    """Full-car (bounce, pitch, roll, four wheels) parameters, SI units.
+
+    Defaults: two of the paper's half cars side by side (Table 1: each corner carries
+    350 kg of body over a 50 kg wheel on a 200 kN/m tire, ``jy = ms lf lr``), on tracks
+    of 1.5 m. The roll inertia is not in the paper: 550 kg m^2 is a typical value for a
+    1400 kg passenger car (an assumption; pass your own).
+
+    Parameters
+    ----------
+    ms : float
+        Sprung (body) mass, kg. Default 1400.
+    jx : float
+        Body roll moment of inertia about the centre of mass, kg m^2. Default 550.
+    jy : float
+        Body pitch moment of inertia about the centre of mass, kg m^2. Default 2187.5.
+    mu_fl, mu_fr, mu_rl, mu_rr : float
+        Unsprung mass of each corner (front-left, front-right, rear-left, rear-right),
+        kg. Default 50 each.
+    kt_fl, kt_fr, kt_rl, kt_rr : float
+        Tire stiffness of each corner, N/m. Default 200e3 each.
+    ct_fl, ct_fr, ct_rl, ct_rr : float
+        Tire damping of each corner, N s/m. Default 0.
+    lf, lr : float
+        Distance of the front / rear axle from the centre of mass, m. Default 1.25 each.
+    tf, tr : float
+        Front / rear half track (centre of mass to a wheel, sideways), m. Default 0.75
+        each (tracks of 1.5 m).
+
+    Examples
+    --------
+    >>> p = FullCarParams()
+    >>> p.ms, p.jx, p.jy, p.wheelbase, p.track_front
+    (1400.0, 550.0, 2187.5, 2.5, 1.5)
+    >>> FullCarParams(tf=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: front half track tf must be > 0 m; got 0
+    """
+
+    ms: float = _field(1400.0, "sprung mass", "kg")
+    jx: float = _field(550.0, "roll inertia", "kg m^2")
+    jy: float = _field(2187.5, "pitch inertia", "kg m^2")
+    mu_fl: float = _field(50.0, "front-left unsprung mass", "kg")
+    mu_fr: float = _field(50.0, "front-right unsprung mass", "kg")
+    mu_rl: float = _field(50.0, "rear-left unsprung mass", "kg")
+    mu_rr: float = _field(50.0, "rear-right unsprung mass", "kg")
+    kt_fl: float = _field(200e3, "front-left tire stiffness", "N/m")
+    kt_fr: float = _field(200e3, "front-right tire stiffness", "N/m")
+    kt_rl: float = _field(200e3, "rear-left tire stiffness", "N/m")
+    kt_rr: float = _field(200e3, "rear-right tire stiffness", "N/m")
+    ct_fl: float = _field(0.0, "front-left tire damping", "N s/m", positive=False)
+    ct_fr: float = _field(0.0, "front-right tire damping", "N s/m", positive=False)
+    ct_rl: float = _field(0.0, "rear-left tire damping", "N s/m", positive=False)
+    ct_rr: float = _field(0.0, "rear-right tire damping", "N s/m", positive=False)
+    lf: float = _field(1.25, "front axle distance", "m")
+    lr: float = _field(1.25, "rear axle distance", "m")
+    tf: float = _field(0.75, "front half track", "m")
+    tr: float = _field(0.75, "rear half track", "m")
+
+    @property
+    def wheelbase(self):
+        """Wheelbase ``lf + lr``, m."""
+        return self.lf + self.lr
+
+    @property
+    def track_front(self):
+        """Front track ``2 tf``, m."""
+        return 2 * self.tf
+
+    @property
+    def track_rear(self):
+        """Rear track ``2 tr``, m."""
+        return 2 * self.tr

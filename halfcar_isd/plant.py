@@ -1,12 +1,22 @@
-"""Generic description of a vehicle: rigid masses, axles (strut + tire) and loads.
+"""Generic description of a vehicle: rigid masses, axles (strut + tire), links, loads.
 
 Both assembly paths start from a :class:`Plant`: the python-control block
 interconnection (:mod:`halfcar_isd.assembly`) and the direct ``M, C, K``
-assembly (:mod:`halfcar_isd.mck`). Quarter and half cars are two instances.
+assembly (:mod:`halfcar_isd.mck`). Quarter, half and full cars are three short
+instances; :class:`halfcar_isd.builder.Vehicle` builds any other one.
 
-Geometry is linear: the displacement of the body point an axle's strut is
-attached to is ``g_body @ q`` over the rigid coordinates ``q`` (``zs + lf*theta``
-at the front of a half car, ``zs - lr*theta`` at the rear).
+Geometry is linear: every point is a vector ``g`` over the rigid coordinates ``q``,
+its displacement ``g @ q`` (``zs + lf*theta`` at the front of a half car,
+``zs - lr*theta`` at the rear). A one-port network acts on the relative
+displacement ``x = d @ q`` of its two ends, ``d = g_a - g_b``, with the tension
+``F`` (positive when it pulls the ends together: generalized force ``-d F``):
+
+* :class:`Axle`: a strut from a body point to a wheel plus the tire; it owns the
+  signals ``zr_<a>``, ``Fa_<a>``, ``defl_<a>``, ``tire_<a>``;
+* :class:`Link`: any other connection between two points (body-body, wheel-wheel, a
+  seat, a trailer hitch), or a generalized one: an anti-roll bar acts on the twist
+  ``(x_left - x_right) / (2 t)`` (``g_a = d_left/(2t)``, ``g_b = d_right/(2t)``), so its
+  network's values are torsional (N m/rad, N m s/rad, kg m^2).
 """
 
 from __future__ import annotations
@@ -15,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Axle", "Plant"]
+__all__ = ["Axle", "Link", "Plant"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +66,41 @@ class Axle:
 
 
 @dataclass(frozen=True)
+class Link:
+    """A one-port network between two points (neither a tire nor an axle's strut).
+
+    Attributes
+    ----------
+    name : str
+        Name of the link (internal signals ``strut_link_<name>``, nodes ``zn_<name><i>``).
+    network : OnePort or None
+    g_a, g_b : ndarray, shape (..., n_rigid)
+        The two ends as combinations of the rigid coordinates; the network's
+        displacement is ``(g_a - g_b) @ q``.
+    """
+
+    name: str
+    network: object
+    g_a: np.ndarray
+    g_b: np.ndarray
+
+    @property
+    def sfx(self):
+        """Signal suffix of the internal signals, ``'_link_<name>'``."""
+        return f"_link_{self.name}"
+
+    @property
+    def strut(self):
+        """The network (same attribute name as :attr:`Axle.strut`)."""
+        return self.network
+
+    def d_rigid(self, n_rigid):
+        """Relative displacement vector ``g_a - g_b`` over the rigid coordinates."""
+        ga, gb = np.asarray(self.g_a, dtype=float), np.asarray(self.g_b, dtype=float)
+        return ga - gb
+
+
+@dataclass(frozen=True)
 class Plant:
     """Rigid masses plus axles plus external loads; the common source of both assemblies.
 
@@ -71,8 +116,13 @@ class Plant:
     disp_outputs, acc_outputs : tuple of (str, int)
         Outputs equal to a rigid coordinate or to its second derivative.
     vel_outputs : tuple of (str, int)
-        Outputs equal to the first derivative of a rigid coordinate (listed last, after
+        Outputs equal to the first derivative of a rigid coordinate (listed after
         the tire loads, so that the earlier outputs keep their positions).
+    links : tuple of Link
+        Connections between any two points besides the axles' struts.
+    point_outputs : tuple of (str, int, ndarray)
+        Outputs ``g @ q`` (order 0), ``g @ qdot`` (1) or ``g @ qddot`` (2) of any point
+        vector ``g`` (shape ``(..., n_rigid)``), listed last.
     """
 
     dofs: tuple
@@ -82,10 +132,17 @@ class Plant:
     disp_outputs: tuple
     acc_outputs: tuple
     vel_outputs: tuple = ()
+    links: tuple = ()
+    point_outputs: tuple = ()
 
     @property
     def n_rigid(self):
         return len(self.dofs)
+
+    @property
+    def connections(self):
+        """Every network of the plant: the axles' struts, then the links."""
+        return tuple(self.axles) + tuple(self.links)
 
     @property
     def inputs(self):
@@ -99,4 +156,5 @@ class Plant:
         return (tuple(n for n, _ in self.disp_outputs) + tuple(n for n, _ in self.acc_outputs)
                 + tuple(f"defl{a.sfx}" for a in self.axles)
                 + tuple(f"tire{a.sfx}" for a in self.axles)
-                + tuple(n for n, _ in self.vel_outputs))
+                + tuple(n for n, _ in self.vel_outputs)
+                + tuple(n for n, _, _ in self.point_outputs))

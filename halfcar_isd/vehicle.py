@@ -80,6 +80,10 @@ def _static_support_warning(plant):
         d = a.d_rigid(n)
         K0 += k0 * np.outer(d, d)
         K0[a.wheel, a.wheel] += float(a.kt)
+    for lk in plant.links:
+        k0 = 0.0 if lk.strut is None else float(lk.strut.static_stiffness())
+        d = lk.d_rigid(n)
+        K0 += k0 * np.outer(d, d)
     ev = np.linalg.eigvalsh(K0)
     if ev[0] <= 1e-12 * max(ev[-1], 1e-300):
         which = " and ".join(soft) if soft else "the struts"

@@ -1,0 +1,158 @@
+"""General vehicle builder: the issue's API, half/full car as builder instances, errors."""
+
+import pickle
+
+import numpy as np
+import pytest
+from helpers import assert_frf_close, frf_ss
+
+import halfcar_isd as hc
+from halfcar_isd import Damper, Inerter, Spring
+
+W = np.geomspace(0.2, 300.0, 40)
+
+
+def _mck_equal(a, b, cols=None):
+    assert a.dofs == b.dofs
+    for f in ("M", "C", "K"):
+        np.testing.assert_allclose(getattr(a, f), getattr(b, f), rtol=1e-15, atol=0)
+
+
+def test_issue_api_block():
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(mass=700, inertia={"theta": 1400})},
+                     points={"front": ("body", {"zs": 1, "theta": 1.2}),
+                             "rear": ("body", {"zs": 1, "theta": -1.5})},
+                     wheels={"f": 40, "r": 45})
+    veh.connect("front", "wheel_f", hc.paper_isd())
+    veh.connect("rear", "wheel_r", hc.paper_isd())
+    veh.tire("f", kt=150e3)
+    veh.tire("r", kt=150e3)
+    veh.connect("front", "rear", Inerter(30))
+    model = veh.build()
+    sys = model.system()
+    assert sys.input_labels == ["zr_f", "zr_r", "F_s", "M_pitch", "Fa_f", "Fa_r"]
+    assert "defl_link1" in sys.output_labels
+    assert len(hc.modes(model)) == 6
+    assert_frf_close(frf_ss(sys, W), model.matrices().frf(W), rtol=1e-9)
+    # the inerter between the two body points adds b g g^T, g = (0, 2.7) over (zs, theta)
+    plain = hc.Vehicle(bodies={"body": hc.RigidBody(700, {"theta": 1400})},
+                       points={"front": ("body", {"zs": 1, "theta": 1.2}),
+                               "rear": ("body", {"zs": 1, "theta": -1.5})},
+                       wheels={"f": 40, "r": 45})
+    plain.connect("front", "wheel_f", hc.paper_isd()).connect("rear", "wheel_r", hc.paper_isd())
+    plain.tire("f", kt=150e3).tire("r", kt=150e3)
+    dM = model.matrices().M - plain.build().matrices().M
+    ref = np.zeros_like(dM)
+    ref[1, 1] = 30 * 2.7**2
+    np.testing.assert_allclose(dM, ref, atol=1e-12)
+    # frozen value, picklable; the builder itself stays mutable
+    again = pickle.loads(pickle.dumps(model))
+    assert again == model and hash(again) == hash(model)
+    with pytest.raises(AttributeError, match="immutable"):
+        model.name = "x"
+    veh.connect("front", "rear", Spring(1.0))
+    assert veh.build() != model
+
+
+def test_builder_half_car_equals_half_car():
+    p = hc.HalfCarParams(ms=650.0, js=1000.0, mu_f=45.0, mu_r=55.0, kt_f=1.9e5, kt_r=2.1e5,
+                         ct_f=120.0, lf=1.1, lr=1.3)
+    front, rear = hc.paper_isd(), Spring(2e4) | (Damper(900.0) + Inerter(70.0))
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(p.ms, {"theta": p.js})},
+                     points={"pf": ("body", {"zs": 1, "theta": p.lf}),
+                             "pr": ("body", {"z": 1, "theta": -p.lr})},
+                     wheels={"f": p.mu_f, "r": p.mu_r})
+    veh.connect("pf", "wheel_f", front).connect("wheel_r", "pr", rear)
+    veh.tire("f", p.kt_f, p.ct_f).tire("r", p.kt_r, p.ct_r)
+    built, half = veh.build().matrices(), hc.HalfCar(p, front, rear).matrices()
+    _mck_equal(built, half)
+    # every half-car signal exists with the same channel (M_s is called M_pitch here)
+    ren = {"M_s": "M_pitch"}
+    Hb = built.frf(W)
+    Hh = half.frf(W)
+    for j, i in enumerate(half.inputs):
+        for r, o in enumerate(half.outputs):
+            np.testing.assert_array_equal(
+                Hb[:, built.outputs.index(o), built.inputs.index(ren.get(i, i))], Hh[:, r, j])
+
+
+def test_builder_full_car_equals_full_car():
+    p = hc.FullCarParams(ms=1300.0, jx=480.0, jy=2000.0, mu_fr=55.0, lf=1.2, lr=1.35,
+                         tf=0.77, tr=0.73, kt_rl=2.2e5)
+    struts = {"fl": hc.paper_isd(), "fr": hc.paper_isd(b=150.0), "rl": hc.conventional(),
+              "rr": Spring(2.3e4) | Damper(1e3)}
+    bars = {"front": Spring(1.5e4) | Inerter(40.0), "rear": Spring(8e3)}
+    car = hc.FullCar(p, struts=struts, antiroll=bars)
+    ys = {"fl": (p.lf, -p.tf), "fr": (p.lf, p.tf), "rl": (-p.lr, -p.tr), "rr": (-p.lr, p.tr)}
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(p.ms, {"theta": p.jy, "phi": p.jx})},
+                     points={c: ("body", {"zs": 1, "theta": x, "phi": y})
+                             for c, (x, y) in ys.items()},
+                     wheels={c: getattr(p, f"mu_{c}") for c in ys})
+    for c in ys:
+        veh.connect(c, f"wheel_{c}", struts[c]).tire(c, getattr(p, f"kt_{c}"))
+    veh.antiroll("arb_front", ("fl", "wheel_fl"), ("fr", "wheel_fr"), bars["front"], 2 * p.tf)
+    veh.antiroll("arb_rear", ("rl", "wheel_rl"), ("rr", "wheel_rr"), bars["rear"], 2 * p.tr)
+    built = veh.build()
+    _mck_equal(built.matrices(), car.matrices())
+    assert built.inputs[:7] == car.inputs[:7]
+    assert_frf_close(frf_ss(built.system(), W), built.matrices().frf(W), rtol=1e-9)
+
+
+def test_seat_with_driver_and_trailer():
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(350.0), "driver": hc.RigidBody(75.0),
+                             "trailer": hc.RigidBody(200.0, {"theta": 150.0})},
+                     points={"seat": ("body", {"zs": 1}),
+                             "hitch": ("trailer", {"z": 1, "theta": 1.5}),
+                             "axle": ("trailer", {"z": 1, "theta": -0.5})},
+                     wheels={"w": 50.0, "t": 30.0})
+    veh.connect("body", "wheel_w", hc.conventional()).tire("w", 200e3)
+    veh.connect("seat", "driver", Spring(3e4) | Damper(800.0), name="seat")
+    veh.connect("axle", "wheel_t", Spring(3e4) | Damper(1.5e3)).tire("t", 150e3)
+    veh.connect("body", "hitch", Spring(1e6) | Damper(5e3), name="hitch")
+    veh.load("F_hitch", "hitch").actuator("F_seat", "seat", "driver")
+    model = veh.build()
+    mck = model.matrices()
+    assert mck.dofs[:6] == ("zs", "z_driver", "z_trailer", "theta_trailer", "zu_w", "zu_t")
+    assert {"F_driver", "F_trailer", "M_theta_trailer", "F_hitch", "F_seat"} <= set(
+        model.inputs)
+    assert {"z_driver_acc", "defl_seat", "defl_hitch", "point_acc_hitch"} <= set(model.outputs)
+    np.testing.assert_allclose(mck.select("F_hitch").Bk[:4, 0], [0, 0, 1, 1.5])
+    np.testing.assert_allclose(mck.select("F_seat").Bk[:2, 0], [1, -1])
+    # seat deflection = body - driver, the seat spring's K block
+    assert mck.K[0, 1] == pytest.approx(-3e4 - 0.0)
+    assert_frf_close(frf_ss(model.system(), W), mck.frf(W), rtol=1e-9)
+
+
+def test_seat_quarter_car_rms_against_closed_form_limit():
+    """A very stiff seat makes the driver part of the body: the quarter car's RMS."""
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(275.0), "driver": hc.RigidBody(75.0)},
+                     points={"seat": ("body", {"zs": 1})}, wheels={"w": 50.0})
+    veh.connect("body", "wheel_w", hc.conventional()).tire("w", 200e3)
+    veh.connect("seat", "driver", Spring(1e10) | Damper(1e5), name="seat")
+    rms = hc.stochastic_rms(veh.build(), hc.ISORoad("B"), speed=20.0)
+    ref = hc.stochastic_rms(hc.QuarterCar(hc.QuarterCarParams(ms=350.0), hc.conventional()),
+                            hc.ISORoad("B"), speed=20.0)
+    assert rms["defl_w"] == pytest.approx(ref["defl"], rel=1e-5)
+    assert rms["z_driver_acc"] == pytest.approx(ref["body_acc"], rel=1e-4)
+
+
+def test_builder_errors():
+    body = {"body": hc.RigidBody(700.0, {"theta": 1000.0})}
+    with pytest.raises(ValueError, match="no coordinate 'phi'"):
+        hc.Vehicle(bodies=body, points={"p": ("body", {"phi": 1.0})})
+    with pytest.raises(ValueError, match="unknown body"):
+        hc.Vehicle(bodies=body, points={"p": ("car", {"zs": 1.0})})
+    with pytest.raises(ValueError, match="must be > 0 kg"):
+        hc.RigidBody(-1.0)
+    veh = hc.Vehicle(bodies=body, wheels={"f": 40.0})
+    with pytest.raises(ValueError, match="unknown point 'front'"):
+        veh.connect("front", "wheel_f", Spring(1.0))
+    with pytest.raises(TypeError, match="OnePort"):
+        veh.connect("body", "wheel_f", 1e4)
+    with pytest.raises(ValueError, match="unknown wheel"):
+        veh.tire("r", 1e5)
+    veh.tire("f", 1e5)
+    with pytest.raises(ValueError, match="has a tire but no connection"):
+        veh.build()
+    with pytest.raises(ValueError, match="must be > 0 N/m"):
+        veh.tire("f", 0.0)

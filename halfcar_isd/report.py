@@ -156,14 +156,16 @@ def _frf(models, omega):
 def _invariants(setup, models):
     """Invariant points of the front-road FRFs, and each model's value there.
 
-    With ``js = ms lf lr`` the half car is two independent quarter cars (front sprung
-    mass ``ms lr / L``); on the front one, for any strut force ``F``, the sum of the two
-    equations of motion gives ``ms_f a_s + mu_f a_u = kt_f (z_r - z_u)``: at
-    ``w1 = sqrt(kt_f / mu_f)`` the body acceleration is ``kt_f / ms_f`` per metre of road
-    whatever the strut (body_acc and pitch_acc are ``lr/L`` and ``1/L`` of it), and at
-    ``w2 = sqrt(kt_f / (ms_f + mu_f))`` the suspension deflection is
-    ``(ms_f + mu_f)/ms_f``. The values of the models at those points are evaluated,
-    not assumed: their spread measures how exact the invariance is for this car.
+    The front wheel's equation is ``mu_f a_uf = F_f + kt_f (zr_f - zu_f)`` (``F_f``: the
+    front strut force on the wheel). At ``w1 = sqrt(kt_f / mu_f)`` the wheel terms cancel,
+    so ``F_f = -kt_f zr_f`` whatever the strut; with the rear road at rest and the same
+    wheel-hop frequency at the rear, ``F_r = 0`` likewise. The body then feels only
+    ``kt_f zr_f``: ``|body_acc / zr_f| = kt_f / ms`` and ``|pitch_acc / zr_f| = kt_f lf /
+    js`` for every strut. With ``js = ms lf lr`` (the axles decouple into quarter cars,
+    front sprung mass ``ms_f = ms lr / L``) the deflection is invariant too, at
+    ``w2 = sqrt(kt_f / (ms_f + mu_f))``: ``|defl_f / zr_f| = (ms_f + mu_f) / ms_f``.
+    The values of the models at those points are evaluated, not assumed: their spread
+    measures how exact the invariance is for this car.
     """
     import control as ct
 
@@ -173,10 +175,12 @@ def _invariants(setup, models):
     w1 = float(np.sqrt(p.kt_f / p.mu_f))
     w2 = float(np.sqrt(p.kt_f / (ms_f + p.mu_f)))
     decoupled = bool(np.isclose(p.js, p.ms * p.lf * p.lr, rtol=1e-12))
-    theory = {"body_acc": (w1, p.kt_f / ms_f * p.lr / L), "pitch_acc": (w1, p.kt_f / ms_f / L),
-              "defl_f": (w2, (ms_f + p.mu_f) / ms_f)}
+    same_hop = bool(np.isclose(p.kt_f / p.mu_f, p.kt_r / p.mu_r, rtol=1e-12))
+    theory = {"body_acc": (w1, p.kt_f / p.ms, same_hop),
+              "pitch_acc": (w1, p.kt_f * p.lf / p.js, same_hop),
+              "defl_f": (w2, (ms_f + p.mu_f) / ms_f, decoupled)}
     rows = []
-    for out, (w, value) in theory.items():
+    for out, (w, value, exact) in theory.items():
         vals = {}
         for name, mdl in models.items():
             s = mdl.system()
@@ -185,7 +189,7 @@ def _invariants(setup, models):
                                             list(s.input_labels).index("zr_f"), 0])
         spread = (max(vals.values()) - min(vals.values())) / max(vals.values())
         rows.append({"output": out, "omega": w, "theory": value, "values": vals,
-                     "spread": spread, "decoupled": decoupled})
+                     "spread": spread, "exact": exact, "decoupled": decoupled})
     return rows
 
 
@@ -500,16 +504,20 @@ def _sections(rep):
         rows.append([r["output"], f"{r['omega']:.4g} ({r['omega'] / (2 * np.pi):.4g} Hz)",
                      f"{r['theory']:.6g}"] + [f"{r['values'][n]:.6g}" for n in rep.models] +
                     [f"{r['spread']:.2e}"])
-    dec = rep.invariants[0]["decoupled"]
+    exact = all(r["exact"] for r in rep.invariants)
     body = ["FRF magnitudes from the front road `zr_f` (python-control "
             "`frequency_response`). An invariant point is a frequency at which the response "
-            "does not depend on the suspension: summing the front quarter car's equations "
-            "of motion, `ms_f a_s + mu_f a_u = kt_f (zr - zu)` for any strut, so at "
-            "`w1 = sqrt(kt_f/mu_f)` the body acceleration is `kt_f/ms_f` per metre of road "
-            "and at `w2 = sqrt(kt_f/(ms_f + mu_f))` the deflection is `(ms_f + mu_f)/ms_f`. "
-            "The values below are each model's computed FRF there (theory is exact because "
-            + ("`js = ms lf lr` decouples the axles)." if dec else
-               "... only approximately: `js != ms lf lr` couples the axles).") + "", "",
+            "does not depend on the suspension. At the wheel-hop frequency "
+            "`w1 = sqrt(kt_f/mu_f)` the front wheel's inertia and tire forces cancel, so the "
+            "front strut force is `-kt_f zr_f` whatever the strut (and the rear one zero, "
+            "the rear road being at rest): the body acceleration is `kt_f/ms` and the pitch "
+            "acceleration `kt_f lf/js` per metre of road. With `js = ms lf lr` the axles "
+            "decouple and the front deflection is `(ms_f + mu_f)/ms_f` at "
+            "`w2 = sqrt(kt_f/(ms_f + mu_f))`, `ms_f = ms lr/L`. The values below are each "
+            "model's computed FRF there" + (" (the theory is exact for this car)." if exact
+                                             else "; the theory is only approximate for this "
+                                             "car (unequal wheel-hop frequencies or js != "
+                                             "ms lf lr), as the spread shows."), "",
             _md_table(["output", "w (rad/s)", "theory"] + [_WORDS[n] for n in rep.models] +
                       ["relative spread"],
                       rows), "", "![FRF comparison](frf.png)", "",

@@ -36,7 +36,14 @@ METRIC_UNITS = {
     "tire_f": "N",
     "tire_r": "N",
     "tire": "N",
+    "Fa_f": "N",
+    "Fa_r": "N",
+    "Fa": "N",
 }
+
+#: Actuator-force metrics: shown by default when a closed loop outputs them; a model that
+#: only has them as (unused) inputs, a passive vehicle, has zero force.
+ACTUATOR_METRICS = ("Fa_f", "Fa_r", "Fa")
 
 
 def _fmt(x):
@@ -47,6 +54,13 @@ def _fmt(x):
 
 def _pct(x):
     return "-" if x is None or math.isnan(x) else f"{x:+.2f}"
+
+
+def _change(x, ref):
+    """Percent change; NaN against a zero baseline (a passive car's actuator force)."""
+    if ref == 0:
+        return 0.0 if x == 0 else math.nan
+    return 100.0 * (x - ref) / ref
 
 
 class ComparisonTable:
@@ -83,7 +97,7 @@ class ComparisonTable:
         if model not in data:
             raise KeyError(f"unknown model {model!r}; models: {self.models}")
         ref = data[self.baseline]
-        return {m: 100.0 * (data[model][m] - ref[m]) / ref[m] for m in self.metrics}
+        return {m: _change(data[model][m], ref[m]) for m in self.metrics}
 
     def _data(self, kind):
         if kind not in ("exact", "simulated"):
@@ -180,6 +194,37 @@ def _weighted_sim(resp):
     return np.asarray(y).ravel()
 
 
+def _is_nonlinear(model):
+    import control as ct
+
+    return isinstance(model, ct.NonlinearIOSystem) and not isinstance(model, ct.StateSpace)
+
+
+def _unwrap(model):
+    """A design object (``.closed_loop``) stands for its closed loop."""
+    import control as ct
+
+    inner = getattr(model, "closed_loop", None)
+    return inner if inner is not None and not isinstance(model, ct.InputOutputSystem) \
+        else model
+
+
+def _inputs_outputs(model):
+    sys = model if hasattr(model, "input_labels") else None
+    if sys is None:
+        return tuple(model.inputs), tuple(model.outputs)
+    return tuple(sys.input_labels), tuple(sys.output_labels)
+
+
+def _zero_actuators(model, values):
+    """Passive models: RMS 0 for an actuator input that is not an output."""
+    ins, outs = _inputs_outputs(model)
+    for a in ACTUATOR_METRICS:
+        if a in ins and a not in outs and a not in values:
+            values[a] = 0.0
+    return values
+
+
 def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, seed=0,
             skip=2.0, dt=None, weighting=None, simulate=True, exact=True):
     r"""Compare suspension models by RMS on one road: exact and simulated, % vs baseline.
@@ -211,9 +256,20 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
     simulate, exact : bool
         Compute the simulated / exact columns.
 
+    Models may be vehicles, linear closed loops (``control.StateSpace`` with road inputs,
+    e.g. ``design.closed_loop`` of :mod:`halfcar_isd.control`, or the design itself),
+    and python-control nonlinear systems (the clipped semi-active damper,
+    :func:`halfcar_isd.control.semi_active_skyhook`), which have no exact column (NaN)
+    and are simulated by :func:`halfcar_isd.control.simulate` on the same road
+    realisation; their sampling errors are in ``table.sampling_error``. Actuator forces
+    (``Fa_f``, ``Fa_r``, ``Fa``) are compared when a closed loop outputs them (a passive
+    vehicle's are 0).
+
     Returns
     -------
     ComparisonTable
+        With attribute ``sampling_error``: ``{model: {output: one-sigma error of the
+        simulated RMS}}`` for the nonlinear models (empty dict otherwise).
 
     Examples
     --------
@@ -239,24 +295,50 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
     if not (simulate or (exact and stationary)):
         raise ValueError(f"nothing to compare: simulate=False and no exact RMS for {road!r}")
 
+    models = {n: _unwrap(m) for n, m in models.items()}
+    nonlinear = [n for n, m in models.items() if _is_nonlinear(m)]
+    if nonlinear and not simulate:
+        raise ValueError(f"{', '.join(map(repr, nonlinear))}: a nonlinear system has no exact "
+                         "RMS; use simulate=True")
     ex = None
     if exact and stationary:
-        ex = {n: stochastic_rms(m, road, v, weighting=weighting) for n, m in models.items()}
+        ex = {}
+        for n, m in models.items():
+            if n in nonlinear:
+                ex[n] = None
+            else:
+                ex[n] = _zero_actuators(m, stochastic_rms(m, road, v, weighting=weighting))
     sim = None
+    errors = {}
     if simulate:
         sim = {}
         for n, m in models.items():
-            resp = road_response(m, road, v, duration, seed=seed, dt=dt, warn=False)
-            r = rms(resp, skip=skip)
+            if n in nonlinear:
+                from .control.simulate import simulate as simulate_nl
+
+                res = simulate_nl(m, road, v, duration, seed=seed, dt=dt, skip=skip)
+                r = dict(res.rms)
+                errors[n] = dict(res.stderr)
+                resp = res.response
+            else:
+                resp = road_response(m, road, v, duration, seed=seed, dt=dt, warn=False)
+                r = rms(resp, skip=skip)
             if weighting == "Wk":
                 keep = resp.time >= skip
                 r["body_acc_wk"] = float(np.sqrt(np.mean(_weighted_sim(resp)[keep] ** 2)))
-            sim[n] = r
+            sim[n] = _zero_actuators(m, r)
+    if ex is not None:
+        for n in nonlinear:
+            ex[n] = {k: math.nan for k in sim[n]}
+    linear = [n for n in names if n not in nonlinear]
     any_data = ex if ex is not None else sim
     if metrics is None:
         common = set.intersection(*(set(d) for d in any_data.values()))
         metrics = [k for k in METRIC_UNITS if k in common
-                   and all(np.isfinite(d[k]) for d in any_data.values())]
+                   and all(np.isfinite(any_data[n][k]) for n in linear)
+                   and all(np.isfinite(sim[n][k]) for n in nonlinear)
+                   and (k not in ACTUATOR_METRICS
+                        or any(k in _inputs_outputs(m)[1] for m in models.values()))]
     else:
         metrics = list(metrics)
         for k in metrics:
@@ -265,5 +347,13 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
                     raise ValueError(f"model {n!r} has no output {k!r}")
     desc = (f"{road!r}, v = {v:g} m/s" + (f", simulated {duration:g} s (seed {seed}, "
                                             f"skip {skip:g} s)" if simulate else ""))
-    return ComparisonTable(names, baseline, metrics, ex, sim,
-                           {k: METRIC_UNITS.get(k, "") for k in metrics}, desc)
+    if errors:
+        desc += "; simulated RMS of " + ", ".join(
+            f"{n!r} (nonlinear) has a one-sigma sampling error of "
+            + ", ".join(f"{k} {100 * errors[n][k] / sim[n][k]:.1f}%" for k in metrics
+                        if sim[n][k] > 0) for n in errors)
+    table = ComparisonTable(names, baseline, metrics, ex, sim,
+                            {k: METRIC_UNITS.get(k, "") for k in metrics}, desc)
+    #: Nonlinear models: output -> one-sigma sampling error of the simulated RMS.
+    table.sampling_error = errors
+    return table

@@ -13,5 +13,8 @@ nonlinear system (the clipped semi-active damper) with named signals, accepted b
 
 from .lqr import LQRDesign, lqr
 from .relative import RelativePlant, close_loop, relative_plant
+from .simulate import Simulation, simulate
+from .skyhook import groundhook, semi_active_skyhook, skyhook
 
-__all__ = ["LQRDesign", "RelativePlant", "close_loop", "lqr", "relative_plant"]
+__all__ = ["LQRDesign", "RelativePlant", "Simulation", "close_loop", "groundhook", "lqr",
+           "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]

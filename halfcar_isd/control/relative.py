@@ -123,7 +123,9 @@ class RelativePlant:
         r"""Rows :math:`(C_m, D_{mu}, D_{ml})` of named signals on :math:`x_{rel}, u, l`.
 
         ``names`` may be outputs with zero DC gain (see :meth:`zero_dc`), relative state
-        names and actuator names.
+        names, actuator names, and rates ``<output>_dot`` of feedthrough-free outputs
+        (``defl_f_dot``: the strut's extension rate; ``zu_f_dot``: the wheel's absolute
+        velocity).
 
         Raises
         ------
@@ -139,6 +141,15 @@ class RelativePlant:
                 Cm[i, self.states.index(name)] = 1.0
             elif name in self.actuator_names:
                 Du[i, self.actuator_names.index(name)] = 1.0
+            elif name.endswith("_dot") and name[:-4] in self.outputs:
+                # rate of an output: d/dt (C x + D_r zr) = C A x_rel + C B_u u
+                k = self.outputs.index(name[:-4])
+                if np.any(self.D[k] != 0):
+                    raise ValueError(f"{name!r}: the output {name[:-4]!r} has a feedthrough, "
+                                     "its rate is not a function of the state")
+                Cm[i] = self.C[k] @ self.A
+                Du[i] = self.C[k] @ self.Bu
+                Dl[i] = self.C[k] @ self.B[:, list(self.loads)]
             elif name in self.outputs:
                 if name not in zero:
                     raise ValueError(
@@ -229,6 +240,9 @@ def relative_plant(model):
         raise ValueError("the state matrix is singular: the body is not statically "
                          "supported (a strut without a spring path), so there is no static "
                          "equilibrium on the road") from None
+    # exact zeros where the static state has none (the velocities): a rounding-level entry
+    # would give a velocity feedback a spurious road-displacement feedthrough
+    T[np.abs(T) <= 1e-12 * np.abs(T).max()] = 0.0
     dc = C @ T + D[:, list(road)]
     params = model.params
     L = float(params.lf) + float(params.lr) if hasattr(params, "lf") else 0.0

@@ -15,6 +15,8 @@ What it reports, each on the same ``n x n`` grid of the paper's map 1 (``k1 x b`
   the workers), and whether the result is identical bit for bit;
 - the compute time the workers report (task stream): if it exceeds the in-process
   time, the workers were slowed by competition for the cores, not by Dask;
+- the CPU time of the map in-process and in all worker processes together (the
+  workers' own bookkeeping included), which the load does not change much;
 - the overhead per task: ``--tasks`` empty tasks through the same dispatch (submit,
   schedule, run, return), against the compute time of one block of the map.
 
@@ -52,6 +54,14 @@ def uptime():
         return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     except OSError:
         return f"load average {os.getloadavg()}"
+
+
+def worker_cpu():
+    """CPU seconds (user + system) used so far by this worker process."""
+    import psutil
+
+    t = psutil.Process().cpu_times()
+    return t.user + t.system
 
 
 def timed(fn):
@@ -97,12 +107,15 @@ def main(argv=None):
         warm = dict(kw, x=("k1", kw["x"][1][:8]), y=("b", kw["y"][1][:8]))
         t_warm, _ = timed(lambda: response_map(paper_model, scheduler=client, **warm))
         print(f"warm-up (8 x 8 map):  {t_warm:8.2f} s")
-        t_local = t_dask = busy = np.inf
+        t_local = t_dask = busy = cpu_local = cpu_dask = np.inf
         for _ in range(args.repeat):
+            c0 = time.process_time()
             t, ref = timed(lambda: response_map(paper_model, **kw))
-            t_local = min(t_local, t)
+            t_local, cpu_local = min(t_local, t), min(cpu_local, time.process_time() - c0)
+            w0 = sum(client.run(worker_cpu).values())
             with get_task_stream(client) as stream:
                 t, m = timed(lambda: response_map(paper_model, scheduler=client, **kw))
+            cpu_dask = min(cpu_dask, sum(client.run(worker_cpu).values()) - w0)
             if t < t_dask:
                 t_dask = t
                 busy = sum(s["stop"] - s["start"] for task in stream.data
@@ -116,6 +129,8 @@ def main(argv=None):
               f"in-process time: above 1 = workers slowed by competing load)")
         print(f"  dispatch + idle:    {t_dask - busy / nthreads:8.2f} s   (elapsed - compute / "
               f"threads)")
+        print(f"CPU time: in-process {cpu_local:.2f} s, all workers {cpu_dask:.2f} s "
+              f"({cpu_dask / cpu_local:.2f}x; independent of the load)")
 
         t_noop, _ = timed(lambda: map_chunks(noop, range(args.tasks), client, progress=False))
         per = t_noop / args.tasks

@@ -128,7 +128,10 @@ def _run(fn, chunk, index, record):
             warnings.simplefilter("always")
             value = fn(chunk)
     except Exception as err:
-        err.halfcar_isd_chunk = index      # kept through pickling (exception __dict__)
+        try:
+            err.halfcar_isd_chunk = index  # kept through pickling (exception __dict__)
+        except AttributeError:             # pragma: no cover - exceptions with __slots__
+            pass
         raise
     seen = dict.fromkeys((w.category, str(w.message)) for w in caught)
     return value, tuple(seen)

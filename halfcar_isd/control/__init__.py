@@ -11,10 +11,11 @@ nonlinear system (the clipped semi-active damper) with named signals, accepted b
 :func:`halfcar_isd.plot_frf`.
 """
 
+from .h2 import H2Design, h2
 from .lqr import LQRDesign, lqr
 from .relative import RelativePlant, close_loop, relative_plant
 from .simulate import Simulation, simulate
 from .skyhook import groundhook, semi_active_skyhook, skyhook
 
-__all__ = ["LQRDesign", "RelativePlant", "Simulation", "close_loop", "groundhook", "lqr",
-           "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]
+__all__ = ["H2Design", "LQRDesign", "RelativePlant", "Simulation", "close_loop", "groundhook",
+           "h2", "lqr", "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]

@@ -17,7 +17,9 @@ mean the larger of the two axles' RMS values.
 Method
     1. Global: :func:`scipy.optimize.differential_evolution` with ``vectorized=True``
        over :math:`\log_{10} p` (every parameter is positive), a whole population per
-       call of the batched exact engine :func:`halfcar_isd.rmsmap.rms_points`;
+       call of the batched exact engine :func:`halfcar_isd.rmsmap.rms_points`
+       (screening: modal values with an estimated error up to :data:`SCREEN_RTOL`,
+       members the batched route refuses count as infinitely bad);
        constraints enter as the exact penalty :math:`J(1 + 10^3 v)`, :math:`v` the
        relative violation :math:`\sum_m \max(0, g_m/\bar g_m - 1)`. Reproducible with
        ``seed``.
@@ -54,7 +56,7 @@ __all__ = ["SCREEN_RTOL", "VERIFY_RTOL", "LayoutBuild", "OptimizeResult", "optim
 #: A local refinement may not improve the optimum by more than this (relative).
 VERIFY_RTOL = 1e-6
 #: Accepted estimated error of modal variances while screening populations.
-SCREEN_RTOL = 1e-5
+SCREEN_RTOL = 1e-3
 _PENALTY = 1e3
 _ON_BOUND = 1e-4          # decades
 
@@ -166,9 +168,12 @@ class _Problem:
     def evaluate(self, Z, strict=False):
         """Metrics for log10-parameters ``Z`` (S, n): dict metric -> (S,) array.
 
-        Screening (``strict=False``) accepts modal variances with an estimated relative
-        error up to :data:`SCREEN_RTOL` and says nothing about refused points (they
-        count as infinitely bad); the reported optimum is evaluated strictly.
+        Screening (``strict=False``, the global search) accepts modal variances with an
+        estimated relative error up to :data:`SCREEN_RTOL` and computes nothing point by
+        point: members the batched route refuses (modes with damping ratios below about
+        :math:`10^{-6}`, defective eigenvalues) count as infinitely bad. The polish, the
+        verification and the reported optimum are evaluated strictly (fallback to
+        ``stochastic_rms`` included).
         """
         Z = np.atleast_2d(Z)
         params = {nm: 10.0 ** Z[:, i] for i, nm in enumerate(self.names)}
@@ -177,7 +182,8 @@ class _Problem:
                              fixed=self.fixed, weighting=self.weighting, chunk=self.chunk,
                              scheduler=self.scheduler, progress=False,
                              label="optimize_layout",
-                             rtol=MODAL_RTOL if strict else SCREEN_RTOL, warn=strict)
+                             rtol=MODAL_RTOL if strict else SCREEN_RTOL, warn=strict,
+                             fallback=strict)
         out = {}
         for m, outs in self.metric_outputs.items():
             v = np.max(np.stack([vals[o] for o in outs]), axis=0)

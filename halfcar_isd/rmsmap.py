@@ -213,6 +213,7 @@ def _rms_chunk(desc):
     road, speed, names, weighting = (desc["road"], desc["speed"], desc["outputs"],
                                      desc["weighting"])
     rtol = desc.get("rtol", MODAL_RTOL)
+    fallback = desc.get("fallback", True)
     N = len(next(iter(params.values())))
     out = np.full((N, len(names)), np.nan)
     ok = np.zeros((N, len(names)), bool)
@@ -229,6 +230,9 @@ def _rms_chunk(desc):
             _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol)
     bad = np.flatnonzero(~ok.all(axis=1))
     failures = []
+    if not fallback:
+        out[bad] = np.nan
+        return out, 0, failures
     for i in bad:
         out[i], msg = _pointwise(build, params, fixed, i, road, speed, names, weighting)
         if msg is not None:
@@ -291,7 +295,7 @@ def _describe_chunk(desc):
 
 def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
                weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms",
-               rtol=MODAL_RTOL, warn=True):
+               rtol=MODAL_RTOL, warn=True, fallback=True):
     r"""Exact RMS of some outputs for a batch of models given by parameter arrays.
 
     Parameters
@@ -329,6 +333,9 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         re-evaluate their optimum with the default.
     warn : bool
         Warn about points that could not be computed (NaN).
+    fallback : bool
+        Compute the points that the batched route does not accept one by one with
+        ``stochastic_rms`` (default). ``False`` leaves them NaN (screening only).
 
     Returns
     -------
@@ -370,7 +377,7 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
     chunks = [dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
                    fixed=fixed, road=road, speed=float(speed), outputs=outputs,
-                   weighting=weighting, rtol=float(rtol))
+                   weighting=weighting, rtol=float(rtol), fallback=bool(fallback))
               for s in range(0, N, int(chunk))]
     if progress is not False and len(chunks) > 1 and scheduler is None:
         bar = _Progress(label, progress)

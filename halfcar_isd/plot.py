@@ -128,6 +128,9 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
     else:
         Z = np.where(np.isfinite(m.peak), m.peak, np.nan)
         zlabel = f"peak |{m.output}/{m.input}|" + (f" ({unit})" if unit else "")
+        if m.input == "road":              # an RMS map (halfcar_isd.rmsmap.rms_map)
+            u = SIGNAL_UNITS.get(m.output, "")
+            zlabel = f"RMS {m.output}" + (f" ({u})" if u else "")
     lo = np.nanmin(Z) if vmin is None else vmin
     hi = np.nanmax(Z) if vmax is None else vmax
     if log:

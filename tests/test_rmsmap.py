@@ -161,3 +161,27 @@ def test_argument_errors():
         rms_points(build, {"k": [1e4], "c": [1e3]}, ROAD, 25.0, chunk=0)
     with pytest.raises(ValueError, match="same parameter"):
         rms_map(build, x=("k", [1e4]), y=("k", [2e4]), road=ROAD, speed=25.0)
+
+
+def test_ill_conditioned_point_falls_back_to_stochastic_rms():
+    # a lightly damped corner (series inerter with a tiny inertance: the damper barely
+    # acts, a fast branch mode next to a slow body mode): the modal estimate refuses it,
+    # stochastic_rms computes it
+    p = {"k": np.array([1.0526e5, 6e4]), "c": np.array([204.2, 2e3]),
+         "b": np.array([0.3395, 50.0])}
+    build = functools.partial(_qc, "series_inerter")
+    vals, nf = rms_points(build, p, ROAD, 25.0, ("body_acc", "defl"))
+    assert nf == 1
+    ref = _reference(build(k=1.0526e5, c=204.2, b=0.3395), ROAD, 25.0, ("body_acc", "defl"))
+    np.testing.assert_array_equal([vals["body_acc"][0], vals["defl"][0]], ref)
+
+
+def test_rms_map_plot_label():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rm = rms_map(lambda k, c: hc.QuarterCar(VEH, layouts.conventional(k, c)),
+                 x=("c", [1e3, 2e3, 3e3]), y=("k", [2e4, 4e4]), road=ROAD, speed=25.0)
+    ax = rm["body_acc"].plot(kind="contour", log=True)
+    label = ax.figure.axes[-1].get_ylabel()
+    assert label.startswith("RMS body_acc")

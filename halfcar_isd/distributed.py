@@ -28,7 +28,8 @@ Contract (what the tests check):
   The results are assembled in chunk order and are identical bit for bit to the
   in-process run (the same function computes the same chunk).
 - Client memory is bounded: chunks are generated lazily and at most ``window`` are in
-  flight (default: twice the cluster's threads); each result is handed to the caller
+  flight (default: twice the cluster's threads, re-read every second so that a cluster
+  that is scaling up gets used); each result is handed to the caller
   (written into the preallocated result arrays) as it arrives and then released.
 - Faults: a worker that dies mid-task has its task recomputed elsewhere by the
   scheduler (up to ``distributed.scheduler.allowed-failures`` deaths, Dask's default
@@ -55,6 +56,7 @@ import importlib
 import os
 import re
 import sys
+import time
 import warnings
 from itertools import islice
 
@@ -225,7 +227,10 @@ def _map_client(client, fn, chunks, deliver, label, describe, total, progress, w
     """Submit chunks with at most ``window`` in flight; deliver each as it completes."""
     distributed = _need("distributed", client)
     nthreads = sum(client.nthreads().values())
-    window = window or max(2, 2 * nthreads)
+
+    def width():          # follows a cluster that grows (jobqueue/Kubernetes scaling up)
+        return window or max(2, 2 * sum(client.nthreads().values()))
+
     where = f" on the Dask cluster {client.scheduler.address}"
     if progress is not False:
         of = f"{total} chunks" if total is not None else "chunks"
@@ -237,20 +242,21 @@ def _map_client(client, fn, chunks, deliver, label, describe, total, progress, w
     it = enumerate(chunks)
     flying = {}                                   # future -> (index, chunk)
     done = distributed.as_completed()
+    prefix = f"{re.sub(r'[^0-9A-Za-z_.]+', '_', label or 'chunk')}-{os.urandom(4).hex()}"
+    cap, checked = width(), time.monotonic()
 
     def submit():
         for i, c in islice(it, 1):
             f = client.submit(_run, fn, c, i, True, pure=False, retries=retries,
-                              key=f"{label or 'chunk'}-{i}-{os.urandom(6).hex()}")
+                              key=f"{prefix}-{i}")
             flying[f] = (i, c)
             done.add(f)
             return True
         return False
 
     try:
-        for _ in range(window):
-            if not submit():
-                break
+        while len(flying) < cap and submit():
+            pass
         for f in done:
             i, c = flying.pop(f)
             try:
@@ -260,7 +266,10 @@ def _map_client(client, fn, chunks, deliver, label, describe, total, progress, w
                 raise
             f.release()
             deliver(i, value, caught)
-            submit()
+            if time.monotonic() - checked > 1.0:
+                cap, checked = width(), time.monotonic()
+            while len(flying) < cap and submit():
+                pass
     finally:
         if flying:
             client.cancel(list(flying))

@@ -222,6 +222,36 @@ def test_map_chunks_order_and_bounded_window(client):
     assert map_chunks(abs, [-3, 1, -2], "threads") == [3, 1, 2]
 
 
+def test_window_follows_a_cluster_that_grows(client):
+    """Workers added during a sweep (a cluster scaling up) get chunks too."""
+    import time
+
+    pulled, gaps = [0], []
+
+    def source():
+        for _ in range(24):
+            pulled[0] += 1
+            yield 0.25                                    # seconds of time.sleep
+
+    def on_result(i, r):
+        if not gaps:
+            client.cluster.scale(3)
+            client.wait_for_workers(3, timeout=60)
+            time.sleep(1.0)                               # the window is re-read each second
+        gaps.append(pulled[0] - len(gaps) - 1)            # in flight after this delivery
+
+    try:
+        map_chunks(time.sleep, source(), client, on_result=on_result, progress=False)
+    finally:
+        client.cluster.scale(2)
+    assert gaps[0] == 3 and max(gaps) == 5       # window 2 x 2 threads, then 2 x 3 (minus 1)
+    client.wait_for_workers(2, timeout=60)
+    deadline = time.monotonic() + 30
+    while len(client.nthreads()) > 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert len(client.nthreads()) == 2
+
+
 def megabytes(i):
     """A task whose result is 8 MB."""
     return np.full(1_000_000, float(i))

@@ -41,6 +41,7 @@ from .road import (
 from .stochastic import stochastic_rms
 from .study import LayoutStudy, layout_study
 from .sweep import ResponseMap, response_map
+from .twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
 from .vehicle import HalfCar, QuarterCar, half_car, paper_model, quarter_car
 from .weighting import wk_filter, wk_gain
 
@@ -84,6 +85,8 @@ __all__ = [
     "Sine",
     "Spring",
     "Tire",
+    "TwoTrackProfile",
+    "TwoTrackRoad",
     "Vehicle",
     "VehicleModel",
     "WhiteNoiseRoad",
@@ -95,6 +98,7 @@ __all__ = [
     "frf_peak",
     "full_car",
     "half_car",
+    "isotropic_coherence",
     "layout_study",
     "layouts",
     "load_params",

@@ -250,13 +250,24 @@ class Vehicle:
         self.bars.append((name, left, right, network, track))
         return self
 
-    def tire(self, wheel, kt, ct=0.0):
-        """Put a tire (``kt`` N/m, ``ct`` N s/m) between wheel ``wheel`` and the road."""
+    def tire(self, wheel, kt, ct=0.0, x=0.0, side=None):
+        """Put a tire (``kt`` N/m, ``ct`` N s/m) between wheel ``wheel`` and the road.
+
+        ``x`` (m, >= 0) is the wheel's distance behind the front-most wheel (the road
+        reaches it ``x / v`` later); ``side`` is ``None`` (single-track road),
+        ``'left'`` or ``'right'`` (two-track roads).
+        """
         if wheel not in self.wheels:
             raise ValueError(f"tire: unknown wheel {wheel!r}; wheels: {', '.join(self.wheels)}")
+        if side not in (None, "left", "right"):
+            raise ValueError(f"tire side must be None, 'left' or 'right'; got {side!r}")
+        x = check_value(f"road position x of wheel {wheel!r}", x, "m")
+        if np.ndim(x) != 0:
+            raise TypeError(f"road position x of wheel {wheel!r} must be a number in m")
         self.tires[wheel] = (check_value(f"tire stiffness kt of wheel {wheel!r}", kt, "N/m",
                                          positive=True),
-                             check_value(f"tire damping ct of wheel {wheel!r}", ct, "N s/m"))
+                             check_value(f"tire damping ct of wheel {wheel!r}", ct, "N s/m"),
+                             float(x), side)
         return self
 
     def load(self, name, point):
@@ -338,13 +349,17 @@ class VehicleModel(_Vehicle):
     def is_scalar(self):
         vals = [b.mass for _, b in self.bodies] + [j for _, b in self.bodies
                                                    for j in b.inertia.values()]
-        vals += [m for _, m in self.wheels] + [v for _, kc in self.tires for v in kc]
+        vals += [m for _, m in self.wheels] + [v for _, kc in self.tires for v in kc[:2]]
         vals += [v for _, _, co in self.points for _, v in co] + [b[4] for b in self.bars]
         return (all(np.ndim(v) == 0 for v in vals)
                 and all(s.is_scalar for s in self.struts))
 
     def plant(self):
         return self._plant
+
+    def road_layout(self):
+        """Road inputs as ``(name, x, side)`` (see :meth:`Vehicle.tire`)."""
+        return tuple((f"zr_{w}", x, side) for w, (_, _, x, side) in self.tires)
 
     def _make_plant(self):
         dofs, body_coord = [], {}
@@ -391,7 +406,7 @@ class VehicleModel(_Vehicle):
             mass[..., i, i] = m
         # axles: each tired wheel's first connection to a non-wheel point
         axles, used = [], set()
-        for wname, (kt, ct_) in self.tires:
+        for wname, (kt, ct_, _, _) in self.tires:
             wp = f"wheel_{wname}"
             for k, (a, b, net, _) in enumerate(self.connections):
                 if k in used or wp not in (a, b):

@@ -170,6 +170,23 @@ class FullCar(_Vehicle):
             + tuple((f"point_vel_{c}", 1, g[c]) for c in CORNERS),
         )
 
+    def road_layout(self):
+        """Road inputs as ``(name, x, side)``: ``x`` m behind the front axle, side
+        ``'left'``/``'right'`` (scalar parameters only).
+
+        Examples
+        --------
+        >>> FullCar().road_layout()[2]
+        ('zr_rl', 2.5, 'left')
+        """
+        L = float(self.params.lf) + float(self.params.lr)
+        return (("zr_fl", 0.0, "left"), ("zr_fr", 0.0, "right"), ("zr_rl", L, "left"),
+                ("zr_rr", L, "right"))
+
+    def track_widths(self):
+        """Front and rear tracks ``(2 tf, 2 tr)``, m."""
+        return (2 * float(self.params.tf), 2 * float(self.params.tr))
+
     def __repr__(self):
         parts = ", ".join(f"{c}={self.corner_struts[c]!r}" for c in CORNERS)
         bars = ", ".join(f"{a}={self.antiroll[a]!r}" for a in _AXLES

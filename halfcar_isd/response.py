@@ -33,6 +33,7 @@ import numpy as np
 
 from ._validate import check_value
 from .road import Profile, Road, WhiteNoiseRoad
+from .twotrack import TwoTrackProfile, TwoTrackRoad
 
 __all__ = ["MAX_MEMORY", "default_dt", "rms", "road_response"]
 
@@ -83,13 +84,21 @@ class _RoadPlant:
     rear: int | None     # index of the rear road input (None: quarter car)
     wheelbase: float     # L = lf + lr, m (0 for a quarter car)
     E: np.ndarray        # road-rate feedthrough omitted from sys: y = sys u + E du/dt
+    layout: tuple = ()   # general road inputs: (input index, x behind the first, side)
 
     def delay(self, speed):
         return self.wheelbase / speed
 
     @property
     def road_cols(self):
+        if self.layout:
+            return [i for i, _, _ in self.layout]
         return [self.front] + ([self.rear] if self.rear is not None else [])
+
+    @property
+    def two_track(self):
+        """True when the road inputs are on a left and a right track."""
+        return any(side is not None for _, _, side in self.layout)
 
     @property
     def has_rate_terms(self):
@@ -106,6 +115,14 @@ def _road_inputs(names, model, wheelbase):
     """
     names = list(names)
     road = [i for i, n in enumerate(names) if n.startswith("zr")]
+    layout = _layout(model, names)
+    if layout and len(layout) == 2 and not any(side for _, _, side in layout):
+        (i0, x0, _), (i1, x1, _) = sorted(layout, key=lambda t: t[1])
+        if x1 > x0:                     # a single-track vehicle with its own geometry
+            if wheelbase is not None:
+                raise ValueError("wheelbase applies only to a bare StateSpace (this model "
+                                 "knows the positions of its wheels)")
+            return i0, i1, float(x1 - x0)
     if len(road) == 1:
         if wheelbase is not None:
             raise ValueError(f"wheelbase applies only to systems with two road inputs "
@@ -141,6 +158,32 @@ def _road_inputs(names, model, wheelbase):
     )
 
 
+def _layout(model, names):
+    """``((input index, x, side), ...)`` of a model with ``road_layout()``, else ``()``."""
+    fn = getattr(model, "road_layout", None)
+    if not callable(fn):
+        return ()
+    return tuple((list(names).index(n), float(x), side) for n, x, side in fn())
+
+
+def _two_track_layout(model, names, wheelbase):
+    """Layout of a model or bare system with left and right road inputs, else ``()``."""
+    lay = _layout(model, names)
+    if any(side is not None for _, _, side in lay):
+        if wheelbase is not None:
+            raise ValueError("wheelbase applies only to a bare StateSpace (models know theirs)")
+        return lay
+    if not lay and {"zr_fl", "zr_fr", "zr_rl", "zr_rr"} <= set(names):
+        if wheelbase is None:
+            raise TypeError("a bare StateSpace with inputs zr_fl, zr_fr, zr_rl, zr_rr needs "
+                            "wheelbase=lf+lr (m)")
+        L = _check_scalar("wheelbase lf+lr", wheelbase, "m", positive=True)
+        return tuple((names.index(n), x, side) for n, x, side in (
+            ("zr_fl", 0.0, "left"), ("zr_fr", 0.0, "right"), ("zr_rl", L, "left"),
+            ("zr_rr", L, "right")))
+    return ()
+
+
 def _road_plant(model, wheelbase=None):
     """Identify the road inputs (names starting with ``zr``) of a model or system."""
     import control as ct
@@ -158,6 +201,9 @@ def _road_plant(model, wheelbase=None):
             f"model must be a vehicle model with .system() or a control.StateSpace; "
             f"got {type(model).__name__}"
         )
+    two = _two_track_layout(model, list(sys.input_labels), wheelbase)
+    if two:
+        return _RoadPlant(sys, two[0][0], None, max(x for _, x, _ in two), E, two)
     front, rear, L = _road_inputs(sys.input_labels, model, wheelbase)
     return _RoadPlant(sys, front, rear, L, E)
 
@@ -218,7 +264,7 @@ class _RunArgs:
 
 
 def _check_run_arguments(road, speed, duration, seed, dt, warn, max_memory):
-    if not isinstance(road, (Road, Profile)):
+    if not isinstance(road, (Road, Profile, TwoTrackProfile)):
         raise TypeError(f"road must be a Road or a Profile; got {type(road).__name__}")
     v = _check_scalar("speed", speed, "m/s", positive=True)
     T = _check_scalar("duration", duration, "s", positive=True)
@@ -261,12 +307,24 @@ def _check_memory(sys, n, dt, args):
 def _road_samples(sys, plant, road, args, n, dt):
     """Input array (inputs x samples): the profile at ``x = vt`` and ``x = vt - L``."""
     v, T, L = args.speed, args.duration, plant.wheelbase
+    if isinstance(road, TwoTrackRoad) and not plant.two_track:
+        raise TypeError("a TwoTrackRoad needs a vehicle with left and right road inputs "
+                        "(FullCar); use its single-track road for this one")
     if isinstance(road, Road):
         profile = road.profile(v * T + L + 2 * v * dt, seed=args.seed, start=-L - v * dt,
                                speed=v)
     else:
         profile = road
+    if isinstance(profile, TwoTrackProfile) and not plant.two_track:
+        raise TypeError("a TwoTrackProfile needs a vehicle with left and right road inputs")
     U = np.zeros((sys.ninputs, n))
+    if plant.layout:
+        for i, x, side in plant.layout:
+            track = profile
+            if isinstance(profile, TwoTrackProfile):
+                track = profile.left if side == "left" else profile.right
+            U[i] = track.sample(-x, v * dt, n)
+        return U
     U[plant.front] = profile.sample(0.0, v * dt, n)
     if plant.rear is not None:
         U[plant.rear] = profile.sample(-L, v * dt, n)

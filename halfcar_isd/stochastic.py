@@ -121,6 +121,7 @@ import scipy.special
 
 from .response import _check_scalar, _road_inputs, _road_plant
 from .road import ISORoad, Sine, WhiteNoiseRoad
+from .twotrack import TwoTrackRoad
 from .weighting import wk_filter
 
 __all__ = ["LYAPUNOV_RTOL", "MAX_PANELS", "QUADRATURE_RTOL", "stochastic_rms"]
@@ -190,16 +191,19 @@ def _check_band(band):
 
 
 def _check_arguments(road, speed, weighting, band, method):
-    if not isinstance(road, (ISORoad, WhiteNoiseRoad, Sine)):
+    if not isinstance(road, (ISORoad, WhiteNoiseRoad, Sine, TwoTrackRoad)):
         raise TypeError(
-            f"stochastic_rms needs a stationary road (ISORoad, WhiteNoiseRoad or Sine); got "
-            f"{road!r}: simulate it with road_response() instead"
+            f"stochastic_rms needs a stationary road (ISORoad, WhiteNoiseRoad, Sine or "
+            f"TwoTrackRoad); got {road!r}: simulate it with road_response() instead"
         )
     v = _check_scalar("speed", speed, "m/s", positive=True)
     weighting = _check_choice("weighting", weighting, (None, "Wk"))
     method = _check_choice("method", method, ("auto", "lyapunov", "quadrature"))
     band = _check_band(band)
-    lyap_ok = isinstance(road, ISORoad) and road.waviness == 2.0 and band is None
+    lyap_ok = band is None and (
+        (isinstance(road, ISORoad) and road.waviness == 2.0)
+        or (isinstance(road, TwoTrackRoad) and road.road.waviness == 2.0
+            and road.constant is not None))
     if method == "lyapunov" and not lyap_ok:
         raise ValueError("method='lyapunov' needs an ISORoad with waviness 2 and band=None; "
                          f"got road={road!r}, band={band!r}")
@@ -545,6 +549,8 @@ def _low_frequency(prob, K, w):
 
 def _spectrum_exponent(road):
     """Low-frequency exponent of the temporal PSD (G ~ f^-w): waviness, or 0."""
+    if isinstance(road, _ChannelRoad):
+        return road.w_low
     return road.waviness if isinstance(road, ISORoad) else 0.0
 
 
@@ -556,7 +562,8 @@ def _finite_outputs(prob, road, band, low):
         return finite
     w = _spectrum_exponent(road)
     finite &= 2 * low.k0 + 1 > w
-    if band is None and isinstance(road, ISORoad):
+    if band is None and isinstance(road, (ISORoad, _ChannelRoad)):
+        w = road.waviness                 # the power-law tail
         has_d = np.any(prob.Dc != 0, axis=1)
         has_e = np.any(prob.Ec != 0, axis=1)
         finite &= (~has_d | (w > 1)) & (~has_e | (w > 3))
@@ -677,9 +684,48 @@ class _Spectrum:
     w: float                 # G ~ f^-w near 0 (0: flat) and, for ISO roads, everywhere
     dt: float | None         # white-noise sample time (sinc^4 split above 1/dt)
     var_scale: float         # sigma^2 dt of a white-noise road (m^2 s)
+    w_tail: float | None = None   # G ~ f^-w_tail at high frequency (None: w)
+
+
+@dataclass(frozen=True)
+class _ChannelRoad:
+    r"""The sum (``sign = +1``) or difference (``-1``) channel of a two-track road:
+    PSD :math:`G_d(n)(1 \pm \gamma(n))/2` (:mod:`halfcar_isd.twotrack`)."""
+
+    two: TwoTrackRoad
+    sign: int
+
+    @property
+    def waviness(self):
+        return float(self.two.road.waviness)
+
+    @property
+    def constant(self):
+        r"""The constant factor :math:`(1 \pm \gamma)/2`, or ``None``."""
+        g = self.two.constant
+        return None if g is None else (1.0 + self.sign * g) / 2
+
+    @property
+    def w_low(self):
+        c = self.constant
+        if self.sign > 0 or (c is not None and c > 0):
+            return self.waviness
+        return self.waviness - self.two.low_exponent_difference()
+
+    def factor(self, n):
+        omc = self.two.one_minus_coherence(n)
+        return (2.0 - omc) / 2 if self.sign > 0 else omc / 2
 
 
 def _spectrum(road, v):
+    if isinstance(road, _ChannelRoad):
+        base = road.two.road
+
+        def psd(f):
+            f = np.asarray(f, dtype=float)
+            return base.psd_temporal(f, v) * road.factor(f / v)
+
+        return _Spectrum(psd, float(road.w_low), None, 0.0, road.waviness)
     if isinstance(road, ISORoad):
         return _Spectrum(lambda f: road.psd_temporal(f, v), float(road.waviness), None, 0.0)
     dt, std = float(road.dt), float(road.std)
@@ -978,7 +1024,7 @@ def _tail(integrand, spec, f_b, rows):
     const = np.sum(D**2, axis=1) - 2 * np.sum(E * CB, axis=1)
     rate = (2 * np.pi) ** 2 * np.sum(E**2, axis=1)
     if spec.dt is None:
-        w = spec.w
+        w = spec.w if spec.w_tail is None else spec.w_tail
         G = float(spec.psd(np.array([f_b]))[0])
         t0 = G * f_b / (w - 1) if w > 1 else np.inf
         t2 = G * f_b**3 / (w - 3) if w > 3 else np.inf
@@ -1093,9 +1139,20 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     1.0
     """
     args = _check_arguments(road, speed, weighting, band, method)
+    if isinstance(road, TwoTrackRoad):
+        return _result(*_two_track_variances(model, road, args, wheelbase))
+    if _road_sides(model) is not None:
+        raise TypeError(f"{type(model).__name__} has left and right road inputs: give a "
+                        f"TwoTrackRoad (e.g. TwoTrackRoad({road!r}, track_width, "
+                        "coherence='isotropic')); coherence=1.0 drives both tracks alike")
     prob = _identify(model, wheelbase, args.speed, args.weighting)
     if isinstance(road, Sine):
         return _result(prob.names, _sine_variances(prob, road, args.speed, args.band))
+    return _result(prob.names, _variances(prob, road, args))
+
+
+def _variances(prob, road, args):
+    """Variances of every output of an identified problem on a stationary road."""
     spec = _spectrum(road, args.speed)
     K = max(1, math.ceil((spec.w - 1) / 2))
     low = _low_frequency(prob, K, spec.w)
@@ -1110,13 +1167,18 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         raise ValueError("method='lyapunov': the state-space form of this model is too "
                          "sensitive to rounding for the Lyapunov path (estimated relative "
                          "error above 1e-10); use method='auto'")
-    use_lyap = (isinstance(road, ISORoad) and road.waviness == 2.0 and args.band is None
-                and args.method != "quadrature" and not direct)
+    if isinstance(road, _ChannelRoad) and road.constant is not None:
+        lyap_road, q_scale = road.two.road, road.constant      # a scaled ISO road
+    else:
+        lyap_road, q_scale = road, 1.0
+    use_lyap = (isinstance(lyap_road, ISORoad) and lyap_road.waviness == 2.0
+                and args.band is None and args.method != "quadrature" and not direct)
     if use_lyap:
         rows = np.flatnonzero(finite & low.dc_zero & ~np.any(prob.Ec != 0, axis=1))
         if rows.size:
             try:
-                var[rows] = _lyapunov_variances(prob, rows, road.velocity_intensity(args.speed))
+                var[rows] = _lyapunov_variances(
+                    prob, rows, q_scale * lyap_road.velocity_intensity(args.speed))
                 todo[rows] = False
             except _LyapunovFailure as exc:
                 if args.method == "lyapunov":
@@ -1126,4 +1188,158 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         band_hz = None if args.band is None else (args.band[0] * args.speed,
                                                   args.band[1] * args.speed)
         var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low, direct)
-    return _result(prob.names, var)
+    return var
+
+
+# ------------------------------------------------------------------ two-track roads
+
+
+def _road_sides(model):
+    """``road_layout()`` of a model with left/right road inputs, else ``None``."""
+    layout = getattr(model, "road_layout", None)
+    if callable(layout):
+        lay = tuple(layout())
+        if any(side is not None for _, _, side in lay):
+            return lay
+        return None
+    names = list(getattr(model, "input_labels", None) or [])
+    if {"zr_fl", "zr_fr", "zr_rl", "zr_rr"} <= set(names):
+        return "bare"
+    return None
+
+
+class _TrackChannel:
+    """A vehicle-like view of one two-track channel: its direct model, with the road
+    columns of each left/right pair added (sum) or subtracted (difference)."""
+
+    params = None
+    is_scalar = True
+
+    def __init__(self, mck):
+        self._mck = mck
+
+    def matrices(self):
+        return self._mck
+
+
+def _combine_columns(mat, pairs, sign, rest):
+    cols = [mat[..., li] + sign * mat[..., ri] for li, ri in pairs]
+    return np.concatenate([np.stack(cols, -1), mat[..., rest]], -1)
+
+
+_TEST_W = np.geomspace(1e-3, 1e5, 170)     # rad/s (w = 0 would be singular for some struts)
+
+
+def _silent_rows(H, pairs, sign):
+    r"""Outputs that a channel cannot excite: :math:`|H_L \pm H_R| \le 10^{-12}
+    (|H_L| + |H_R|)` at every test frequency (the symmetry of the vehicle makes them
+    exactly zero; what is left is rounding). ``H`` has shape (nw, p, m)."""
+    silent = np.ones(H.shape[1], bool)
+    for li, ri in pairs:
+        comb = np.abs(H[:, :, li] + sign * H[:, :, ri]).max(axis=0)
+        size = (np.abs(H[:, :, li]) + np.abs(H[:, :, ri])).max(axis=0)
+        silent &= comb <= 1e-12 * size
+    return silent
+
+
+def _channel_models(model, road, wheelbase):
+    r"""The sum and difference channels of a vehicle with left/right road inputs.
+
+    Returns ``[(channel, wheelbase), ...]`` for signs +1, -1; each channel has the road
+    inputs ``zr`` (one axle) or ``zr_f``, ``zr_r`` (two axles, delayed by their
+    distance) and the other inputs unchanged.
+    """
+    from dataclasses import replace
+
+    import control as ct
+
+    layout = _road_sides(model)
+    if layout == "bare":
+        names = list(model.input_labels)
+        if wheelbase is None:
+            raise TypeError("a bare StateSpace with inputs zr_fl, zr_fr, zr_rl, zr_rr needs "
+                            "wheelbase=lf+lr (m)")
+        wheelbase = _check_scalar("wheelbase lf+lr", wheelbase, "m", positive=True)
+        layout = (("zr_fl", 0.0, "left"), ("zr_fr", 0.0, "right"),
+                  ("zr_rl", wheelbase, "left"), ("zr_rr", wheelbase, "right"))
+    elif layout is None:
+        raise TypeError(f"a TwoTrackRoad needs a vehicle with left and right road inputs "
+                        f"(FullCar, a Vehicle with tire sides); got {type(model).__name__}")
+    elif wheelbase is not None:
+        raise ValueError("wheelbase applies only to a bare StateSpace (models know theirs)")
+    tracks = getattr(model, "track_widths", None)
+    if callable(tracks):
+        for t in tracks():
+            if abs(t - road.track_width) > 1e-9 * road.track_width:
+                raise ValueError(
+                    f"the road's track_width = {road.track_width:g} m differs from the "
+                    f"vehicle's track {t:g} m: the wheels must run in the two tracks "
+                    "(use TwoTrackRoad(..., track_width=2*tf) with tf == tr)")
+    xs = sorted({x for _, x, _ in layout})
+    if len(xs) > 2:
+        raise NotImplementedError("stochastic_rms handles at most two axles on a two-track "
+                                  f"road; this vehicle has road inputs at x = {xs} m")
+    names = [n for n, _, _ in layout]
+    by = {(x, side): n for n, x, side in layout}
+    if any(side is None for _, _, side in layout) or len(by) != 2 * len(xs):
+        raise ValueError("every axle on a two-track road needs one left and one right road "
+                         f"input; layout: {layout}")
+    pairs_names = [(by[(x, "left")], by[(x, "right")]) for x in xs]
+    L = xs[-1] - xs[0] if len(xs) == 2 else None
+    road_names = ["zr_f", "zr_r"] if len(xs) == 2 else ["zr"]
+    out = []
+    if _road_sides(model) == "bare":
+        inputs = list(model.input_labels)
+        pairs = [(inputs.index(a), inputs.index(b)) for a, b in pairs_names]
+        rest = [i for i, n in enumerate(inputs) if n not in names]
+        A, C = np.asarray(model.A, float), np.asarray(model.C, float)
+        n = A.shape[0]
+        H = np.stack([C @ np.linalg.solve(1j * w * np.eye(n) - A, np.asarray(model.B, float))
+                      for w in _TEST_W]) + np.asarray(model.D, float)
+        for sign in (1, -1):
+            B = _combine_columns(np.asarray(model.B, float), pairs, sign, rest)
+            D = _combine_columns(np.asarray(model.D, float), pairs, sign, rest)
+            silent = _silent_rows(H, pairs, sign)
+            Cs, D = C.copy(), D.copy()
+            Cs[silent], D[silent] = 0.0, 0.0
+            sys = ct.ss(A, B, Cs, D, inputs=road_names + [inputs[i] for i in rest],
+                        outputs=list(model.output_labels))
+            out.append((sys, L))
+        return out
+    if not model.is_scalar:
+        raise ValueError("stochastic_rms needs a model with scalar parameters; this one "
+                         "holds arrays (a grid): evaluate one point at a time")
+    mck = model.matrices()
+    inputs = list(mck.inputs)
+    pairs = [(inputs.index(a), inputs.index(b)) for a, b in pairs_names]
+    rest = [i for i, n in enumerate(inputs) if n not in names]
+    H = mck.frf(_TEST_W, inputs=[inputs[i] for p in pairs for i in p])
+    local = [(2 * k, 2 * k + 1) for k in range(len(pairs))]
+    for sign in (1, -1):
+        silent = _silent_rows(H, local, sign)
+        rows = {f: np.where(silent[:, None], 0.0, np.asarray(getattr(mck, f)))
+                for f in ("Cd", "Cv", "Ca")}
+        cols = {f: _combine_columns(np.asarray(getattr(mck, f)), pairs, sign, rest)
+                for f in ("Bk", "Bc", "Dd", "Dv")}
+        for f in ("Dd", "Dv"):
+            cols[f] = np.where(silent[:, None], 0.0, cols[f])
+        ch = replace(mck, **rows, **cols, inputs=tuple(road_names + [inputs[i] for i in rest]))
+        out.append((_TrackChannel(ch), L))
+    return out
+
+
+def _two_track_variances(model, road, args, wheelbase):
+    r"""Variances on a :class:`~halfcar_isd.twotrack.TwoTrackRoad`: the sum channel on
+    :math:`G_d(1 + \gamma)/2` plus the difference channel on :math:`G_d(1 - \gamma)/2`
+    (uncorrelated, :mod:`halfcar_isd.twotrack`)."""
+    names, total = None, None
+    for (channel, L), sign in zip(_channel_models(model, road, wheelbase), (1, -1),
+                                  strict=True):
+        croad = _ChannelRoad(road, sign)
+        if croad.constant == 0.0:
+            continue                      # coherence +-1: this channel carries nothing
+        prob = _identify(channel, L, args.speed, args.weighting)
+        var = _variances(prob, croad, args)
+        names = prob.names
+        total = var if total is None else total + var
+    return names, total

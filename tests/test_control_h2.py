@@ -72,26 +72,26 @@ def test_output_feedback_costs_more_than_full_state_and_tends_to_it():
                     reason="ct.h2syn needs slycot (optional cross-check)")
 def test_h2syn_cross_check():   # pragma: no cover - slycot is not installed here
     q = hc.QuarterCar(hc.QuarterCarParams(), hc.conventional())
-    d = hcc.h2(q, QW, ("defl", "body_acc"), {"defl": 1e-8, "body_acc": 1e-4}, ROAD, V)
+    meas = ["defl", "body_vel"]                       # no actuator feedthrough: D22 = 0
+    d = hcc.h2(q, QW, meas, {"defl": 1e-8, "body_vel": 1e-6}, ROAD, V)
     p = d.plant
     names = [k for k in QW if k != "Fa"]
     Cz, Dz, _ = p.signal_rows(names)
     Wh = np.sqrt(np.diag([QW[k] for k in names]))
     Rh = np.sqrt(np.diag([QW["Fa"]]))
-    Cm, Dmu, _ = p.signal_rows(["defl", "body_acc"])
+    Cm, _, _ = p.signal_rows(meas)
     Vh = np.sqrt(d.V)
     Bw = p.Bw * np.sqrt(d.W[0, 0])
-    nw, nv, nu = Bw.shape[1], Vh.shape[0], 1
-    B = np.hstack([Bw, np.zeros((p.A.shape[0], nv)), p.Bu])
-    C = np.vstack([Wh @ Cz, np.zeros((nu, p.A.shape[0])), Cm])
+    n, nw, nv, nu = p.A.shape[0], Bw.shape[1], Vh.shape[0], 1
+    B = np.hstack([Bw, np.zeros((n, nv)), p.Bu])
+    C = np.vstack([Wh @ Cz, np.zeros((nu, n)), Cm])
     D = np.block([[np.zeros((len(names), nw + nv)), Wh @ Dz],
                   [np.zeros((nu, nw + nv)), Rh],
-                  [np.zeros((nv, nw)), Vh, Dmu]])
-    P = ct.ss(p.A, B, C, D)
-    k = ct.h2syn(P, nv, nu)
-    cl = ct.feedback(P, k, sign=1)
-    assert ct.h2norm(cl[: len(names) + nu, : nw + nv]) ** 2 == pytest.approx(d.h2_cost,
-                                                                               rel=1e-6)
+                  [np.zeros((nv, nw)), Vh, np.zeros((nv, nu))]])
+    k = ct.h2syn(ct.ss(p.A, B, C, D), nv, nu)
+    cl = ct.lft(ct.ss(p.A, B, C, D), k)
+    P = scipy.linalg.solve_continuous_lyapunov(cl.A, -cl.B @ cl.B.T)
+    assert np.trace(cl.C @ P @ cl.C.T) == pytest.approx(d.h2_cost, rel=1e-6)
 
 
 def test_argument_errors(model):

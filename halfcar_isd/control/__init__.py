@@ -13,9 +13,11 @@ nonlinear system (the clipped semi-active damper) with named signals, accepted b
 
 from .h2 import H2Design, h2
 from .lqr import LQRDesign, lqr
+from .passivity import PassiveFit, admittance_values, is_positive_real, passive_fit
 from .relative import RelativePlant, close_loop, relative_plant
 from .simulate import Simulation, simulate
 from .skyhook import groundhook, semi_active_skyhook, skyhook
 
-__all__ = ["H2Design", "LQRDesign", "RelativePlant", "Simulation", "close_loop", "groundhook",
-           "h2", "lqr", "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]
+__all__ = ["H2Design", "LQRDesign", "PassiveFit", "RelativePlant", "Simulation",
+           "admittance_values", "close_loop", "groundhook", "h2", "is_positive_real", "lqr",
+           "passive_fit", "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]

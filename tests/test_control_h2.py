@@ -88,8 +88,8 @@ def test_h2syn_cross_check():   # pragma: no cover - slycot is not installed her
     D = np.block([[np.zeros((len(names), nw + nv)), Wh @ Dz],
                   [np.zeros((nu, nw + nv)), Rh],
                   [np.zeros((nv, nw)), Vh, np.zeros((nv, nu))]])
-    k = ct.h2syn(ct.ss(p.A, B, C, D), nv, nu)
-    cl = ct.lft(ct.ss(p.A, B, C, D), k)
+    G = ct.ss(p.A, B, C, D)
+    cl = G.lft(ct.h2syn(G, nv, nu))
     P = scipy.linalg.solve_continuous_lyapunov(cl.A, -cl.B @ cl.B.T)
     assert np.trace(cl.C @ P @ cl.C.T) == pytest.approx(d.h2_cost, rel=1e-6)
 

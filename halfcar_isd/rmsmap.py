@@ -375,29 +375,32 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
     N = N.pop()
     if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
-    chunks = [dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
+    starts = range(0, N, int(chunk))
+    chunks = (dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
                    fixed=fixed, road=road, speed=float(speed), outputs=outputs,
                    weighting=weighting, rtol=float(rtol), fallback=bool(fallback))
-              for s in range(0, N, int(chunk))]
-    if progress is not False and len(chunks) > 1 and scheduler is None:
-        bar = _Progress(label, progress)
-        results = []
-        for i, c in enumerate(chunks):
-            results += map_chunks(_rms_chunk, [c], scheduler, label=label,
-                                  describe=_describe_chunk)
-            bar(i + 1, len(chunks))
-    else:
-        results = map_chunks(_rms_chunk, chunks, scheduler, label=label,
-                             describe=_describe_chunk)
-    vals = np.concatenate([r[0] for r in results], axis=0) if results else \
-        np.zeros((0, len(outputs)))
-    fails = [(ci * int(chunk) + i, msg) for ci, r in enumerate(results) for i, msg in r[2]]
+              for s in starts)                  # lazily: only the chunks in flight exist
+    bar = _Progress(label, progress) if len(starts) > 1 else None
+    vals = np.empty((N, len(outputs)))
+    fails, counts = [], [0, 0]                  # counts: chunks done, fallback points
+
+    def store(ci, r):                           # results arrive in any order on Dask
+        vals[starts[ci]:starts[ci] + len(r[0])] = r[0]
+        fails.extend((starts[ci] + i, msg) for i, msg in r[2])
+        counts[0] += 1
+        counts[1] += r[1]
+        if bar is not None:
+            bar(counts[0], len(starts))
+
+    map_chunks(_rms_chunk, chunks, scheduler, label=label, describe=_describe_chunk,
+               on_result=store, total=len(starts), progress=progress)
+    fails.sort(key=lambda f: f[0])              # the in-process order
     if fails and warn:
         i, msg = fails[0]
         where = ", ".join(f"{k}={arrs[k][i]:g}" for k in arrs)
         warnings.warn(f"{label}: {len(fails)} of {N} points could not be computed exactly "
                       f"and are NaN; first at {where}: {msg}", RuntimeWarning, stacklevel=2)
-    return {nm: vals[:, i] for i, nm in enumerate(outputs)}, int(sum(r[1] for r in results))
+    return {nm: vals[:, i] for i, nm in enumerate(outputs)}, int(counts[1])
 
 
 class RMSMap(dict):

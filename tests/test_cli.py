@@ -355,3 +355,68 @@ def test_console_script_exit_status(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and r.stdout == ""
     one_error_line(r.stderr)
+
+
+# -- the other subcommands: help, argument errors (in-process; end to end in
+#    tests/test_examples_cli.py) ----------------------------------------------------------
+@pytest.mark.parametrize("cmd", ["reproduce", "modes", "frf", "map", "road"])
+def test_every_subcommand_has_a_description_and_help(cmd, capsys):
+    assert cli.main([cmd, "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "--params" in text and "--debug" in text and len(text.splitlines()) > 8
+    assert cli._parser()._subparsers._group_actions[0].choices[cmd].description
+
+
+def test_help_states_units(capsys):
+    cli.main(["map", "--help"])
+    assert "N s/m" in capsys.readouterr().out
+    cli.main(["road", "--help"])
+    text = capsys.readouterr().out
+    assert "km/h" in text and "(default 20)" in text and "m^3" in text
+
+
+@pytest.mark.parametrize("args, words", [
+    (["frf", "--output", "nonsense"], "--output 'nonsense': unknown signal; available:"),
+    (["frf", "--omega-min", "5", "--omega-max", "1"], "need 0 < omega-min < omega-max"),
+    (["map", "--input", "zz"], "--input 'zz': unknown signal"),
+    (["map", "--x", "k1=1:2"], "--x 'k1=1:2': expected NAME=START:STOP:COUNT"),
+    (["map", "--fixed", "c"], "--fixed 'c': expected NAME=VALUE"),
+    (["map", "--x", "q=1:2:2"], "map:"),
+    (["road", "--road", "iso:Z"], "--road 'iso:Z'"),
+    (["road", "--road", "gravel"], "expected iso:CLASS"),
+    (["road", "--road", "white:-1"], "--road 'white:-1'"),
+    (["road", "--speed", "-3"], "--speed -3: must be > 0 km/h"),
+    (["road", "--layout", "file", "--skip", "50"], "--skip 50: must be >= 0 s"),
+    (["modes", "--params", "/nonexistent/car.toml"], "cannot read the file"),
+    (["reproduce", "--grid", "1", "--out", "{tmp}"], "--grid 1: must be an integer >= 2"),
+    (["modes", "--csv", "{tmp}"], "is a folder, not a file name"),
+])
+def test_argument_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    assert cli.main(args) == 2
+    captured = capsys.readouterr()
+    assert words in one_error_line(captured.err)
+    assert sorted(os.listdir(tmp_path)) == []              # nothing written
+
+
+def test_map_passes_the_scheduler_through(monkeypatch, capsys, tmp_path):
+    import halfcar_isd.sweep as sweep
+
+    seen = {}
+    real = sweep.response_map
+
+    def spy(*args, scheduler=None, **kw):
+        seen["scheduler"] = scheduler
+        return real(*args, **kw)
+
+    monkeypatch.setattr(sweep, "response_map", spy)
+    assert cli.main(["map", "--x", "k1=20e3:30e3:2", "--y", "b=20:220:2", "--scheduler",
+                     "tcp://127.0.0.1:8786", "--quiet"]) == 0
+    assert seen == {"scheduler": "tcp://127.0.0.1:8786"}
+    assert "2 x 2 map" in capsys.readouterr().out
+
+
+def test_unknown_option_is_a_usage_error(capsys):
+    assert cli.main(["frf", "--bogus"]) == 2
+    assert "unrecognized arguments: --bogus" in capsys.readouterr().err

@@ -195,6 +195,22 @@ def test_issue_api_block_on_the_cluster(client):
     assert_same_tree(without_times(best.ranking), without_times(best0.ranking))
 
 
+def test_rms_map_refused_points_warn_the_same_on_the_cluster(client):
+    """NaN points (refused by every method) give the in-process warning, first point first."""
+    kw = dict(x=("c", np.geomspace(1e2, 1e4, 7)), y=("b", np.geomspace(1, 1e3, 6)),
+              road=ROAD, speed=25.0, outputs=("body_acc", "defl"), chunk=4)
+    with warnings.catch_warnings(record=True) as here:
+        warnings.simplefilter("always")
+        ref = hc.rms_map(qcar_series_inerter, progress=False, **kw)
+    with warnings.catch_warnings(record=True) as there:
+        warnings.simplefilter("always")
+        rm = hc.rms_map(qcar_series_inerter, scheduler=client, progress=False, **kw)
+    assert np.isnan(ref["body_acc"].peak).sum() >= 2          # the case needs several
+    for name in ref:
+        np.testing.assert_array_equal(rm[name].peak, ref[name].peak)
+    assert messages(there) == messages(here) and len(here) == 1
+
+
 def test_optimiser_populations_on_the_cluster(client):
     kw = dict(layout="conventional", vehicle=QCAR, road=ROAD, speed=25.0, fixed={"k": 60e3},
               seed=0)

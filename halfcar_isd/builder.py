@@ -141,25 +141,13 @@ class Vehicle:
     def __init__(self, bodies, points=None, wheels=None, name="vehicle"):
         if not isinstance(bodies, dict) or not bodies:
             raise TypeError(f"bodies must be a non-empty dict name -> RigidBody; got {bodies!r}")
-        self.bodies = {}
+        self.bodies, self.wheels, self.points, self.named_points = {}, {}, {}, []
         for bname, body in bodies.items():
-            _check_ident("body", bname)
-            if not isinstance(body, RigidBody):
-                raise TypeError(f"body {bname!r} must be a RigidBody; got {body!r}")
-            self.bodies[bname] = body
-        self.wheels = {}
+            self.add_body(bname, body)
         for wname, m in (wheels or {}).items():
-            _check_ident("wheel", wname)
-            self.wheels[wname] = check_value(f"unsprung mass of wheel {wname!r}", m, "kg",
-                                             positive=True)
-        self.points = {}
-        for bname in self.bodies:
-            self.points[bname] = (bname, {"zs": 1.0})
-        for wname in self.wheels:
-            self.points[f"wheel_{wname}"] = (None, wname)
-        self.named_points = []
+            self.add_wheel(wname, m)
         for pname, spec in (points or {}).items():
-            self._add_point(pname, spec)
+            self.add_point(pname, spec)
         self.connections = []
         self.bars = []
         self.tires = {}
@@ -167,6 +155,32 @@ class Vehicle:
         self.name = _check_name(name)
 
     # -- description -----------------------------------------------------------------------
+    def add_body(self, name, body):
+        """Add a :class:`RigidBody` (and its centre point ``name``); returns ``self``."""
+        _check_ident("body", name)
+        if not isinstance(body, RigidBody):
+            raise TypeError(f"body {name!r} must be a RigidBody; got {body!r}")
+        if name in self.bodies or name in self.points:
+            raise ValueError(f"body or point {name!r} exists already")
+        self.bodies[name] = body
+        self.points[name] = (name, {"zs": 1.0})
+        return self
+
+    def add_wheel(self, name, mass):
+        """Add a wheel ``name`` of ``mass`` kg (point ``wheel_<name>``); returns ``self``."""
+        _check_ident("wheel", name)
+        if name in self.wheels or f"wheel_{name}" in self.points:
+            raise ValueError(f"wheel {name!r} exists already")
+        self.wheels[name] = check_value(f"unsprung mass of wheel {name!r}", mass, "kg",
+                                        positive=True)
+        self.points[f"wheel_{name}"] = (None, name)
+        return self
+
+    def add_point(self, name, spec):
+        """Add a point ``name``: ``(body, {coordinate: coefficient})``; returns ``self``."""
+        self._add_point(name, spec)
+        return self
+
     def _add_point(self, pname, spec):
         _check_ident("point", pname)
         if pname in self.points:
@@ -250,24 +264,28 @@ class Vehicle:
         self.bars.append((name, left, right, network, track))
         return self
 
-    def tire(self, wheel, kt, ct=0.0, x=0.0, side=None):
+    def tire(self, wheel, kt, ct=0.0, x=None, side=None):
         """Put a tire (``kt`` N/m, ``ct`` N s/m) between wheel ``wheel`` and the road.
 
-        ``x`` (m, >= 0) is the wheel's distance behind the front-most wheel (the road
-        reaches it ``x / v`` later); ``side`` is ``None`` (single-track road),
-        ``'left'`` or ``'right'`` (two-track roads).
+        ``x`` (m) is the wheel's distance behind the front-most wheel (the road reaches
+        it ``x / v`` later). Default: from the pitch lever arms ``a`` of the struts' body
+        points (their ``theta`` coefficients), ``x = max(a) - a``; 0 without pitch.
+        ``side`` is ``None`` (single-track road), ``'left'`` or ``'right'`` (two-track
+        roads).
         """
         if wheel not in self.wheels:
             raise ValueError(f"tire: unknown wheel {wheel!r}; wheels: {', '.join(self.wheels)}")
         if side not in (None, "left", "right"):
             raise ValueError(f"tire side must be None, 'left' or 'right'; got {side!r}")
-        x = check_value(f"road position x of wheel {wheel!r}", x, "m")
-        if np.ndim(x) != 0:
-            raise TypeError(f"road position x of wheel {wheel!r} must be a number in m")
+        if x is not None:
+            x = check_value(f"road position x of wheel {wheel!r}", x, "m")
+            if np.ndim(x) != 0:
+                raise TypeError(f"road position x of wheel {wheel!r} must be a number in m")
+            x = float(x)
         self.tires[wheel] = (check_value(f"tire stiffness kt of wheel {wheel!r}", kt, "N/m",
                                          positive=True),
                              check_value(f"tire damping ct of wheel {wheel!r}", ct, "N s/m"),
-                             float(x), side)
+                             x, side)
         return self
 
     def load(self, name, point):
@@ -334,6 +352,7 @@ class VehicleModel(_Vehicle):
                   name=_check_name(name), bars=tuple(bars))
         plant = self._make_plant()           # validates the description once
         object.__setattr__(self, "_plant", plant)
+        object.__setattr__(self, "_layout", self._make_layout(plant))
         if self.is_scalar:
             _static_support_warning(plant)
 
@@ -358,8 +377,32 @@ class VehicleModel(_Vehicle):
         return self._plant
 
     def road_layout(self):
-        """Road inputs as ``(name, x, side)`` (see :meth:`Vehicle.tire`)."""
-        return tuple((f"zr_{w}", x, side) for w, (_, _, x, side) in self.tires)
+        """Road inputs as ``(name, x, side)`` (see :meth:`Vehicle.tire`).
+
+        Examples
+        --------
+        >>> import halfcar_isd as hc
+        >>> veh = hc.Vehicle({'body': hc.RigidBody(700, {'theta': 1000})},
+        ...                  points={'f': ('body', {'zs': 1, 'theta': 1.2}),
+        ...                          'r': ('body', {'zs': 1, 'theta': -1.5})},
+        ...                  wheels={'f': 40, 'r': 40})
+        >>> _ = veh.connect('f', 'wheel_f', hc.conventional()).tire('f', 2e5)
+        >>> _ = veh.connect('r', 'wheel_r', hc.conventional()).tire('r', 2e5)
+        >>> veh.build().road_layout()
+        (('zr_f', 0.0, None), ('zr_r', 2.7, None))
+        """
+        return self._layout
+
+    def _make_layout(self, plant):
+        theta = plant.dofs.index("theta") if "theta" in plant.dofs else None
+        arms = {}
+        for axle in plant.axles:
+            g = np.asarray(axle.g_body, float)
+            arms[axle.name] = (float(g.reshape(-1, g.shape[-1])[0, theta])
+                               if theta is not None else 0.0)
+        top = max(arms.values()) if arms else 0.0
+        return tuple((f"zr_{w}", float(top - arms[w]) if x is None else x, side)
+                     for w, (_, _, x, side) in self.tires)
 
     def _make_plant(self):
         dofs, body_coord = [], {}

@@ -169,7 +169,7 @@ def _layout(model, names):
 def _two_track_layout(model, names, wheelbase):
     """Layout of a model or bare system with left and right road inputs, else ``()``."""
     lay = _layout(model, names)
-    if any(side is not None for _, _, side in lay):
+    if any(side is not None for _, _, side in lay) or len(lay) > 2:
         if wheelbase is not None:
             raise ValueError("wheelbase applies only to a bare StateSpace (models know theirs)")
         return lay
@@ -203,7 +203,8 @@ def _road_plant(model, wheelbase=None):
         )
     two = _two_track_layout(model, list(sys.input_labels), wheelbase)
     if two:
-        return _RoadPlant(sys, two[0][0], None, max(x for _, x, _ in two), E, two)
+        span = max(x for _, x, _ in two) - min(x for _, x, _ in two)
+        return _RoadPlant(sys, two[0][0], None, span, E, two)
     front, rear, L = _road_inputs(sys.input_labels, model, wheelbase)
     return _RoadPlant(sys, front, rear, L, E)
 
@@ -319,7 +320,9 @@ def _road_samples(sys, plant, road, args, n, dt):
         raise TypeError("a TwoTrackProfile needs a vehicle with left and right road inputs")
     U = np.zeros((sys.ninputs, n))
     if plant.layout:
+        x0 = min(x for _, x, _ in plant.layout)
         for i, x, side in plant.layout:
+            x = x - x0
             track = profile
             if isinstance(profile, TwoTrackProfile):
                 track = profile.left if side == "left" else profile.right

@@ -156,3 +156,53 @@ def test_builder_errors():
         veh.build()
     with pytest.raises(ValueError, match="must be > 0 N/m"):
         veh.tire("f", 0.0)
+
+
+def _builder_half(p, front, rear):
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(p.ms, {"theta": p.js})},
+                     points={"pf": ("body", {"zs": 1, "theta": p.lf}),
+                             "pr": ("body", {"zs": 1, "theta": -p.lr})},
+                     wheels={"f": p.mu_f, "r": p.mu_r})
+    veh.connect("pf", "wheel_f", front).connect("pr", "wheel_r", rear)
+    return veh.tire("f", p.kt_f).tire("r", p.kt_r)
+
+
+def test_road_positions_and_rms_of_built_vehicles():
+    p = hc.HalfCarParams(lf=1.1, lr=1.4)
+    model = _builder_half(p, hc.paper_isd(), hc.conventional()).build()
+    assert model.road_layout() == (("zr_f", 0.0, None), ("zr_r", 2.5, None))
+    road = hc.ISORoad("B")
+    a = hc.stochastic_rms(model, road, speed=15.0)
+    b = hc.stochastic_rms(hc.HalfCar(p, hc.paper_isd(), hc.conventional()), road, speed=15.0)
+    for k in ("body_acc", "pitch_acc", "theta", "defl_r", "tire_f"):
+        assert a[k] == pytest.approx(b[k], rel=1e-9)
+    # the builder's full car on a two-track road is the FullCar
+    fp = hc.FullCarParams()
+    arms = {"fl": (fp.lf, -fp.tf, "left"), "fr": (fp.lf, fp.tf, "right"),
+            "rl": (-fp.lr, -fp.tr, "left"), "rr": (-fp.lr, fp.tr, "right")}
+    veh = hc.Vehicle(bodies={"body": hc.RigidBody(fp.ms, {"theta": fp.jy, "phi": fp.jx})},
+                     points={c: ("body", {"zs": 1, "theta": x, "phi": y})
+                             for c, (x, y, _) in arms.items()},
+                     wheels={c: 50.0 for c in arms})
+    for c, (_, _, side) in arms.items():
+        veh.connect(c, f"wheel_{c}", hc.paper_isd()).tire(c, 200e3, side=side)
+    two = hc.TwoTrackRoad(road, 1.5, coherence=0.5)
+    a = hc.stochastic_rms(veh.build(), two, speed=20.0)
+    b = hc.stochastic_rms(hc.FullCar(fp, struts=hc.paper_isd()), two, speed=20.0)
+    for k in ("body_acc", "roll_acc", "defl_fl", "tire_rr"):
+        assert a[k] == pytest.approx(b[k], rel=1e-9)
+
+
+def test_trailer_road_response_samples_every_axle_at_its_distance():
+    veh = _builder_half(hc.HalfCarParams(), hc.conventional(), hc.conventional())
+    veh.add_body("trailer", hc.RigidBody(300.0)).add_wheel("t", 30.0)
+    veh.connect("trailer", "wheel_t", hc.conventional()).tire("t", 1.5e5, x=4.0)
+    veh.connect("pr", "trailer", Spring(2e5) | Damper(3e3), name="hitch")
+    model = veh.build()
+    assert model.road_layout()[2] == ("zr_t", 4.0, None)
+    resp = hc.road_response(model, hc.Bump(0.05, 0.5), speed=10.0, duration=1.0, dt=0.005)
+    u = resp.inputs
+    # the bump reaches the rear axle 0.25 s and the trailer 0.4 s after the front one
+    first = [int(np.argmax(np.abs(u[i]) > 1e-9)) for i in range(3)]
+    assert first[1] - first[0] == 50 and first[2] - first[0] == 80
+    assert np.abs(resp.outputs[list(resp.output_labels).index("defl_hitch")]).max() > 0

@@ -17,7 +17,9 @@ from .passivity import PassiveFit, admittance_values, is_positive_real, passive_
 from .relative import RelativePlant, close_loop, relative_plant
 from .simulate import Simulation, simulate
 from .skyhook import groundhook, semi_active_skyhook, skyhook
+from .tradeoff import DesignSweep, TradeOff, design_sweep, tradeoff
 
-__all__ = ["H2Design", "LQRDesign", "PassiveFit", "RelativePlant", "Simulation",
-           "admittance_values", "close_loop", "groundhook", "h2", "is_positive_real", "lqr",
-           "passive_fit", "relative_plant", "semi_active_skyhook", "simulate", "skyhook"]
+__all__ = ["DesignSweep", "H2Design", "LQRDesign", "PassiveFit", "RelativePlant", "Simulation",
+           "TradeOff", "admittance_values", "close_loop", "design_sweep", "groundhook", "h2",
+           "is_positive_real", "lqr", "passive_fit", "relative_plant", "semi_active_skyhook",
+           "simulate", "skyhook", "tradeoff"]

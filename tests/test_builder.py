@@ -206,3 +206,22 @@ def test_trailer_road_response_samples_every_axle_at_its_distance():
     first = [int(np.argmax(np.abs(u[i]) > 1e-9)) for i in range(3)]
     assert first[1] - first[0] == 50 and first[2] - first[0] == 80
     assert np.abs(resp.outputs[list(resp.output_labels).index("defl_hitch")]).max() > 0
+
+
+def test_built_vehicles_broadcast_over_grids():
+    def build(k, m):
+        veh = hc.Vehicle(bodies={"body": hc.RigidBody(350.0), "driver": hc.RigidBody(m)},
+                         points={"seat": ("body", {"zs": 1})}, wheels={"w": 50.0})
+        veh.connect("body", "wheel_w", hc.conventional()).tire("w", 200e3)
+        veh.connect("seat", "driver", Spring(k) | Damper(800.0), name="seat")
+        return veh.build()
+
+    k = np.array([2e4, 4e4, 8e4])
+    m = np.array([60.0, 90.0])
+    rmap = hc.response_map(build, ("k", k), ("m", m), input="zr_w", output="z_driver_acc",
+                           omega_max=100.0, progress=False)
+    for i in range(2):
+        for j in range(3):
+            ref, _ = hc.frf_peak(build(float(k[j]), float(m[i])), input="zr_w",
+                                 output="z_driver_acc", omega_max=100.0)
+            assert rmap.peak[i, j] == pytest.approx(ref, rel=1e-8)

@@ -36,13 +36,20 @@ Accuracy guard (never silently wrong)
 
     .. math::
 
-        \epsilon_{est} = \epsilon\,\kappa_1(V)\,
-        \frac{\sum_{ij} |t_{ij}|\,\left(1 + \frac{\max(|\lambda_i|, |\lambda_j|)}
-        {|\mathrm{Re}(\lambda_i + \bar\lambda_j)|}\right)}{|E[y^2]|}
+        \epsilon_{est} = \epsilon\,
+        \frac{\sum_{ij} |t_{ij}|\,(\kappa_i + \kappa_j)\left(1 +
+        \frac{\max(|\lambda_i|, |\lambda_j|)}
+        {|\mathrm{Re}(\lambda_i + \bar\lambda_j)|}\right)}{|E[y^2]|} + 10\,n\,\epsilon
 
-    (:math:`t_{ij}` the terms of the sum: rounding of the eigenvectors, relative
-    rounding of the eigenvalues, which matters most for lightly damped modes,
-    and cancellation in the sum). Points with :math:`\epsilon_{est} >`
+    (:math:`t_{ij}` the terms of the sum, :math:`\kappa_i = \|x_i\|\,\|y_i\|` the
+    condition number of eigenvalue :math:`i` (right and left eigenvectors with
+    :math:`y_i^H x_i = 1`): rounding of the residues, relative rounding of the
+    eigenvalues, which matters most for lightly damped modes, and cancellation in the
+    sum). Measured against ``stochastic_rms`` on random quarter cars and half cars it is
+    mostly 10 to 1000 times larger than the observed difference, at worst 2 times smaller
+    where that difference (1e-10) is at the reference's own accuracy; with the threshold
+    :data:`MODAL_RTOL` = 3e-10 the accepted points agree to better than 1e-9.
+    Points with :math:`\epsilon_{est} >`
     :data:`MODAL_RTOL`, a non-zero DC gain, a road-velocity feedthrough (damped tire),
     a pole not clearly in the left half plane, a different road, or a structure the
     batch does not share are computed one by one by
@@ -72,7 +79,7 @@ __all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
 
 #: Estimated relative error of a modal variance above which a point is recomputed by
 #: :func:`~halfcar_isd.stochastic.stochastic_rms`.
-MODAL_RTOL = 1e-9
+MODAL_RTOL = 3e-10
 #: Default number of models per chunk.
 CHUNK = 1024
 
@@ -131,7 +138,9 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
         eligible = np.all(np.abs(g0) <= 1e-10 * scale, axis=-1) & np.all(E == 0, axis=-1)
         lam, V = np.linalg.eig(A)
         Vi = np.linalg.inv(V)
-        cond = np.abs(V).sum(-2).max(-1) * np.abs(Vi).sum(-2).max(-1)
+        # condition number of each eigenvalue (and of its residue): |x_i| |y_i| with
+        # y_i^H = row i of V^-1 (so that y_i^H x_i = 1)
+        kap = np.linalg.norm(V, axis=-2) * np.linalg.norm(Vi, axis=-1)
         rho = np.abs(lam).max(-1)
         stable = lam.real.max(-1) < -1e2 * _EPS * rho
         bt = Vi @ Bt                                                  # (N, n, nch)
@@ -140,8 +149,8 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
         den = -(lam[:, :, None] + lam.conj()[:, None, :])             # (N, n, n)
         K = 1.0 / den
         mag = np.abs(lam)
-        W = np.abs(K) * (1.0 + np.maximum(mag[:, :, None], mag[:, None, :])
-                         / np.abs(den.real))
+        W = (np.abs(K) * (kap[:, :, None] + kap[:, None, :])
+             * (1.0 + np.maximum(mag[:, :, None], mag[:, None, :]) / np.abs(den.real)))
         uf = u[:, :, 0]
         var = np.einsum("npi,nij,npj->np", uf, K, uf.conj()).real
         au = np.abs(uf)
@@ -156,7 +165,7 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
             err = err + np.einsum("npi,nij,npj->np", ar, W, ar)
             err = err + 2 * np.einsum("npi,nij,npj->np", np.abs(uph), W, ar)
         var = q * var
-        est = _EPS * (cond[:, None] * q * err + 10 * n * np.abs(var)) / np.abs(var)
+        est = _EPS * (q * err + 10 * n * np.abs(var)) / np.abs(var)
     ok = (eligible & (stable & regular)[:, None] & np.isfinite(var) & (var >= 0)
           & (est <= rtol))
     return var, ok, est

@@ -276,3 +276,19 @@ def test_batched_parameters_and_response_map():
             ref, _ = hc.frf_peak(build(float(k1[j]), float(jx[i])), input="M_roll",
                                  output="phi")
             assert rmap.peak[i, j] == pytest.approx(ref, rel=1e-8)
+
+
+def test_two_paths_with_damped_tires_and_rate_feedthrough():
+    """y = G(s) u + s E u: the block system plus the improper term equals the direct FRF."""
+    car = hc.FullCar(_params(), struts={"fl": hc.paper_isd(), "fr": Spring(2e4) | Inerter(30.0)
+                                        | Damper(900.0), "rl": hc.conventional(),
+                                        "rr": hc.paper_isd(b=90.0)},
+                     antiroll={"rear": Spring(8e3) | Inerter(20.0)})
+    w = W[1:]
+    with pytest.warns(UserWarning, match="tire damping"):
+        sys = car.system()
+    E = car.rate_feedthrough()
+    assert E[list(car.outputs).index("tire_fl"), 0] == car.params.ct_fl
+    assert np.any(E[list(car.outputs).index("point_acc_fr")])       # coupled mass matrix
+    H = frf_ss(sys, w) + 1j * w[:, None, None] * E
+    assert_frf_close(H, car.matrices().frf(w), rtol=1e-9)

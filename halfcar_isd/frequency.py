@@ -810,6 +810,10 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     floor = 1e-4 * slow.min() if slow.size else 0.0
     h0 = h(np.zeros(1))[0]
     h_raw = h
+    if not np.isfinite(h0):
+        # an infinite limit (a free drift excited): |h| grows like 1/w or 1/w^2 below
+        # the floor, it does not stay at its limit; positive frequencies are solved
+        floor = 0.0
 
     def h(w):
         w = np.asarray(w, float)
@@ -994,6 +998,54 @@ def _balance(A):
     return Ab, s
 
 
+#: relative accuracy of state matrices from ``control.interconnect`` (finite-difference
+#: linearisation; DESIGN.md section 3), the error level :func:`_warn_sensitive` assumes
+SS_ENTRY_ERROR = 1e-11
+
+
+def _peak_sensitivity(A, b, c, d, w):
+    r"""Relative change of :math:`|H(i\omega)|` for relative entry errors of 1 in A, B, C.
+
+    First-order componentwise bound: with :math:`x = (i\omega I - A)^{-1}b`,
+    :math:`y^T = c\,(i\omega I - A)^{-1}`, a perturbation :math:`|\delta A| \le
+    \epsilon |A|` (likewise for ``b``, ``c``) moves :math:`H` by at most
+    :math:`\epsilon\,(|y|^T|A||x| + |y|^T|b| + |c||x|)`. At the peak frequency this is
+    also the first-order change of the peak itself (the maximum is stationary).
+    Invariant under diagonal scaling of the states. ``nan`` where the solve is singular.
+    """
+    n = A.shape[0]
+    Z = 1j * w * np.eye(n) - A
+    try:
+        x = np.linalg.solve(Z, b.astype(complex))
+        y = np.linalg.solve(Z.T, c.astype(complex))
+    except np.linalg.LinAlgError:
+        return math.nan
+    H = abs(c @ x + d)
+    if not H > 0:
+        return math.nan
+    ay, ax = np.abs(y), np.abs(x)
+    return float((ay @ np.abs(A) @ ax + ay @ np.abs(b) + np.abs(c) @ ax) / H)
+
+
+def _warn_sensitive(sys, ii, oo, peak, omega, input, output, stacklevel=3):
+    """Warn when entry errors of the size of ``interconnect``'s linearisation move the peak
+    by more than 1e-6 (a barely damped resonance of a stiff layout's ``system()``)."""
+    if not (np.isfinite(peak) and peak > 0 and sys.nstates):
+        return
+    A = np.asarray(sys.A, float)
+    b, c = np.asarray(sys.B, float)[:, ii], np.asarray(sys.C, float)[oo, :]
+    with np.errstate(all="ignore"):
+        est = SS_ENTRY_ERROR * _peak_sensitivity(A, b, c, float(np.asarray(sys.D)[oo, ii]),
+                                                 omega)
+    if np.isfinite(est) and est > 1e-6:
+        warnings.warn(
+            f"frf_peak: the peak of |{output}/{input}| at {omega:.6g} rad/s is sensitive to "
+            f"the accuracy of the state matrices: relative entry errors of "
+            f"{SS_ENTRY_ERROR:g} (those of control.interconnect, which model.system() "
+            f"uses) change it by up to a relative {est:.2g}; frf_peak(model) on the vehicle "
+            "model solves its exact M, C, K instead", RuntimeWarning, stacklevel=stacklevel)
+
+
 def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
     """Warn about resonances whose damping is below what eigenvalues resolve."""
     if not notes:
@@ -1085,6 +1137,9 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
         out = _peaks_ss(model, ii, oo, wmin, wmax)
         _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak")
         _warn_light(out.light, input, output, "frf_peak")
+        if not out.light:
+            _warn_sensitive(model, ii, oo, float(out.peak[0]), float(out.omega[0]), input,
+                            output)
         return float(out.peak[0]), float(out.omega[0])
     mck = _as_mck(model, "frf_peak")
     ii = _signal(input, mck.inputs, "input")

@@ -622,6 +622,17 @@ def _names_light(msgs, freqs, rtol=1e-6):
     return False
 
 
+def _names_sensitivity(msgs, rel_err):
+    """A warning says the peak is sensitive to the state matrices' accuracy, with a bound
+    on the relative change that covers ``rel_err``."""
+    for m in msgs:
+        mm = re.search(r"sensitive to the accuracy of the state matrices.*change it by up "
+                       r"to a relative ([\d.]+(?:e[-+]?\d+)?)", m)
+        if mm and float(mm.group(1)) >= rel_err:
+            return True
+    return False
+
+
 def _names_mode(msgs, freqs, rtol=1e-6):
     """A warning names an undamped mode at one of ``freqs`` (rad/s)."""
     for m in msgs:
@@ -653,6 +664,18 @@ def _scale(ref, omega=None):
 def _tol(ref, omega=None, atol_scale=None):
     a = ATOL_SCALE if atol_scale is None else atol_scale
     return RTOL * ref.peak + a * _scale(ref, omega)
+
+
+def _exact_value(h, w, max_dofs=8):
+    """|H(i w)| of a reference FRF in exact rational arithmetic (nan for large models)."""
+    h = h.hi if isinstance(h, Piecewise) else h
+    if h is None or h.n > max_dofs:
+        return math.nan
+    a1, a2 = (lambda v: np.asarray(v, float)[:, None]), (lambda v: np.asarray(v, float)[None])
+    one = MCK(M=h.M, C=h.C, K=h.K, Bk=a1(h.bk), Bc=a1(h.bc), Cd=a2(h.cd), Cv=a2(h.cv),
+              Ca=a2(h.ca), Dd=np.array([[h.dd]]), Dv=np.array([[h.dv]]),
+              dofs=tuple(f"q{i}" for i in range(h.n)), inputs=("u",), outputs=("y",))
+    return exact_frf(one, "u", "y", w)
 
 
 def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
@@ -704,11 +727,21 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         # a warning naming the mode and saying the accuracy is limited is a clear answer
         return Verdict(True, "barely damped mode, warned",
                        f"got {peak:.10g}, ref {ref.peak:.10g}; {msgs[0][:100]}")
+    if err > tol and _names_sensitivity(msgs, err / max(ref.peak, 1e-300)):
+        # frf_peak(model.system()): the block interconnection's matrices are accurate to
+        # ~1e-11 only; a warning that says so with a bound at least the actual error names
+        # the cause (the package is exact for the matrices it was given)
+        return Verdict(True, "sensitive state matrices, warned",
+                       f"got {peak:.10g}, ref {ref.peak:.10g}; {msgs[0][:100]}")
     if err > tol and peak > ref.peak and wmin <= omega <= wmax and omega > 0:
         # larger than the reference's sup: if the reference's own evaluator attains that
         # value at the reported omega, the sup is at least that and the reference's search
         # missed the maximum (seen next to resonances ~1e-10 wide)
         g = float(ref.h.mag(np.array([omega]))[0])
+        if not np.isfinite(g):
+            # its refined solves did not converge there (a resonance ~1e-10 wide): exact
+            # rational arithmetic of the float model decides (small models only)
+            g = _exact_value(ref.h, omega)
         if np.isfinite(g) and abs(g - peak) <= _tol(ref, omega, atol_scale):
             return Verdict(True, "reference search missed the maximum",
                            f"got {peak:.10g} at {omega:.10g} (attained per the reference), "
@@ -1086,6 +1119,30 @@ def test_tire_damped_front_and_undamped_rear_at_one_frequency():
         assert _ref(car, inp, "zs", 1.0).status == "inf"
         with pytest.warns(RuntimeWarning, match=r"undamped mode at 0\.355163 rad/s"):
             assert np.isinf(hc.frf_peak(car, inp, "zs", omega_max=1.0)[0])
+
+
+def test_state_space_path_warns_when_the_matrices_limit_the_accuracy():
+    """Class 3 (issue 7), the rest: a barely damped body mode (zeta ~ 2.4e-7) of a layout
+    whose system() matrices come from interconnect's finite differences (~1e-11): the
+    system given has its own exact peak 1.2e-5 away from the M, C, K truth (checked by
+    exact rational arithmetic of both). frf_peak(system) returns the given system's exact
+    peak and warns, with a bound covering the difference; frf_peak(model) is exact."""
+    car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(10.0) | (
+        (hc.Spring(10.0) | hc.Damper(1000.0)) + hc.Inerter(1.0)))
+    ref = _ref(car, "zr", "zs", 1.0)
+    sys_ = car.system()
+    with pytest.warns(RuntimeWarning, match="sensitive to the accuracy of the state "
+                                             "matrices") as rec:
+        peak, _ = hc.frf_peak(sys_, "zr", "zs", omega_max=1.0)
+    bound = float(re.search(r"relative ([\d.e+-]+);", str(rec[0].message)).group(1))
+    assert abs(peak - ref.peak) <= bound * ref.peak
+    assert not _close(peak, ref.peak)               # the matrices really differ
+    assert _close(hc.frf_peak(car, "zr", "zs", omega_max=1.0)[0], ref.peak)
+    # a well-damped peak through system() is exact and quiet
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        p2, _ = hc.frf_peak(hc.paper_model().system(), "F_s", "zs")
+    assert _close(p2, _ref(hc.paper_model()).peak)
 
 
 def test_omega_max_string_raises_type_error():

@@ -152,18 +152,20 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
         W = (np.abs(K) * (kap[:, :, None] + kap[:, None, :])
              * (1.0 + np.maximum(mag[:, :, None], mag[:, None, :]) / np.abs(den.real)))
         uf = u[:, :, 0]
-        var = np.einsum("npi,nij,npj->np", uf, K, uf.conj()).real
+
+        def quad(a, M, b):          # sum_ij a_pi M_ij b_pj, batched over points
+            return np.sum((a @ M) * b, axis=-1)
+
+        var = quad(uf, K, uf.conj()).real
         au = np.abs(uf)
-        err = np.einsum("npi,nij,npj->np", au, W, au)
+        err = quad(au, W, au)
         if nch == 2:
             ur = u[:, :, 1]
             ph = np.exp(lam * taus[:, 1:2])                           # (N, n)
-            var = var + np.einsum("npi,nij,npj->np", ur, K, ur.conj()).real
             uph = uf * ph[:, None, :]
-            var = var + 2 * np.einsum("npi,nij,npj->np", uph, K, ur.conj()).real
+            var = var + quad(ur, K, ur.conj()).real + 2 * quad(uph, K, ur.conj()).real
             ar = np.abs(ur)
-            err = err + np.einsum("npi,nij,npj->np", ar, W, ar)
-            err = err + 2 * np.einsum("npi,nij,npj->np", np.abs(uph), W, ar)
+            err = err + quad(ar, W, ar) + 2 * quad(np.abs(uph), W, ar)
         var = q * var
         est = _EPS * (q * err + 10 * n * np.abs(var)) / np.abs(var)
     ok = (eligible & (stable & regular)[:, None] & np.isfinite(var) & (var >= 0)

@@ -27,4 +27,3 @@ print(f"lowest peak |body_acc/zr_f| = {m.peak[j, i]:.1f} 1/s^2 at c = {m.x[i]:.0
       f"b = {m.y[j]:.1f} kg (at {m.omega_peak[j, i]:.1f} rad/s)")
 ax = m.plot(kind="contour", log=True)
 ax.figure.savefig("custom_layout_map.png", dpi=120)
-plt.close(ax.figure)

@@ -7,7 +7,6 @@ damping and inertance for the peak of the body acceleration per road displacemen
 Run:  python examples/custom_layout_map.py   (writes custom_layout_map.png)
 """
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 import halfcar_isd as hc

@@ -16,9 +16,9 @@ Dask is never imported. Any other ``scheduler`` comes here:
 a cluster object                   ``LocalCluster``, ``dask_jobqueue.SLURMCluster``,
                                    ``dask_kubernetes`` clusters...: a client is
                                    connected for the sweep and closed after it
-``'tcp://host:8786'`` (address)    a client is connected to that scheduler for the
-                                   sweep and closed after it (any ``scheme://``, or
-                                   ``host:port``)
+``'tcp://host:8786'`` (address)    a client is connected to that scheduler on first
+                                   use and reused by later sweeps (closed at exit;
+                                   any ``scheme://``, or ``host:port``)
 =================================  =====================================================
 
 Contract (what the tests check):
@@ -52,6 +52,7 @@ Install with ``pip install "halfcar_isd[dask]"``.
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import os
 import re
@@ -180,12 +181,44 @@ def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=No
     elif kind == "client":
         _map_client(target, fn, chunks, deliver, label, describe, total, progress, window,
                     retries)
+    elif kind == "address":
+        _map_client(_connected(target), fn, chunks, deliver, label, describe, total,
+                    progress, window, retries)
     else:
         distributed = _need("distributed", scheduler)
-        with distributed.Client(target) as client:
+        with distributed.Client(target, set_as_default=False) as client:
             _map_client(client, fn, chunks, deliver, label, describe, total, progress,
                         window, retries)
     return None if results is None else [results[i] for i in range(len(results))]
+
+
+_CLIENTS = {}     # address -> the Client this module connected (reused: one per address)
+
+
+def _connected(address):
+    """A running client on ``address``, connected once and reused by later sweeps.
+
+    An optimiser calls :func:`map_chunks` once per generation: connecting each time
+    would cost a connection handshake per call. The client is not made Dask's default
+    (``set_as_default=False``) and is closed at interpreter exit.
+    """
+    client = _CLIENTS.get(address)
+    if client is not None and client.status == "running":
+        return client
+    distributed = _need("distributed", address)
+    if client is not None:
+        client.close(timeout=1)
+    if not _CLIENTS:
+        atexit.register(_close_clients)
+    client = _CLIENTS[address] = distributed.Client(address, set_as_default=False)
+    return client
+
+
+def _close_clients():
+    """Close the clients connected by address (at exit; also usable by tests)."""
+    while _CLIENTS:
+        _, client = _CLIENTS.popitem()
+        client.close(timeout=1)
 
 
 def _map_local(fn, chunks, name, deliver, label, describe, total, window):
@@ -241,7 +274,7 @@ def _map_client(client, fn, chunks, deliver, label, describe, total, progress, w
         sys.stderr.flush()
     it = enumerate(chunks)
     flying = {}                                   # future -> (index, chunk)
-    done = distributed.as_completed()
+    done = distributed.as_completed(loop=client.loop)   # not the default client
     prefix = f"{re.sub(r'[^0-9A-Za-z_.]+', '_', label or 'chunk')}-{os.urandom(4).hex()}"
     cap, checked = width(), time.monotonic()
 

@@ -96,9 +96,30 @@ def test_cluster_map_is_identical_to_in_process(client, reference):
 
 
 def test_address_string_and_cluster_object(client, reference):
-    same(response_map(paper_model, scheduler=client.scheduler.address, progress=False, **MAP),
-         reference)
+    address = client.scheduler.address
+    try:
+        same(response_map(paper_model, scheduler=address, progress=False, **MAP), reference)
+        connected = hdist._CLIENTS[address]
+        assert connected is not client and connected.status == "running"
+        same(response_map(paper_model, scheduler=address, progress=False, **MAP), reference)
+        assert hdist._CLIENTS[address] is connected            # one connection, reused
+    finally:
+        hdist._close_clients()
+    assert not hdist._CLIENTS
     same(response_map(paper_model, scheduler=client.cluster, progress=False, **MAP), reference)
+
+
+def test_cli_map_on_a_scheduler_address(client, tmp_path):
+    """``halfcar-isd map --scheduler ADDRESS`` in a fresh process (no default client there)."""
+    args = [sys.executable, "-m", "halfcar_isd", "map", "--x", "k1=2e4:1e5:9",
+            "--y", "b=20:220:5", "--quiet"]
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    subprocess.run([*args, "--csv", str(tmp_path / "here.csv")], check=True, timeout=120,
+                   env=env, capture_output=True)
+    subprocess.run([*args, "--csv", str(tmp_path / "there.csv"), "--scheduler",
+                    client.scheduler.address], check=True, timeout=120, env=env,
+                   capture_output=True)
+    assert (tmp_path / "there.csv").read_text() == (tmp_path / "here.csv").read_text()
 
 
 @pytest.mark.parametrize("name", ["threads", "processes", "synchronous"])

@@ -107,17 +107,46 @@ def isotropic_coherence(n, track_width, waviness=2.0):
     return 1.0 - _one_minus_coherence(n, track_width, waviness)
 
 
+def _one_minus_series(x, nu):
+    r""":math:`1 - \gamma` for non-integer :math:`\nu` by the series of
+    :math:`K_\nu = \frac{\pi}{2}(I_{-\nu} - I_\nu)/\sin\nu\pi` (no cancellation of
+    the leading 1):
+
+    .. math::
+        1 - \gamma = \Gamma(1-\nu)\Big[(x/2)^{2\nu}\sum_{k\ge0}
+        \frac{q^k}{k!\,\Gamma(k+1+\nu)} - \sum_{k\ge1}\frac{q^k}{k!\,\Gamma(k+1-\nu)}
+        \Big],\quad q = x^2/4.
+    """
+    q = x * x / 4
+    s_plus = np.zeros_like(x)
+    s_minus = np.zeros_like(x)
+    qk = np.ones_like(x)
+    fact = 1.0
+    for k in range(30):
+        if k:
+            qk = qk * q
+            fact *= k
+            s_minus = s_minus + qk / fact * scipy.special.rgamma(k + 1 - nu)
+        s_plus = s_plus + qk / fact * scipy.special.rgamma(k + 1 + nu)
+    return scipy.special.gamma(1 - nu) * ((x / 2) ** (2 * nu) * s_plus - s_minus)
+
+
 def _one_minus_coherence(n, B, w):
     n = np.asarray(n, dtype=float)
     x = 2 * np.pi * n * B
     if w == 2.0:
         return _one_minus_x_k1(x)
     nu = w / 2
+    if w == 1.0:                       # nu = 1/2: gamma = exp(-x)
+        return -np.expm1(-x)
     with np.errstate(invalid="ignore", over="ignore"):
         g = 2 / scipy.special.gamma(nu) * (x / 2) ** nu * scipy.special.kv(nu, x)
     g = np.where(x > 0, g, 1.0)
-    g = np.where(np.isfinite(g), g, 0.0)
-    return 1.0 - g
+    out = 1.0 - np.where(np.isfinite(g), g, 0.0)
+    if abs(nu - round(nu)) > 0.05:     # away from integers: the cancellation-free series
+        small = x < 1.0
+        out = np.where(small, _one_minus_series(np.where(small, x, 0.0), nu), out)
+    return out
 
 
 class TwoTrackRoad(Frozen, Road):
@@ -136,6 +165,11 @@ class TwoTrackRoad(Frozen, Road):
         a number :math:`\gamma \in [-1, 1]` (1: identical tracks, 0: independent ones);
         or a function ``gamma(n)`` of the spatial frequency (cycles/m) returning values
         in [-1, 1] (picklable if the road is to be sent to other processes).
+    complement : callable, optional
+        With a function ``coherence``: ``1 - gamma(n)`` computed without cancellation.
+        At long wavelengths :math:`\gamma \to 1` and ``1 - gamma(n)`` in double
+        precision is rounding noise, which the exact RMS of the roll outputs refuses (a
+        ``ValueError`` from the quadrature); give the complement to avoid that.
 
     Examples
     --------
@@ -150,7 +184,7 @@ class TwoTrackRoad(Frozen, Road):
 
     stationary = True
 
-    def __init__(self, road, track_width, coherence="isotropic"):
+    def __init__(self, road, track_width, coherence="isotropic", complement=None):
         if not isinstance(road, ISORoad):
             raise TypeError(f"road must be an ISORoad (the PSD of each track); got {road!r}")
         B = check_value("track width", track_width, "m", positive=True)
@@ -167,14 +201,18 @@ class TwoTrackRoad(Frozen, Road):
         elif not callable(coherence):
             raise TypeError(f"coherence must be 'isotropic', a number in [-1, 1] or a "
                             f"function of n (cycles/m); got {coherence!r}")
-        self._set(road=road, track_width=float(B), coherence=coherence)
+        if complement is not None and not (callable(coherence) and callable(complement)):
+            raise TypeError("complement must be a function, given with a function coherence")
+        self._set(road=road, track_width=float(B), coherence=coherence,
+                  complement=complement)
 
     def _args(self):
-        return (self.road, self.track_width, self.coherence)
+        return (self.road, self.track_width, self.coherence, self.complement)
 
     def __repr__(self):
+        extra = "" if self.complement is None else f", complement={self.complement!r}"
         return (f"TwoTrackRoad({self.road!r}, track_width={self.track_width:g}, "
-                f"coherence={self.coherence!r})")
+                f"coherence={self.coherence!r}{extra})")
 
     @property
     def constant(self):
@@ -192,6 +230,12 @@ class TwoTrackRoad(Frozen, Road):
             return _one_minus_coherence(n, self.track_width, float(self.road.waviness))
         if isinstance(self.coherence, float):
             return np.full(n.shape, 1.0 - self.coherence)
+        if self.complement is not None:
+            omc = np.broadcast_to(np.asarray(self.complement(n), dtype=float), n.shape).copy()
+            if not np.all(np.isfinite(omc)) or np.any((omc < -1e-12) | (omc > 2 + 1e-12)):
+                raise ValueError("the complement 1 - gamma(n) must return finite values in "
+                                 "[0, 2]")
+            return np.clip(omc, 0.0, 2.0)
         g = np.asarray(self.coherence(n), dtype=float)
         if g.shape != n.shape:
             g = np.broadcast_to(g, n.shape).copy()

@@ -165,3 +165,36 @@ def test_road_response_against_exact_rms():
     prof = TwoTrackProfile(hc.Bump(0.05, 0.5), hc.SampledProfile([-10.0, 100.0], [0.0, 0.0]))
     one = hc.road_response(sym, prof, speed=5.0, duration=2.0)
     assert np.abs(one.outputs[list(one.output_labels).index("phi")]).max() > 1e-3
+
+
+def _gamma(n):
+    return 1.0 / (1.0 + (3.0 * np.asarray(n)) ** 2)
+
+
+def _complement(n):
+    a = (3.0 * np.asarray(n)) ** 2
+    return a / (1.0 + a)
+
+
+def test_user_coherence_and_other_waviness_against_the_4x4_cross_spectrum():
+    car = _car(mu_rl=60.0)
+    band = (0.02, 20.0)
+    roads = [TwoTrackRoad(ISO, 1.5, coherence=_gamma, complement=_complement),
+             TwoTrackRoad(hc.ISORoad("B", waviness=2.5), 1.5)]
+    for road in roads:
+        ex = hc.stochastic_rms(car, road, speed=15.0, band=band)
+        ref = _spectral_4x4(car, road, 15.0, band)
+        for k in ("body_acc", "roll_acc", "phi", "defl_rl", "tire_fr"):
+            assert ex[k] == pytest.approx(ref[k], rel=1e-6), (road, k)
+        whole = hc.stochastic_rms(car, road, speed=15.0)
+        assert np.isfinite(whole["phi"]) and whole["phi"] > ex["phi"]
+    # 1 - gamma of the isotropic model off w = 2 (series) against the 2-D integral
+    k, B, w = 2 * np.pi * 0.004, 1.5, 2.5
+
+    def S(e):
+        return (k * k + e * e) ** (-(w + 1) / 2)
+
+    num = scipy.integrate.quad(lambda e: S(e) * 2 * np.sin(e * B / 2) ** 2, 0, np.inf,
+                               limit=400)[0]
+    den = scipy.integrate.quad(S, 0, np.inf)[0]
+    assert 1 - isotropic_coherence(0.004, B, w) == pytest.approx(num / den, rel=1e-6)

@@ -1,31 +1,55 @@
-"""Design an LQR active suspension on the toolbox's quarter car with python-control
-================================================================================
+"""LQR active suspension on the quarter car, designed with python-control
+=====================================================================
 
-The actuator input ``Fa`` (force in parallel with the strut, positive extends it) makes every
-vehicle model a plant for control design; the road input ``zr`` is the disturbance.
+The actuator input ``Fa`` (a force in parallel with the strut, positive extends it)
+makes every vehicle model a plant for control design. :func:`halfcar_isd.control.lqr`
+weights named outputs (body acceleration, deflection, tire load) and the actuator
+force, uses the cross term that the accelerations' direct dependence on ``Fa`` brings
+(``ct.lqr(A, B, C'QC, R + D'QD, C'QD)``), and closes the loop on road-relative states,
+so the closed loop has zero DC gain from the road height to the deflection. The closed
+loop is an ordinary named ``control.StateSpace``: exact RMS on an ISO road, FRFs and the
+equivalent strut admittance, whose positive-real test says whether a passive network of
+springs, dampers and inerters could do the same.
 
-Run:  python examples/active_quarter_car_lqr.py
+Run:  python examples/active_quarter_car_lqr.py   (writes active_quarter_car_lqr.png)
 """
 
 import control as ct
+import matplotlib.pyplot as plt
 import numpy as np
 
 import halfcar_isd as hc
+import halfcar_isd.control as hcc
 
-passive = hc.quarter_car(hc.QuarterCarParams(), hc.paper_isd())
-plant = passive[:, ["Fa"]]                         # keep all outputs, actuator input only
-# penalise body acceleration and suspension deflection (weights in SI units)
-C = plant.C[[plant.output_labels.index("body_acc"), plant.output_labels.index("defl")]]
-D = plant.D[[plant.output_labels.index("body_acc"), plant.output_labels.index("defl")]]
-Q = np.diag([1.0, 1e4])
-R = np.array([[1e-6]])
-# LQR on z = C x + D u: cost x' C'QC x + 2 x' C'QD u + u'(D'QD + R) u
-K, _, _ = ct.lqr(plant.A, plant.B, C.T @ Q @ C, D.T @ Q @ D + R, C.T @ Q @ D)
-closed = ct.ss(passive.A - passive.B[:, [2]] @ K, passive.B[:, [0]],
-               passive.C - passive.D[:, [2]] @ K, passive.D[:, [0]],
-               inputs=["zr"], outputs=passive.output_labels)
-omega = np.geomspace(0.5, 100.0, 400)
-for label, sys in (("passive ISD", passive[:, ["zr"]]), ("LQR active", closed)):
-    mag = np.abs(ct.frequency_response(sys, omega).complex)
-    i = sys.output_labels.index("body_acc")
-    print(f"{label:12s}: peak |body_acc/zr| = {mag[i, 0].max():8.1f} 1/s^2")
+road, speed = hc.ISORoad("B"), 40 / 3.6
+passive = hc.QuarterCar(hc.QuarterCarParams(), hc.conventional(), name="passive k | c")
+weights = {"body_acc": 1.0, "defl": 1e3, "tire": 1e-6, "Fa": 1e-8}
+design = hcc.lqr(passive, weights, road=road, speed=speed)
+
+print("gain on", design.gain.input_labels, "->", design.gain.output_labels)
+print("K =", np.array2string(design.K, precision=4))
+print("closed-loop poles:", np.array2string(design.poles, precision=3))
+print(f"exact cost {design.cost:.6g} = Riccati cost {design.riccati_cost:.6g}")
+
+ref = hc.stochastic_rms(passive, road, speed)
+for k in ("body_acc", "defl", "tire"):
+    print(f"{k:9s} passive {ref[k]:9.4g}   LQR {design.rms[k]:9.4g}   "
+          f"({100 * (design.rms[k] / ref[k] - 1):+.1f} %)")
+print(f"actuator force RMS {design.rms['Fa']:.1f} N")
+
+Y = design.equivalent_admittance()
+ok, why = hcc.is_positive_real(Y, explain=True)
+print("equivalent strut admittance Y_eq(s) =", Y.num_array[0, 0].round(1), "/",
+      Y.den_array[0, 0].round(3), "-> positive real:", ok, f"({why})")
+
+omega = np.geomspace(0.5, 150.0, 400)
+fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+for label, sys in (("passive k | c", passive.system()), ("LQR", design.closed_loop)):
+    for ax, out in zip(axes, ("body_acc", "defl"), strict=True):
+        mag = np.abs(ct.frequency_response(sys[out, "zr"], omega).complex).ravel()
+        ax.loglog(omega, mag, label=label)
+        ax.set_title(f"|{out} / zr|")
+        ax.set_xlabel("frequency [rad/s]")
+axes[0].legend()
+fig.tight_layout()
+fig.savefig("active_quarter_car_lqr.png", dpi=120)

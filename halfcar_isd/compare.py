@@ -216,6 +216,15 @@ def _inputs_outputs(model):
     return tuple(sys.input_labels), tuple(sys.output_labels)
 
 
+def _exact(model, road, v, weighting):
+    """Exact RMS; closed loops of :mod:`halfcar_isd.control` in their road-velocity form."""
+    if getattr(model, "road_velocity_input", None) is not None:
+        from .control.relative import closed_loop_rms
+
+        return closed_loop_rms(model, road, v, weighting=weighting)
+    return stochastic_rms(model, road, v, weighting=weighting)
+
+
 def _zero_actuators(model, values):
     """Passive models: RMS 0 for an actuator input that is not an output."""
     ins, outs = _inputs_outputs(model)
@@ -307,7 +316,7 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
             if n in nonlinear:
                 ex[n] = None
             else:
-                ex[n] = _zero_actuators(m, stochastic_rms(m, road, v, weighting=weighting))
+                ex[n] = _zero_actuators(m, _exact(m, road, v, weighting))
     sim = None
     errors = {}
     if simulate:

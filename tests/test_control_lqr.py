@@ -172,3 +172,33 @@ def test_argument_errors(quarter):
         hcc.lqr(hc.QuarterCar(hc.QuarterCarParams(ct=100.0), hc.conventional()), QW)
     with pytest.raises(TypeError, match="HalfCar or QuarterCar"):
         hcc.lqr(quarter.system(), QW)
+
+
+def test_closed_loop_rms_equals_stochastic_rms(qdesign, hdesign):
+    from halfcar_isd.control.relative import closed_loop_rms
+
+    for cl in (qdesign.closed_loop, hdesign.closed_loop,
+               hcc.skyhook(hc.paper_model("isd"), 2000.0)):
+        a, b = closed_loop_rms(cl, ROAD, V), hc.stochastic_rms(cl, ROAD, V)
+        assert list(a) == list(b)
+        for k in a:
+            assert a[k] == pytest.approx(b[k], rel=1e-9), k
+    # another road: the general path
+    r = hc.ISORoad("C", waviness=2.5)
+    assert closed_loop_rms(hdesign.closed_loop, r, V) == hc.stochastic_rms(
+        hdesign.closed_loop, r, V)
+
+
+def test_closed_loop_rms_where_the_generic_dc_classification_refuses():
+    # weights whose closed loop leaves a 1e-15 velocity DC residue that stochastic_rms
+    # cannot classify (reported); the road-velocity form has exact zeros
+    w = {"body_acc": 1.0, "pitch_acc": 1.0, "defl_f": 1e3, "defl_r": 1e3,
+         "tire_f": 1e-6, "tire_r": 1e-6, "Fa_f": 1e-8, "Fa_r": 1e-8}
+    d = hcc.lqr(hc.paper_model("conventional"), w, road=ROAD, speed=V)
+    cl = d.closed_loop
+    rows = ["body_acc", "pitch_acc", "defl_f", "tire_r", "Fa_f"]
+    quad = hc.stochastic_rms(cl[rows, :], ROAD, V, wheelbase=cl.wheelbase, method="quadrature")
+    r = d.rms
+    assert np.isfinite(r["body_vel"]) and r["zs"] == np.inf
+    for k in rows:
+        assert r[k] == pytest.approx(quad[k], rel=1e-8), k

@@ -94,16 +94,16 @@ class LinearDesign:
     def rms(self):
         """Exact closed-loop RMS of every output on ``road`` at ``speed`` (dict, SI units).
 
-        By :func:`halfcar_isd.stochastic_rms` on :attr:`closed_loop` (road inputs only;
-        the wheelbase delay exact).
+        By :func:`~halfcar_isd.control.relative.closed_loop_rms` on :attr:`closed_loop`
+        (road inputs only; the wheelbase delay exact).
         """
         if self.road is None:
             raise ValueError("no road given: design with road=..., speed=... or call "
                              "hc.stochastic_rms(design.closed_loop, road, speed)")
         if self._rms is None:
-            from ..stochastic import stochastic_rms
+            from .relative import closed_loop_rms
 
-            self._rms = stochastic_rms(self.closed_loop, self.road, self.speed)
+            self._rms = closed_loop_rms(self.closed_loop, self.road, self.speed)
         return dict(self._rms)
 
     @property

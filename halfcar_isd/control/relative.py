@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-__all__ = ["RelativePlant", "close_loop", "relative_plant"]
+__all__ = ["RelativePlant", "close_loop", "closed_loop_rms", "relative_plant"]
 
 
 @dataclass(frozen=True)
@@ -326,4 +326,63 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     sys.wheelbase = plant.wheelbase
     if n + nk != sys.nstates:  # pragma: no cover - ct.ss never reduces
         raise RuntimeError("state count changed")
+    # road-velocity form (module docstring): the same A and outputs, B_v = [-T; 0]
+    sys.road_velocity_input = np.vstack([-T, np.zeros((nk, T.shape[1]))])
+    sys.zero_dc_outputs = tuple(plant.zero_dc()) + tuple(acts)
     return sys
+
+
+def closed_loop_rms(sys, road, speed, weighting=None):
+    r"""Exact RMS of every output of a closed loop on a road.
+
+    On an ISO road with waviness 2 the outputs with zero DC gain are computed in the
+    road-velocity form of the closed loop, :math:`\dot x = A x + B_v \dot z_r`,
+    :math:`B_v = [-T; 0]` (exact zeros where the static state has them, so no
+    rounding-level DC residue has to be classified):
+
+    .. math::
+
+        E[y^2] = C (P_{ff} + P_{rr} + e^{A\tau} P_{fr} + P_{fr}^T e^{A^T\tau}) C^T,
+        \quad A P_{ab} + P_{ab} A^T + q\, b_a b_b^T = 0,
+
+    (:math:`\tau = L/v`, the rear road the front one delayed); every other output and
+    road, and any system without that form, go to :func:`halfcar_isd.stochastic_rms`.
+    """
+    import scipy.linalg
+
+    from ..road import ISORoad
+    from ..stochastic import stochastic_rms
+
+    Bv = getattr(sys, "road_velocity_input", None)
+    if Bv is None or weighting is not None or not isinstance(road, ISORoad) \
+            or road.waviness != 2.0:
+        return stochastic_rms(sys, road, speed, weighting=weighting)
+    from ..response import _check_scalar
+
+    speed = _check_scalar("speed", speed, "m/s", positive=True)
+    names = list(sys.output_labels)
+    zero = [i for i, nm in enumerate(names) if nm in sys.zero_dc_outputs]
+    rest = [i for i in range(len(names)) if i not in zero]
+    A, C = np.asarray(sys.A, float), np.asarray(sys.C, float)
+    q = road.velocity_intensity(speed)
+    out = {}
+    if rest:
+        sub = ct.ss(A, sys.B, C[rest], np.asarray(sys.D)[rest], inputs=sys.input_labels,
+                    outputs=[names[i] for i in rest])
+        two = Bv.shape[1] == 2
+        out.update(stochastic_rms(sub, road, speed,
+                                  wheelbase=sys.wheelbase if two else None))
+    if zero:
+        Cz = C[zero]
+        lyap = scipy.linalg.solve_continuous_lyapunov
+        var = np.zeros(len(zero))
+        for a in range(Bv.shape[1]):
+            P = lyap(A, -q * np.outer(Bv[:, a], Bv[:, a]))
+            var += np.einsum("ij,jk,ik->i", Cz, P, Cz)
+        if Bv.shape[1] == 2:
+            Pfr = lyap(A, -q * np.outer(Bv[:, 0], Bv[:, 1]))
+            X = scipy.linalg.expm(A * sys.wheelbase / speed) @ Pfr
+            var += 2 * np.einsum("ij,jk,ik->i", Cz, X, Cz)
+        for i, v in zip(zero, var, strict=True):
+            out[names[i]] = float(np.sqrt(max(v, 0.0)))
+    return {nm: out[nm] for nm in names}

@@ -89,7 +89,7 @@ def design_sweep(build, values, road, speed, peaks=(), omega_max=100.0):
     True
     """
     from ..frequency import frf_peak
-    from ..stochastic import stochastic_rms
+    from .relative import closed_loop_rms
 
     road, speed = check_road(road, speed)
     values = np.asarray(values, float).ravel()
@@ -99,7 +99,7 @@ def design_sweep(build, values, road, speed, peaks=(), omega_max=100.0):
     for v in values:
         sys = _model_of(build(float(v)))
         systems.append(sys)
-        rows.append(stochastic_rms(sys, road, speed))
+        rows.append(closed_loop_rms(sys, road, speed))
         for i, o in pk:
             pk[(i, o)].append(frf_peak(sys, i, o, omega_max=omega_max)[0])
     names = [k for k in rows[0] if all(k in r for r in rows)]

@@ -218,6 +218,10 @@ class PaperTable2:
         return self.to_markdown()
 
 
+def _pick(data, conv):
+    return None if data is None else {n: data[n] for n in ("ISD", conv)}
+
+
 def _check_conventional(conventional):
     conv = (conventional,) if isinstance(conventional, str) else tuple(conventional)
     if not conv or any(c not in CONVENTIONAL_WORDS for c in conv):
@@ -282,13 +286,19 @@ def paper_table2(roads=None, *, speed=PAPER_SPEED, duration=20.0, seed=1, simula
     roads = _default_roads() if roads is None else tuple(roads)
     conv_names = _check_conventional(conventional)
     models = _check_models(models, conv_names)
+    from .compare import ComparisonTable
+
     tables = {}
     for road in roads:
+        # one comparison per road (the same realisation for every model, each model
+        # computed once), split into one table per conventional baseline
+        both = compare({"ISD": models["ISD"], **{c: models[c] for c in conv_names}}, road,
+                       speed, baseline=conv_names[0], metrics=list(_METRICS),
+                       duration=duration, seed=seed, simulate=simulate, skip=skip)
         for conv in conv_names:
-            tables[(repr(road), conv)] = compare(
-                {"ISD": models["ISD"], conv: models[conv]}, road, speed,
-                metrics=list(_METRICS), duration=duration, seed=seed, simulate=simulate,
-                skip=skip)
+            tables[(repr(road), conv)] = ComparisonTable(
+                ["ISD", conv], conv, both.metrics, _pick(both.exact, conv),
+                _pick(both.simulated, conv), both.units, both.description)
     return PaperTable2(tables, roads, speed, duration, seed, conv_names, skip)
 
 

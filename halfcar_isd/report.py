@@ -360,8 +360,11 @@ def run(setup=None, *, roads=None, conventional="both", grid=101, fig3_road=None
         rep = Reproduction(options, setup, models, mds, frf, inv, peaks, maps, claims, table,
                            fig3_road, conv[0])
         stages.start("Fig. 3")
-        exact = paper_fig3.paper_table2([fig3_road], models=models, conventional=conv[:1],
-                                        simulate=False).values(fig3_road, conv[0])
+        if fig3_road in table.roads:
+            exact = table.values(fig3_road, conv[0])
+        else:
+            exact = paper_fig3.paper_table2([fig3_road], models=models, conventional=conv[:1],
+                                            simulate=False).values(fig3_road, conv[0])
         rep.figures["figure3"] = paper_fig3.paper_figure3(
             fig3_road, conventional=conv[0], models=models, duration=duration, seed=seed,
             skip=table.skip, detail=True, exact=exact)

@@ -21,7 +21,7 @@ road = hc.ISORoad(Gd0=1e-4)
 V = 25.0
 
 study = hc.layout_study(["conventional", "parallel_inerter", "series_inerter", "paper_isd"],
-                        static_stiffness=np.array([20e3, 60e3, 100e3]), vehicle=veh,
+                        static_stiffness=np.array([30e3, 90e3]), vehicle=veh,
                         road=road, speed=V, objective="body_acc", progress=False)
 print(study.table())
 
@@ -34,7 +34,7 @@ print(f"improvement over the optimised conventional strut: "
       f"{res.improvement_over('conventional'):.2f} %")
 
 front = hc.pareto_front("paper_isd", vehicle=veh, road=road, speed=V,
-                        objectives=("body_acc", "defl"), n=5, fixed={"k1": 60e3})
+                        objectives=("body_acc", "defl"), n=4, fixed={"k1": 60e3})
 print(front.table())
 
 best = hc.search_layouts(max_elements=3, vehicle=veh, road=road, speed=V,

@@ -6,19 +6,18 @@ topology (``+`` series, ``|`` parallel); :func:`catalogue` lists them with their
 parameters, the parameter that sets the static stiffness, default optimisation
 bounds and a reference to the literature where the topology is studied.
 
-References
-----------
-.. [SW04] M. C. Smith and F.-C. Wang, "Performance benefits in passive vehicle
-   suspensions employing inerters", Vehicle System Dynamics 42(4), 235-257, 2004.
-.. [HCS14] Y. Hu, M. Z. Q. Chen and M. C. Smith, "Natural frequency assignment for
-   mechanical networks with inerters" / "Passive vehicle suspensions employing
-   inerters with multiple performance requirements", Journal of Sound and Vibration
-   333(8), 2212-2225, 2014.
-.. [PS06] C. Papageorgiou and M. C. Smith, "Positive real synthesis using matrix
-   inequalities for mechanical networks: application to vehicle suspension", IEEE
-   Transactions on Control Systems Technology 14(3), 423-435, 2006.
-.. [Sm02] M. C. Smith, "Synthesis of mechanical networks: the inerter", IEEE
-   Transactions on Automatic Control 47(10), 1648-1662, 2002.
+References (the keys of :attr:`LayoutInfo.reference`):
+
+- SW04: M. C. Smith and F.-C. Wang, "Performance benefits in passive vehicle
+  suspensions employing inerters", Vehicle System Dynamics 42(4), 235-257, 2004.
+- HCS14: Y. Hu, M. Z. Q. Chen and M. C. Smith, "Passive vehicle suspensions employing
+  inerters with multiple performance requirements", Journal of Sound and Vibration
+  333(8), 2212-2225, 2014.
+- PS06: C. Papageorgiou and M. C. Smith, "Positive real synthesis using matrix
+  inequalities for mechanical networks: application to vehicle suspension", IEEE
+  Transactions on Control Systems Technology 14(3), 423-435, 2006.
+- Sm02: M. C. Smith, "Synthesis of mechanical networks: the inerter", IEEE
+  Transactions on Automatic Control 47(10), 1648-1662, 2002.
 """
 
 from __future__ import annotations
@@ -97,7 +96,8 @@ LAYOUTS = {
 
 
 def parallel_inerter(k=60e3, c=3e3, b=50.0):
-    """Parallel inerter ``k | c | b`` (spring, damper and inerter side by side) [SW04]_.
+    """Parallel inerter ``k | c | b``: spring, damper and inerter side by side
+    (Smith & Wang 2004).
 
     Examples
     --------
@@ -109,7 +109,7 @@ def parallel_inerter(k=60e3, c=3e3, b=50.0):
 
 def series_inerter(k=60e3, c=3e3, b=50.0):
     """Series inerter ``k | (c + b)``: damper in series with an inerter, parallel to ``k``
-    [SW04]_.
+    (Smith & Wang 2004).
 
     Examples
     --------
@@ -120,7 +120,8 @@ def series_inerter(k=60e3, c=3e3, b=50.0):
 
 
 def relaxation_damper(k=60e3, k2=60e3, c=3e3):
-    """Relaxation (Maxwell) damper ``k | (c + k2)``: damper with a series spring [SW04]_.
+    """Relaxation (Maxwell) damper ``k | (c + k2)``: damper with a series spring
+    (Smith & Wang 2004).
 
     Examples
     --------
@@ -131,7 +132,8 @@ def relaxation_damper(k=60e3, k2=60e3, c=3e3):
 
 
 def tuned_inerter(k=60e3, k2=60e3, c=3e3, b=50.0):
-    """Damper parallel to a tuned spring-inerter branch: ``k | c | (k2 + b)`` [HCS14]_.
+    """Damper parallel to a tuned spring-inerter branch: ``k | c | (k2 + b)``
+    (Hu, Chen & Smith 2014).
 
     Examples
     --------
@@ -143,7 +145,7 @@ def tuned_inerter(k=60e3, k2=60e3, c=3e3, b=50.0):
 
 def inerter_damper_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
     """Spring, damper and inerter all in series, parallel to ``k``: ``k | (k2 + c + b)``
-    [HCS14]_.
+    (Hu, Chen & Smith 2014).
 
     Examples
     --------
@@ -155,7 +157,7 @@ def inerter_damper_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
 
 def damper_inerter_parallel_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
     """Damper parallel to an inerter, the pair in series with a spring:
-    ``k | ((c | b) + k2)`` [SW04]_, [PS06]_.
+    ``k | ((c | b) + k2)`` (Smith & Wang 2004; Papageorgiou & Smith 2006).
 
     Examples
     --------
@@ -167,7 +169,7 @@ def damper_inerter_parallel_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
 
 def series_inerter_parallel_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
     """Damper in series with an inerter that has a spring in parallel:
-    ``k | (c + (k2 | b))`` [HCS14]_.
+    ``k | (c + (k2 | b))`` (Hu, Chen & Smith 2014).
 
     Examples
     --------

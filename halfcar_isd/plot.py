@@ -106,7 +106,7 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
     ('3d', 'c (N s/m)', 'b (kg)')
     """
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
 
     if kind not in ("surface", "contour", "frequency"):
         raise ValueError(f"kind must be 'surface', 'contour' or 'frequency'; got {kind!r}")
@@ -160,6 +160,7 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
         ax.set_zlabel(zlabel)
         if fmt is not None:
             ax.zaxis.set_major_formatter(fmt)
+            ax.zaxis.set_major_locator(MaxNLocator(nbins=4, integer=hi - lo >= 2))
     else:
         if len(m.x) > 1 and len(m.y) > 1:
             lv = np.linspace(lo, hi, levels + 1) if hi > lo else levels
@@ -170,8 +171,9 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
                                   vmax=hi)
     if colorbar and mappable is not None:
         cb = ax.figure.colorbar(mappable, ax=ax, label=zlabel, shrink=0.75 if kind == "surface"
-                                else 1.0, pad=0.12 if kind == "surface" else 0.05)
+                                else 1.0, pad=0.2 if kind == "surface" else 0.05)
         if fmt is not None:
+            cb.locator = MaxNLocator(nbins=6, integer=hi - lo >= 2)
             cb.formatter = fmt
             cb.update_ticks()
     finite = np.isfinite(m.peak)

@@ -539,7 +539,8 @@ def _sections(rep):
             f"* map 2: peaks {np.nanmin(m2.peak):.4g} to {np.nanmax(m2.peak):.4g} m/N, minimum "
             f"at c = {b2['c']:.4g} N s/m, b = {b2['b']:.4g} kg "
             f"({b2['peak']:.4g} m/N at {b2['omega_peak']:.3g} rad/s)", "",
-            "![Fig. 2, linear scale](figure2.png)", "",
+            "![Fig. 2 as surfaces, as in the paper (logarithmic magnitude scale: the peaks "
+            "span three decades)](figure2.png)", "",
             "![Fig. 2, log-scaled contours](figure2_log_contour.png)", "",
             f"The paper's claims, checked one by one (\"significant\" read as more than "
             f"{SIGNIFICANT:g} %):", ""]
@@ -823,7 +824,7 @@ def write(rep, out_dir, batch, writer=None):
     m1, m2 = rep.maps
     put("figure2_map1.csv", m1.to_csv)
     put("figure2_map2.csv", m2.to_csv)
-    put_fig("figure2.png", paper_figure2(maps=rep.maps, kind="surface"))
+    put_fig("figure2.png", paper_figure2(maps=rep.maps, kind="surface", log=True))
     put_fig("figure2_log_contour.png", paper_figure2(maps=rep.maps, kind="contour", log=True))
     put_text("table2.md", rep.table.to_markdown() + "\n")
     put("table2.csv", rep.table.to_csv)

@@ -81,3 +81,19 @@ def test_argument_errors():
         enumerate_networks(2, ("spring", "mass"))
     with pytest.raises(TypeError, match="needs vehicle"):
         search_layouts(2)
+
+
+def test_half_car_search_and_picklable_tasks():
+    import pickle
+
+    veh = hc.HalfCarParams(js=1300.0)
+    road = hc.ISORoad("B")
+    best = search_layouts(2, vehicle=veh, road=road, speed=40 / 3.6, static_stiffness=22e3,
+                          progress=False)
+    assert [r["expression"] for r in best.ranking] == ["c | k"]
+    ref = optimize_layout("conventional", veh, road, 40 / 3.6, fixed={"k": 22e3}, seed=0)
+    np.testing.assert_allclose(best.ranking[0]["value"], ref.value, rtol=1e-6)
+    b = NetworkBuild(("P", ("b", ("S", ("c", "k")), "k")), veh, 22e3)
+    b2 = pickle.loads(pickle.dumps(b))
+    assert b2.parameters == b.parameters
+    assert b2(b1=10.0, c1=1e3, k1=5e4).front == b(b1=10.0, c1=1e3, k1=5e4).front

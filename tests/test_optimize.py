@@ -120,3 +120,18 @@ def test_argument_errors():
         optimize_layout("nope", VEH, ROAD, V)
     with pytest.raises(ValueError, match="constraint bound"):
         optimize_layout("conventional", VEH, ROAD, V, constraints={"defl": -1})
+
+
+def test_layout_build_and_study_tasks_pickle():
+    import pickle
+
+    from halfcar_isd.optimize import LayoutBuild
+    from halfcar_isd.study import _study_task
+
+    b = pickle.loads(pickle.dumps(LayoutBuild(hc.HalfCarParams(), "paper_isd",
+                                              "conventional")))
+    assert b.parameters == ("k1_f", "k2_f", "c_f", "b_f", "k_r", "c_r")
+    desc = dict(layout="conventional", vehicle=VEH, road=ROAD, speed=V, objective="body_acc",
+                fixed={"k": 60e3}, bounds=None, constraints=None, options={"seed": 0})
+    out = _study_task(pickle.loads(pickle.dumps(desc)))
+    np.testing.assert_allclose(out["params"]["c"], 60e3 * np.sqrt(285 / 150e3), rtol=1e-5)

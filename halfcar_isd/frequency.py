@@ -1079,7 +1079,7 @@ def _warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stack
     warnings.warn(msg, RuntimeWarning, stacklevel=stacklevel)
 
 
-def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
+def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0, *, Hz=False):
     r"""Exact peak of an FRF magnitude over a frequency interval.
 
     .. math::
@@ -1107,13 +1107,16 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
         Upper end of the interval, rad/s (> 0). Default 50.
     omega_min : float
         Lower end, rad/s (>= 0, < omega_max). Default 0.
+    Hz : bool
+        Return the frequency of the peak in Hz instead of rad/s (the interval is given
+        in rad/s either way, as ``omega`` in python-control).
 
     Returns
     -------
     peak : float or ndarray
         Peak magnitude in output units per input unit (e.g. m/N).
     omega_peak : float or ndarray
-        Frequency of the peak, rad/s.
+        Frequency of the peak, rad/s (Hz with ``Hz=True``).
 
     Examples
     --------
@@ -1123,6 +1126,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
     (107.913, 5.255)
     """
     wmin, wmax = _check_omega_range(omega_min, omega_max)
+    unit = 1 / (2 * np.pi) if Hz else 1.0          # rad/s -> Hz at the boundary only
     try:
         import control as ct
     except ImportError:  # pragma: no cover - control is a dependency
@@ -1140,7 +1144,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
         if not out.light:
             _warn_sensitive(model, ii, oo, float(out.peak[0]), float(out.omega[0]), input,
                             output)
-        return float(out.peak[0]), float(out.omega[0])
+        return float(out.peak[0]), float(out.omega[0]) * unit
     mck = _as_mck(model, "frf_peak")
     ii = _signal(input, mck.inputs, "input")
     oo = _signal(output, mck.outputs, "output")
@@ -1153,5 +1157,5 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0):
     _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak", describe)
     _warn_light(out.light, input, output, "frf_peak", describe)
     if shape == ():
-        return float(out.peak[0]), float(out.omega[0])
-    return out.peak.reshape(shape), out.omega.reshape(shape)
+        return float(out.peak[0]), float(out.omega[0]) * unit
+    return out.peak.reshape(shape), out.omega.reshape(shape) * unit

@@ -107,3 +107,14 @@ def test_progress_is_quiet_off_a_terminal_and_never_uses_carriage_returns():
         bar(i, 100)
     text = buf.getvalue()
     assert "\r" not in text and text.count("\n") == 4 and "100.0%" in text
+
+
+def test_frf_peak_in_hz():
+    model = hc.paper_model()
+    peak, w = hc.frf_peak(model, "F_s", "zs", 50.0)
+    peak_hz, f = hc.frf_peak(model, "F_s", "zs", 50.0, Hz=True)
+    assert peak_hz == peak and f == pytest.approx(w / (2 * np.pi), rel=1e-15)
+    grid = hc.paper_model(b=np.array([20.0, 220.0]))
+    _, fg = hc.frf_peak(grid, "F_s", "zs", 50.0, Hz=True)
+    _, wg = hc.frf_peak(grid, "F_s", "zs", 50.0)
+    np.testing.assert_allclose(fg, wg / (2 * np.pi), rtol=1e-15)

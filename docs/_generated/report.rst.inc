@@ -1,5 +1,5 @@
 
-Written by halfcar_isd 0.1.0 (python-control 0.10.2, numpy 2.4.6, scipy 1.17.1, matplotlib 3.11.2, Python 3.11.7) on 2026-12-14 23:30 UTC. Options: conventional = both, grid = 101, duration_s = 20.0, seed = 1, speed_kmh = 40.0, params = paper.toml; Fig. 3 road: white-noise road (std 0.01 m, sample time 0.01 s).
+Written by halfcar_isd 0.1.0 (python-control 0.10.2, numpy 2.4.6, scipy 1.17.1, matplotlib 3.11.2, Python 3.11.7) on 2026-12-14 23:54 UTC. Options: conventional = both, grid = 101, duration_s = 20.0, seed = 1, speed_kmh = 40.0, params = paper.toml; Fig. 3 road: white-noise road (std 0.01 m, sample time 0.01 s).
 
 Every number below was computed by this run. The paper's equations of motion (eq. 2-7) are used as they stand; its state matrix (eq. 11) is garbled and is derived from M, C, K instead.
 
@@ -182,7 +182,7 @@ Exact peak of the body receptance \|[Z(w)^-1]_00\| (F_s to zs, 0-50 rad/s):
 -------------------------------------------
 
 
-FRF magnitudes from the front road ``zr_f`` (python-control ``frequency_response``). An invariant point is a frequency at which the response does not depend on the suspension: summing the front quarter car's equations of motion, ``ms_f a_s + mu_f a_u = kt_f (zr - zu)`` for any strut, so at ``w1 = sqrt(kt_f/mu_f)`` the body acceleration is ``kt_f/ms_f`` per metre of road and at ``w2 = sqrt(kt_f/(ms_f + mu_f))`` the deflection is ``(ms_f + mu_f)/ms_f``. The values below are each model's computed FRF there (theory is exact because ``js = ms lf lr`` decouples the axles).
+FRF magnitudes from the front road ``zr_f`` (python-control ``frequency_response``). An invariant point is a frequency at which the response does not depend on the suspension. At the wheel-hop frequency ``w1 = sqrt(kt_f/mu_f)`` the front wheel's inertia and tire forces cancel, so the front strut force is ``-kt_f zr_f`` whatever the strut (and the rear one zero, the rear road being at rest): the body acceleration is ``kt_f/ms`` and the pitch acceleration ``kt_f lf/js`` per metre of road. With ``js = ms lf lr`` the axles decouple and the front deflection is ``(ms_f + mu_f)/ms_f`` at ``w2 = sqrt(kt_f/(ms_f + mu_f))``, ``ms_f = ms lr/L``. The values below are each model's computed FRF there (the theory is exact for this car).
 
 .. list-table::
    :header-rows: 1
@@ -238,7 +238,7 @@ Exact FRF peaks of \|[Z(w)^-1]_00\| over 0-50 rad/s on 101 x 101 grids (``halfca
 .. figure:: /_static/report/figure2.png
    :width: 100%
 
-   Fig. 2, linear scale
+   Fig. 2 as surfaces, as in the paper (logarithmic magnitude scale: the peaks span three decades)
 
 
 .. figure:: /_static/report/figure2_log_contour.png

@@ -128,7 +128,7 @@ class _Vehicle(Frozen):
         >>> import halfcar_isd as hc
         >>> sys = hc.paper_model().system()
         >>> sys.nstates, sys.ninputs, sys.noutputs
-        (12, 6, 10)
+        (12, 6, 12)
         """
         sys = self._proper_system()
         E = self.rate_feedthrough()
@@ -305,8 +305,8 @@ def half_car(params=None, front=None, rear=None, name="half_car"):
     --------
     >>> import halfcar_isd as hc
     >>> sys = hc.half_car(hc.HalfCarParams(), hc.conventional(), hc.conventional())
-    >>> sys.nstates, sys.input_labels[:2], sys.output_labels[-2:]
-    (8, ['zr_f', 'zr_r'], ['tire_f', 'tire_r'])
+    >>> sys.nstates, sys.input_labels[:2], sys.output_labels[-4:]
+    (8, ['zr_f', 'zr_r'], ['tire_f', 'tire_r', 'body_vel', 'pitch_vel'])
     """
     return HalfCar(params, front, rear, name=name).system()
 
@@ -321,7 +321,7 @@ def quarter_car(params=None, strut=None, name="quarter_car"):
     >>> import halfcar_isd as hc
     >>> q = hc.quarter_car(hc.QuarterCarParams(ms=350, mu=50, kt=200e3), hc.paper_isd())
     >>> q.nstates, q.output_labels
-    (6, ['zs', 'zu', 'body_acc', 'defl', 'tire'])
+    (6, ['zs', 'zu', 'body_acc', 'defl', 'tire', 'body_vel'])
     """
     return QuarterCar(params, strut, name=name).system()
 

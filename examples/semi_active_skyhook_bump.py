@@ -45,14 +45,16 @@ fig.tight_layout()
 fig.savefig("semi_active_skyhook_bump.png", dpi=120)
 
 road = hc.ISORoad("B")
-sim = hcc.simulate(semi, road, speed, 30.0, seed=1)
-print("ISO B at 40 km/h, RMS (semi-active: 30 s simulation, one-sigma sampling error)")
+sim = hcc.simulate(semi, road, speed, 20.0, seed=1)
+print("ISO B at 40 km/h, RMS (semi-active: 20 s simulation, one-sigma sampling error)")
 for k in ("body_acc", "defl", "tire", "Fa"):
     lo, hi = (hc.stochastic_rms(s, road, speed)[k] for s in (soft, hard))
     ideal = hc.stochastic_rms(sky, road, speed)[k]
     print(f"{k:9s} c_min {lo:8.4g}  c_max {hi:8.4g}  semi-active {sim.rms[k]:8.4g} "
           f"+- {sim.stderr[k]:.2g}  ideal skyhook {ideal:8.4g}")
 fa, c = y[lab.index("Fa")], y[lab.index("c")]
+x, st = res.response.states, semi.state_labels
+vrel = x[st.index("zs_dot")] - x[st.index("zu_dot")]          # strut extension rate
 print(f"bump: damper force within [{fa.min():.0f}, {fa.max():.0f}] N, c within "
-      f"[{c.min():.0f}, {c.max():.0f}] N s/m, always dissipative: "
-      f"{bool(np.all(fa * -fa / np.maximum(c, 1e-12) <= 1e-9))}")
+      f"[{c.min():.0f}, {c.max():.0f}] N s/m, dissipative at every sample: "
+      f"{bool(np.all(fa * vrel <= 1e-9))}")

@@ -174,7 +174,18 @@ def is_positive_real(Y, rtol=1e-9, explain=False):
 
 
 def admittance_values(net, s):
-    """Admittance of a strut network at complex frequencies ``s`` (numeric, fast)."""
+    """Admittance of a strut network at complex frequencies ``s`` (numeric, fast).
+
+    Springs :math:`k/s`, dampers :math:`c`, inerters :math:`bs`; parallel branches add
+    admittances, series ones impedances.
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> from halfcar_isd.control import admittance_values
+    >>> complex(admittance_values(hc.Spring(1e4) | hc.Damper(500.0), 2j))
+    (500-5000j)
+    """
     from ..elements import Damper, Inerter, Spring
     from ..network import Parallel, Series
 

@@ -281,6 +281,19 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     ValueError
         Unknown signals, a missing actuator, or an ill-posed loop
         (:math:`I - D_k D_{mu}` singular).
+
+    Examples
+    --------
+    A damper of 800 N s/m added to the quarter car by feedback of the strut's
+    extension rate:
+
+    >>> import control as ct, halfcar_isd as hc
+    >>> from halfcar_isd.control import close_loop, relative_plant
+    >>> plant = relative_plant(hc.QuarterCar(hc.QuarterCarParams(), hc.conventional()))
+    >>> k = ct.ss([], [], [], [[-800.0]], inputs=['defl_dot'], outputs=['Fa'])
+    >>> cl = close_loop(plant, k)
+    >>> cl.input_labels, cl.output_labels[-1]
+    (['zr', 'F_s'], 'Fa')
     """
     meas = list(controller.input_labels)
     acts = list(plant.actuator_names)

@@ -90,6 +90,15 @@ def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks
     Returns
     -------
     Simulation
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc, halfcar_isd.control as hcc
+    >>> semi = hcc.semi_active_skyhook(hc.QuarterCar(hc.QuarterCarParams(),
+    ...                                              hc.conventional()), 300.0, 3000.0)
+    >>> res = hcc.simulate(semi, hc.ISORoad('B'), 40 / 3.6, 4.0, seed=1, skip=0.5, blocks=4)
+    >>> bool(0 < res.stderr['body_acc'] < res.rms['body_acc'])
+    True
     """
     from ..response import (
         _check_run_arguments,

@@ -499,13 +499,19 @@ class VehicleModel(_Vehicle):
         def label(table, d, suffix):
             return table.get(d, f"{d}_{suffix}")
 
-        return Plant(
+        plant = Plant(
             dofs=tuple(dofs), mass=mass, axles=tuple(axles), loads=tuple(loads),
             disp_outputs=tuple((d, i) for i, d in enumerate(dofs)),
             acc_outputs=tuple((label(_ACC, d, "acc"), i) for i, d in enumerate(rigid_names)),
             vel_outputs=tuple((label(_VEL, d, "vel"), i) for i, d in enumerate(rigid_names)),
             links=tuple(links), point_outputs=tuple(point_outputs),
         )
+        outs = plant.outputs
+        dup = sorted({o for o in outs if outs.count(o) > 1})
+        if dup:
+            raise ValueError(f"output names collide: {', '.join(dup)} (rename the link, "
+                             "point, body or wheel)")
+        return plant
 
     def __repr__(self):
         return (f"VehicleModel(bodies={dict(self.bodies)!r}, wheels={dict(self.wheels)!r}, "

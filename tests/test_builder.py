@@ -156,6 +156,10 @@ def test_builder_errors():
         veh.build()
     with pytest.raises(ValueError, match="must be > 0 N/m"):
         veh.tire("f", 0.0)
+    veh.connect("body", "wheel_f", Spring(2e4))
+    veh.connect("body", "wheel_f", Spring(1e3), name="f")       # defl_f twice
+    with pytest.raises(ValueError, match="output names collide: defl_f"):
+        veh.build()
 
 
 def _builder_half(p, front, rear):

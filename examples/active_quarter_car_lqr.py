@@ -1,5 +1,5 @@
 """LQR active suspension on the quarter car, designed with python-control
-=====================================================================
+======================================================================
 
 The actuator input ``Fa`` (a force in parallel with the strut, positive extends it)
 makes every vehicle model a plant for control design. :func:`halfcar_isd.control.lqr`

@@ -1,5 +1,5 @@
 """LQG (H2) output feedback on the half car from three sensors
-=============================================================
+===========================================================
 
 Full-state LQR needs every deflection and velocity. An LQG controller measures only
 the two strut deflections and the body acceleration, with white sensor noise, and

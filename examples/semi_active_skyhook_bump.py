@@ -1,5 +1,5 @@
 """Semi-active skyhook damper over a bump and on a random road
-=============================================================
+===========================================================
 
 An ideal skyhook force :math:`-c_{sky}\\dot z_b` needs an actuator. A controllable
 damper can only dissipate: it makes :math:`F = -c(t)\\,v_r` with :math:`c_{min} \\le c

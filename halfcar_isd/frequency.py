@@ -466,7 +466,11 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     visible = np.abs(r) > 10 * rnoise
     zero = np.abs(p) <= delta
     osc = (np.abs(p.real) <= delta) & ~zero
-    undamped = osc & visible & (np.abs(p.imag) >= wmin) & (np.abs(p.imag) <= wmax)
+    # an undamped pole is re-checked by direct solves (_resonance: does |h| grow towards
+    # it?), so one whose residue is merely above its (safe, 10 n eps) rounding level goes
+    # there: a body mode seen through a stiff tire has a residue ~1e-7 of |C||B|
+    undamped = (osc & (np.abs(r) > rnoise) & (np.abs(p.imag) >= wmin)
+                & (np.abs(p.imag) <= wmax))
     static = zero & visible & (wmin == 0.0)
     r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
     width = np.maximum(np.abs(p.real), delta)

@@ -360,8 +360,8 @@ def _undamped_visible(mck, inp, out, p, X, pk, Cn):
     vector then has a 3e-11 front-wheel component, which makes its (zero) residue look
     visible. The span of all pencil eigenvectors within 1e-4 of ``pk`` is free of that
     mixing; its undamped directions (null space of ``C`` on it, which contains the mode)
-    count when the residue ``(row . u)(u . f)`` of one of them is above the rounding
-    level 1e-11 of ``|row| |f|``.
+    count when their residue ``row U (U^T M U)^-1 U^T f`` (basis-free) is above the
+    rounding level 1e-13 of ``|row| |U (U^T M U)^-1 U^T| |f|``.
     """
     near = np.flatnonzero((np.abs(p - pk) <= 1e-4 * abs(pk)) & (np.sign(p.imag)
                                                                   == np.sign(pk.imag)))
@@ -376,10 +376,16 @@ def _undamped_visible(mck, inp, out, p, X, pk, Cn):
     f = np.asarray(mck.Bk, float)[:, ii] + 1j * w * np.asarray(mck.Bc, float)[:, ii]
     row = (np.asarray(mck.Cd, float)[oo] + 1j * w * np.asarray(mck.Cv, float)[oo]
            - w**2 * np.asarray(mck.Ca, float)[oo])
-    # an undamped direction's residue: project on the undamped subspace as a whole (an
-    # arbitrary basis of it mixes visible and invisible modes again)
-    G = (row @ U)[:, None] * (U.T @ f)[None, :]
-    return bool(np.abs(G).max() > 1e-11 * np.linalg.norm(row) * np.linalg.norm(f))
+    # the residue of the undamped subspace as a whole, basis-free: row U (U^T M U)^-1 U^T f
+    # (an arbitrary basis of it mixes visible and invisible modes again)
+    M = np.asarray(mck.M, float)
+    Mu = U.conj().T @ M @ U
+    try:
+        P = U @ np.linalg.solve(Mu, U.conj().T)
+    except np.linalg.LinAlgError:
+        return True                                   # undecided: keep the old verdict
+    res = abs(row @ P @ f)
+    return bool(res > 1e-13 * np.linalg.norm(row) * np.linalg.norm(P, 2) * np.linalg.norm(f))
 
 
 def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):

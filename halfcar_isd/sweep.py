@@ -98,6 +98,19 @@ class ResponseMap:
         """``(len(y), len(x))``."""
         return self.peak.shape
 
+    @property
+    def f_peak(self):
+        """Frequency of each peak in Hz (:attr:`omega_peak` / 2 pi), shape ``(len(y), len(x))``.
+
+        Examples
+        --------
+        >>> from halfcar_isd.vehicle import paper_model
+        >>> m = response_map(paper_model, x=('c', [500.0, 1500.0]), y=('b', [50.0, 200.0]))
+        >>> bool(np.allclose(m.f_peak * 2 * np.pi, m.omega_peak))
+        True
+        """
+        return self.omega_peak / (2 * np.pi)
+
     def argmin(self):
         """The grid point of the smallest peak.
 

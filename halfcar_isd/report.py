@@ -720,11 +720,12 @@ def _rst_inline(text):
     return "".join(out)
 
 
-def markdown_to_rst(md, image_dir):
+def markdown_to_rst(md, image_dir, underline="~"):
     """The report's markdown as reStructuredText for Sphinx (images from ``image_dir``).
 
     The title and the contents list are left out (Sphinx has its own); ``##`` sections
-    become ``---`` sections, tables become ``list-table`` directives.
+    become sections underlined with ``underline`` (default ``~``: subsections of the
+    including page's sections), tables become ``list-table`` directives.
     """
     out, table = [], None
 
@@ -756,7 +757,7 @@ def markdown_to_rst(md, image_dir):
             title = s[3:]
             skip = title == "Contents"
             if not skip:
-                out += [title, "-" * len(title), ""]
+                out += [title, underline * len(title), ""]
             continue
         if skip:
             continue

@@ -127,7 +127,8 @@ def test_markdown_converters():
     md = ("# T\n\n## Contents\n\n1. [A](#a)\n\n## 1. A\n\ntext with `a | b` and |x| and "
           "**bold**\n\n| h1 | h2 |\n|---|---:|\n| -1.5 | +2 |\n\n![cap](f.png)\n")
     rst = report.markdown_to_rst(md, "/img")
-    assert "1. A\n----" in rst and "Contents" not in rst
+    assert "1. A\n~~~~" in rst and "Contents" not in rst
+    assert "1. A\n----" in report.markdown_to_rst(md, "/img", underline="-")
     assert "``a | b``" in rst and "\\|x\\|" in rst and "**bold**" in rst
     assert "\\-1.5" in rst and "\\+2" in rst and ".. figure:: /img/f.png" in rst
     page = report.markdown_to_html(md, {"f.png": b"\x89PNG"})

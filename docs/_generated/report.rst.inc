@@ -4,7 +4,7 @@ Written by halfcar_isd 0.1.0 (python-control 0.10.2, numpy 2.4.6, scipy 1.17.1, 
 Every number below was computed by this run. The paper's equations of motion (eq. 2-7) are used as they stand; its state matrix (eq. 11) is garbled and is derived from M, C, K instead.
 
 1. Table 1: the car
--------------------
+~~~~~~~~~~~~~~~~~~~
 
 
 Parameters from ``paper.toml`` (SI units).
@@ -66,7 +66,7 @@ Rear strut: ``Spring(k=22000) | ((Spring(k=10000) | Damper(c=1100)) + Inerter(b=
 The paper does not define its "conventional" suspension. This run compares with **conventional, same static stiffness (k1 ∥ c)** and **conventional, rigid inerter ((k1 + k2) ∥ c)**.
 
 2. Modes
---------
+~~~~~~~~
 
 
 Natural frequencies and damping ratios from the quadratic eigenproblem of ``M, C, K`` (``halfcar_isd.modes``). With ``js = ms lf lr`` the half car splits into two independent quarter cars, so bounce and pitch (and front and rear hop) come in equal pairs.
@@ -179,7 +179,7 @@ Exact peak of the body receptance \|[Z(w)^-1]_00\| (F_s to zs, 0-50 rad/s):
 
 
 3. Frequency responses and invariant points
--------------------------------------------
+~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~
 
 
 FRF magnitudes from the front road ``zr_f`` (python-control ``frequency_response``). An invariant point is a frequency at which the response does not depend on the suspension. At the wheel-hop frequency ``w1 = sqrt(kt_f/mu_f)`` the front wheel's inertia and tire forces cancel, so the front strut force is ``-kt_f zr_f`` whatever the strut (and the rear one zero, the rear road being at rest): the body acceleration is ``kt_f/ms`` and the pitch acceleration ``kt_f lf/js`` per metre of road. With ``js = ms lf lr`` the axles decouple and the front deflection is ``(ms_f + mu_f)/ms_f`` at ``w2 = sqrt(kt_f/(ms_f + mu_f))``, ``ms_f = ms lr/L``. The values below are each model's computed FRF there (the theory is exact for this car).
@@ -227,7 +227,7 @@ FRF magnitudes from the front road ``zr_f`` (python-control ``frequency_response
 Tire load has no invariant point of this kind.
 
 4. Fig. 2: response maps and the paper's claims
------------------------------------------------
+~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~
 
 
 Exact FRF peaks of \|[Z(w)^-1]_00\| over 0-50 rad/s on 101 x 101 grids (``halfcar_isd.response_map``). Map 1: k1 x b at c = 1100 N s/m; map 2: c x b at k1 = 22 kN/m.
@@ -280,7 +280,7 @@ The paper's claims, checked one by one ("significant" read as more than 10 %):
 
 
 5. Table 2: RMS on a random road
---------------------------------
+~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~
 
 
 Exact expected RMS (``stochastic_rms``: Lyapunov / spectral quadrature) and the RMS of one 20 s simulation (``road_response``, seed 1), at 40 km/h, beside the paper's values.
@@ -566,7 +566,7 @@ Why the numbers cannot match the paper's: the paper gives neither its road ("whi
 Paper's values for reference: body_acc: ISD 0.3669, conventional 0.3771; pitch_acc: ISD 0.3625, conventional 0.3844; defl_f: ISD 0.0027, conventional 0.0028; tire_f: ISD 2030.5, conventional 2093.1 (SI, tire load in N).
 
 6. Fig. 3: time histories
--------------------------
+~~~~~~~~~~~~~~~~~~~~~~~~~
 
 
 Time histories of both cars on one realisation of the white-noise road (std 0.01 m, sample time 0.01 s) (seed 1), with zoomed traces and power spectral densities, where the few-percent difference is visible.
@@ -626,7 +626,7 @@ RMS of the plotted traces against Table 2 (same road, seed, duration and skipped
 
 
 Files
------
+~~~~~
 
 
 See ``manifest.json`` for the SHA-256 of each: ``figure2_map1.csv``, ``figure2_map2.csv``, ``figure2.png``, ``figure2_log_contour.png``, ``table2.md``, ``table2.csv``, ``figure3.png``, ``modes.csv``, ``modes.png``, ``frf.png``, ``frf.csv``, ``report.md``, ``report.html``, ``manifest.json``.

@@ -118,3 +118,20 @@ def test_frf_peak_in_hz():
     _, fg = hc.frf_peak(grid, "F_s", "zs", 50.0, Hz=True)
     _, wg = hc.frf_peak(grid, "F_s", "zs", 50.0)
     np.testing.assert_allclose(fg, wg / (2 * np.pi), rtol=1e-15)
+
+
+def test_progress_on_a_terminal_uses_tqdm():
+    pytest.importorskip("tqdm")
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    buf = Terminal()
+    bar = _Progress("response map b x k1", enabled=True, stream=buf)
+    for i in range(1, 6):
+        bar(i, 5)
+    from tqdm import tqdm
+
+    assert "response map b x k1" in buf.getvalue()
+    assert isinstance(bar.bar, tqdm) and bar.bar.n == 5 and bar.bar.disable is not True

@@ -5,6 +5,7 @@ Run (from the repository root; needs ``pip install -e ".[dask]"``)::
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dask.py                  # 201 x 201 map
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dask.py --n 601 --workers 2
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dask.py --address tcp://host:8786
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dask.py --tuned         # see the docs
 
 What it reports, each on the same ``n x n`` grid of the paper's map 1 (``k1 x b`` at
 ``c = 1100 N s/m``, peak of ``|zs/F_s|`` over 0..50 rad/s):
@@ -77,11 +78,19 @@ def main(argv=None):
     ap.add_argument("--chunk", type=int, default=CHUNK, help=f"points per task ({CHUNK})")
     ap.add_argument("--tasks", type=int, default=400, help="empty tasks for the overhead")
     ap.add_argument("--address", help="use this running scheduler instead of a LocalCluster")
+    ap.add_argument("--tuned", action="store_true",
+                    help="workers without Dask's statistical profiler and without "
+                         "MALLOC_TRIM_THRESHOLD_ (see docs/distributed.rst)")
     ap.add_argument("--repeat", type=int, default=2,
                     help="best of this many runs each, in-process and cluster interleaved")
     args = ap.parse_args(argv)
 
+    import dask
     from distributed import Client, LocalCluster, get_task_stream
+
+    if args.tuned:                    # before the cluster: the nanny reads it at spawn
+        dask.config.set({"distributed.worker.profile.enabled": False,
+                         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None})
 
     n = args.n
     kw = dict(x=("k1", np.linspace(20e3, 100e3, n)), y=("b", np.linspace(20.0, 220.0, n)),
@@ -102,6 +111,9 @@ def main(argv=None):
         client = Client(cluster)
     try:
         nthreads = sum(client.nthreads().values())
+        trim = set(client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_")).values())
+        print(f"workers: profiler {'off' if args.tuned else 'on'}, MALLOC_TRIM_THRESHOLD_ "
+              f"{', '.join(map(str, trim))}")
         if cluster is not None:
             print(f"cluster start-up:     {t_up:8.2f} s   ({args.workers} processes x 1 thread)")
         warm = dict(kw, x=("k1", kw["x"][1][:8]), y=("b", kw["y"][1][:8]))

@@ -475,10 +475,19 @@ _LAYOUT_HELP = ("layout(s): 'file' = the struts as written in --params; 'isd' = 
 _LAYOUTS = ("file", "isd", "conventional", "conventional_rigid")
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line too (``halfcar-isd: error: PROG: message``), status 2."""
+
+    def error(self, message):
+        sub = self.prog.partition(" ")[2]
+        self.exit(2, f"halfcar-isd: error: {sub + ': ' if sub else ''}{message} (see "
+                     f"'{self.prog} --help')\n")
+
+
 def _parser():
     from . import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="halfcar-isd",
         description="Inerter-spring-damper half-car toolbox on python-control: reproduce "
                     "the source paper with a report, or compute modes, FRFs, response maps "

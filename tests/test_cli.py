@@ -417,6 +417,14 @@ def test_map_passes_the_scheduler_through(monkeypatch, capsys, tmp_path):
     assert "2 x 2 map" in capsys.readouterr().out
 
 
-def test_unknown_option_is_a_usage_error(capsys):
-    assert cli.main(["frf", "--bogus"]) == 2
-    assert "unrecognized arguments: --bogus" in capsys.readouterr().err
+@pytest.mark.parametrize("args, words", [
+    (["frf", "--bogus"], "unrecognized arguments: --bogus"),
+    (["bogus"], "argument COMMAND: invalid choice: 'bogus'"),
+    (["reproduce", "--conventional", "x"], "reproduce: argument --conventional: invalid "
+                                           "choice: 'x'"),
+    (["road", "--speed", "fast"], "road: argument --speed: invalid float value: 'fast'"),
+])
+def test_usage_errors_are_one_line(args, words, capsys):
+    assert cli.main(args) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert words in line and "--help" in line

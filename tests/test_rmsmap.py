@@ -185,3 +185,28 @@ def test_rms_map_plot_label():
     ax = rm["body_acc"].plot(kind="contour", log=True)
     label = ax.figure.axes[-1].get_ylabel()
     assert label.startswith("RMS body_acc")
+
+
+def test_modal_guard_refuses_defective_and_matches_scipy_lyapunov():
+    import scipy.linalg
+
+    from halfcar_isd.rmsmap import _modal_variances
+
+    # H(s) = C (sI - A)^-1 B + D with D = C A^-1 B (zero DC gain), one road channel
+    def case(A):
+        A = np.asarray(A, float)
+        B = np.array([[1.0], [2.0]])
+        C = np.array([[1.0, -0.5]])
+        D = C @ np.linalg.solve(A, B)
+        return A[None], B[None], C[None], D[None], np.zeros((1, 1, 1))
+
+    good = case([[-1.0, 2.0], [-3.0, -0.7]])
+    var, ok, _ = _modal_variances(*good, np.zeros((1, 1)), 2.0)
+    A, B, C = good[0][0], good[1][0], good[2][0]
+    Bt = np.linalg.solve(A, B)
+    P = scipy.linalg.solve_continuous_lyapunov(A, -2.0 * Bt @ Bt.T)
+    assert ok[0, 0]
+    np.testing.assert_allclose(var[0, 0], (C @ P @ C.T)[0, 0], rtol=1e-12)
+    # a Jordan block (defective double eigenvalue): refused, so it falls back
+    var, ok, est = _modal_variances(*case([[-1.0, 1.0], [0.0, -1.0]]), np.zeros((1, 1)), 2.0)
+    assert not ok[0, 0] and not est[0, 0] <= 1e-6

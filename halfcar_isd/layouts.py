@@ -217,6 +217,11 @@ class LayoutInfo:
     def __call__(self, **params):
         return self.factory(**params)
 
+    def __repr__(self):
+        return (f"LayoutInfo({self.name!r}: {self.expression}, parameters="
+                f"{', '.join(self.parameters)}, static={self.static}, "
+                f"reference={self.reference!r})")
+
 
 def _kind(p):
     return p[0]
@@ -269,6 +274,8 @@ def get(name):
 
     Examples
     --------
+    >>> get('series_inerter')
+    LayoutInfo('series_inerter': k | (c + b), parameters=k, c, b, static=k, reference='SW04')
     >>> get('series_inerter').parameters
     ('k', 'c', 'b')
     >>> get('nope')                                  # doctest: +ELLIPSIS

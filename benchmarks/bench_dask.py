@@ -18,6 +18,8 @@ What it reports, each on the same ``n x n`` grid of the paper's map 1 (``k1 x b`
   time, the workers were slowed by competition for the cores, not by Dask;
 - the CPU time of the map in-process and in all worker processes together (the
   workers' own bookkeeping included), which the load does not change much;
+- the client's traced memory peak (``tracemalloc``) during a cluster map, next to
+  the size of the result arrays;
 - the overhead per task: ``--tasks`` empty tasks through the same dispatch (submit,
   schedule, run, return), against the compute time of one block of the map.
 
@@ -143,6 +145,16 @@ def main(argv=None):
               f"threads)")
         print(f"CPU time: in-process {cpu_local:.2f} s, all workers {cpu_dask:.2f} s "
               f"({cpu_dask / cpu_local:.2f}x; independent of the load)")
+
+        import tracemalloc
+
+        tracemalloc.start()
+        response_map(paper_model, scheduler=client, **kw)
+        peak_mem = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        print(f"client memory:        {peak_mem / 1e6:8.2f} MB traced peak during the cluster map "
+              f"(result arrays {2 * 8 * n * n / 1e6:.2f} MB, one task's result "
+              f"{2 * 8 * rows * n / 1e6:.3f} MB)")
 
         t_noop, _ = timed(lambda: map_chunks(noop, range(args.tasks), client, progress=False))
         per = t_noop / args.tasks

@@ -115,7 +115,7 @@ def test_exact_rms_against_the_4x4_cross_spectrum():
     ref = _spectral_4x4(car, road, 20.0, band)
     for k in ("body_acc", "pitch_acc", "roll_acc", "phi", "theta", "defl_fl", "tire_rr",
               "point_acc_fr", "zu_rl"):
-        assert ex[k] == pytest.approx(ref[k], rel=1e-6), k
+        assert ex[k] == pytest.approx(ref[k], rel=1e-9), k
     whole = hc.stochastic_rms(car, road, speed=20.0)
     assert np.isfinite(whole["phi"]) and whole["zs"] == np.inf
     assert whole["roll_acc"] > ex["roll_acc"]
@@ -185,7 +185,7 @@ def test_user_coherence_and_other_waviness_against_the_4x4_cross_spectrum():
         ex = hc.stochastic_rms(car, road, speed=15.0, band=band)
         ref = _spectral_4x4(car, road, 15.0, band)
         for k in ("body_acc", "roll_acc", "phi", "defl_rl", "tire_fr"):
-            assert ex[k] == pytest.approx(ref[k], rel=1e-6), (road, k)
+            assert ex[k] == pytest.approx(ref[k], rel=1e-9), (road, k)
         whole = hc.stochastic_rms(car, road, speed=15.0)
         assert np.isfinite(whole["phi"]) and whole["phi"] > ex["phi"]
     # 1 - gamma of the isotropic model off w = 2 (series) against the 2-D integral

@@ -47,7 +47,10 @@ Contract (what the tests check):
   and one line on stderr names the scheduler and its dashboard link (``progress=False``
   silences it).
 
-Install with ``pip install "halfcar_isd[dask]"``.
+Install with ``pip install "halfcar_isd[dask]"``. With Dask's default worker settings the
+workers used about 1.5 times the CPU time of the in-process run on the development
+machine; ``docs/distributed.rst`` gives the measurements and the two settings that
+removed the difference.
 """
 
 from __future__ import annotations
@@ -79,11 +82,16 @@ def _need(module, scheduler):
 
 
 def resolve_scheduler(scheduler):
-    """Classify ``scheduler``: ``('local', name)``, ``('client', Client)``,
-    ``('address', str)`` or ``('cluster', cluster)``.
+    """Classify ``scheduler`` as a local scheduler, a client, an address or a cluster.
 
     Strings are checked before Dask is imported, so a typo fails fast whether or not
     Dask is installed.
+
+    Returns
+    -------
+    tuple
+        ``('local', name)``, ``('client', Client)``, ``('address', str)`` or
+        ``('cluster', cluster)``.
 
     Raises
     ------

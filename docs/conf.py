@@ -8,6 +8,9 @@ test suite does that; it runs every example headless on its own).
 
 import pathlib
 import re
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent / "_ext"))   # gallery_hooks
 
 project = "halfcar_isd"
 author = "halfcar_isd developers"
@@ -68,7 +71,7 @@ sphinx_gallery_conf = {
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
-    "reset_modules": ("matplotlib",),
+    "reset_modules": ("matplotlib", "gallery_hooks.keep_figures_open"),
     "doc_module": ("halfcar_isd",),
     "reference_url": {"halfcar_isd": None},
     "backreferences_dir": None,

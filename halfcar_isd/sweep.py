@@ -687,8 +687,10 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     omega_max, omega_min : float
         Frequency interval, rad/s. Default 0 to 50.
     progress : bool, optional
-        Progress bar on stderr: ``None`` (default) shows it when the map is predicted
-        to take more than about 2 s.
+        Progress bar on stderr: ``None`` (default) shows it when stderr is a terminal
+        and the map is predicted to take more than about 2 s (a ``tqdm`` bar if tqdm is
+        installed); ``True`` also when stderr is not a terminal, as whole lines at each
+        quarter (no carriage returns in log files); ``False`` never.
     chunk : int
         Grid points per batch (default 2048). The grid is built and solved one block of
         rows at a time, so the memory beyond the two result arrays is bounded by the

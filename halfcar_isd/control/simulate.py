@@ -3,7 +3,11 @@ r"""Road simulation of python-control nonlinear closed loops, RMS with its sampl
 The road is realised and sampled exactly as :func:`halfcar_isd.road_response` does
 (front at :math:`x = vt`, rear at :math:`x = vt - L`), and the system is integrated by
 :func:`control.input_output_response` (``scipy.integrate.solve_ivp``, RK45 with the
-step bounded by ``dt``; the inputs are interpolated linearly between the samples).
+step bounded by ``dt``, scipy's default tolerances; the inputs are interpolated linearly
+between the samples). Integration error, measured on the paper's half car with the
+clipped skyhook damper (10 s of ISO B at 40 km/h): the RMS values differ from a run with
+``rtol=1e-7, atol=1e-10`` (ten times slower) by less than 5e-4 relative, far below the
+sampling error of such a record.
 
 Sampling error
     A finite record gives an estimate of the stationary RMS. The record after ``skip``

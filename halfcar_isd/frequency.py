@@ -879,6 +879,15 @@ def _mck_exact(m, i):
     M, C, K = (np.asarray(getattr(m, f)[i], float) for f in ("M", "C", "K"))
     bk, bc = m.Bk[i][:, 0], m.Bc[i][:, 0]
     cd, cv, ca = m.Cd[i][0], m.Cv[i][0], m.Ca[i][0]
+    # an empty coordinate (an open branch of this grid point, e.g. Spring(0) + Spring(0):
+    # no mass, damping, stiffness or force) is decoupled and undetermined; first_order
+    # condenses it to zero (pseudo-inverse), the solves leave it out (Z would be singular)
+    empty = ~(np.any(M != 0, axis=1) | np.any(C != 0, axis=1) | np.any(K != 0, axis=1)
+              | (bk != 0) | (bc != 0))
+    if empty.any():
+        keep = np.flatnonzero(~empty)
+        M, C, K = (X[np.ix_(keep, keep)] for X in (M, C, K))
+        bk, bc, cd, cv, ca = (v[keep] for v in (bk, bc, cd, cv, ca))
     dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]
     Ml, Cl, Kl = (x.astype(np.longdouble) for x in (M, C, K))
     limit = []

@@ -579,6 +579,18 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
                 _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
                              int(flat[kj]), labels, h=direct(kj))
                 pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
+        if exact is not None:
+            # a peak at w = 0 from the modal sum: the static value of the second-order
+            # model (a refined solve of K, or the exact limit of a singular K's deflated
+            # structure) decides; where they differ the point is searched directly
+            for j in np.flatnonzero((wk == 0.0) & ~und.any(axis=1) & ~static.any(axis=1)):
+                kj = k[j]
+                h = direct(kj)
+                v = abs(h(np.zeros(1))[0])
+                if not abs(v - pk[j]) <= 1e-9 * v:
+                    _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax,
+                                 out, int(flat[kj]), labels, h=h)
+                    pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
             h = direct(kj)
@@ -797,16 +809,19 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     # a singular K (exactly: the model's deflated structure) makes such a split pair a
     # drift, not an oscillation: its effect is the exact w -> 0 limit of h
     drift = getattr(h, "singular_k", False)
+    hidden = []         # undamped poles this channel does not see (rounding noise there)
     for lk, vk in zip(p, V.T, strict=True):
         wk = abs(lk.imag)
         if drift and abs(lk) <= zero_level:
             continue
         if abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax:
-            finite, _, _ = _resonance(h, wk, delta, wmin, wmax)
+            finite, g_res, _ = _resonance(h, wk, delta, wmin, wmax)
             if not finite:
                 out.peak[flat], out.omega[flat] = np.inf, wk
                 out.undamped.append((flat, wk, _dominant(vk, labels)))
                 return
+            if g_res == -np.inf:
+                hidden.append(wk)
     width = np.where(np.abs(p) <= zero_level, zero_level, np.maximum(np.abs(p.real), delta))
     # far below every resolvable pole the FRF is its w -> 0 limit (to ~1e-8); solves
     # there only amplify rounding along free drifts
@@ -832,14 +847,33 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         out.undamped.append((flat, 0.0, "static"))
         return
     G = np.where(np.isfinite(G), G, -np.inf)
+    terms = getattr(h_raw, "terms", None)
+
+    band = np.array(hidden)
+
+    def noise(g, w):
+        """|h| at the rounding level of its own terms, or next to an undamped pole the
+        channel does not see: an exactly decoupled channel (the body force seen in pitch
+        of a symmetric car), whose noise grows towards the pole."""
+        if band.size and np.any(np.abs(w - band) <= 1e-7 * band):
+            return True
+        return terms is not None and w > 0 and g <= (1e-10 * terms(w)) ** 2
+
+    if band.size:
+        G = np.where(np.any(np.abs(S[:, None] - band) <= 1e-7 * band, axis=1), 0.0, G)
+
     idx, ilo, ihi = (a[0] for a in _candidates(S[None], G[None]))
     best_g, best_w = -np.inf, wmin
     for k, klo, khi in zip(idx, ilo, ihi, strict=True):
         if k < 0:
             continue
         gv, wv = _zoom(h, S[klo], S[khi], G[k], S[k])
+        if np.isfinite(gv) and noise(gv, wv):
+            gv, wv = (G[k], S[k]) if not noise(G[k], S[k]) else (0.0, wv)
         if gv > best_g:
             best_g, best_w = gv, wv
+    if best_g > 0 and noise(best_g, best_w):
+        best_g = 0.0
     out.peak[flat], out.omega[flat] = math.sqrt(max(best_g, 0.0)), best_w
 
 

@@ -250,20 +250,20 @@ def _modal_eval(p, r, d, e, w, order=0):
     jw = 1j * w
     q = jw[:, :, None] - p[:, None, :]
     np.reciprocal(q, out=q)
-    t = q * r[:, None, :]
-    H = d[:, None] + jw * e[:, None] + t.sum(axis=2)
+    rv = r[:, :, None]                  # sums over poles as batched matrix products
+    H = d[:, None] + jw * e[:, None] + (q @ rv)[..., 0]
     if not order:
         return H, None, None
-    t *= q
-    H1 = 1j * e[:, None] - 1j * t.sum(axis=2)
+    t = q * q
+    H1 = 1j * e[:, None] - 1j * (t @ rv)[..., 0]
     H2 = None
     if order > 1:
         t *= q
-        H2 = -2.0 * t.sum(axis=2)
+        H2 = -2.0 * (t @ rv)[..., 0]
     return H, H1, H2
 
 
-def _samples(p, wmin, wmax, width):
+def _samples(p, wmin, wmax, width, level=None):
     """Sample frequencies per point (N, k), sorted.
 
     A uniform grid and a geometric grid of ``[wmin, wmax]`` (the geometric one from
@@ -271,12 +271,15 @@ def _samples(p, wmin, wmax, width):
     ``wmax``), plus a cluster around :math:`|\\mathrm{Im}\\,p|` of each pole of the upper
     half plane, spaced on its half-width ``width`` (:math:`|\\mathrm{Re}\\,p|`, at least the
     eigenvalue's rounding level), so that a damping ratio of 1e-6 is resolved as well as
-    one of 0.3.
+    one of 0.3. ``level`` is the poles' rounding level (default ``width``): a pole within
+    it of 0 is a zero pole (a free drift), which sets no frequency scale; a real pole
+    (``|p| = width``) is not one.
     """
     N, ns = p.shape
+    level = width if level is None else level
     lin = np.linspace(wmin, wmax, _N_COARSE)
     # zero poles (at their rounding level: a free drift) set no frequency scale
-    mag = np.where(np.abs(p) > 1.01 * width, np.abs(p), np.inf)
+    mag = np.where(np.abs(p) > 1.01 * level, np.abs(p), np.inf)
     slow = np.min(mag, axis=1, initial=np.inf) if ns else np.full(N, np.inf)
     lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, 1e-300 * wmax),
                  wmax)
@@ -289,10 +292,11 @@ def _samples(p, wmin, wmax, width):
         order = np.argsort(-p.imag, axis=1)[:, :h]
         top = np.take_along_axis(p, order, axis=1)
         sig = np.take_along_axis(width, order, axis=1)
+        lev = np.take_along_axis(level, order, axis=1)
         cl = np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS
         # no cluster at the rounding level around a zero pole: there the FRF is only
         # known through its limit at w = 0
-        cl = np.where((np.abs(top) > 1.01 * sig)[:, :, None], cl, wmax)
+        cl = np.where((np.abs(top) > 1.01 * lev)[:, :, None], cl, wmax)
         parts.append(cl.reshape(N, -1))
     S = np.sort(np.clip(np.concatenate(parts, axis=1), wmin, wmax), axis=1)
     # samples within 1e-11 of each other become one value (the largest of the run, so
@@ -379,9 +383,9 @@ def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
     return w  # rows without a +/- bracket return w0 (the caller compares values)
 
 
-def _search_modal(p, r, d, e, wmin, wmax, width):
+def _search_modal(p, r, d, e, wmin, wmax, width, level=None):
     """Exact peak of |H| on [wmin, wmax] from modal data; rows are grid points."""
-    S = _samples(p, wmin, wmax, width)
+    S = _samples(p, wmin, wmax, width, level)
     with np.errstate(all="ignore"):
         H, _, _ = _modal_eval(p, r, d, e, S)
     G = np.abs(H) ** 2
@@ -558,7 +562,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         # a term with a zero residue is no term: move its pole out of the way, so that
         # 0/0 cannot arise exactly on it (a free drift at w = 0)
         pe = np.where(r0 == 0, -np.abs(p[k]) - 1.0, p[k])
-        pk, wk = _search_modal(pe, r0, d[k], e[k], wmin, wmax, width)
+        pk, wk = _search_modal(pe, r0, d[k], e[k], wmin, wmax, width, delta)
         # points whose modal value may have lost digits: re-evaluate by refined solves
         bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:
@@ -776,9 +780,18 @@ def _resonance(h, w0, delta, wmin, wmax):
             sides.append(np.abs(h(w)))
     if sides:
         g = np.max(sides, axis=0)
-        if np.all(np.isfinite(g)) and g[-1] <= 3.0 * g[0]:
-            return True, -np.inf, w0                   # hidden: |h| is smooth there
         terms = getattr(h, "terms", None)
+        if np.all(np.isfinite(g)) and g[-1] <= 3.0 * g[0]:
+            # smooth down to 1e-9 of the frequency: hidden, unless a resonance narrower
+            # than the pole's own rounding sits there (a mode damped only through a weak
+            # coupling, zeta ~ 1e-13); only a zoom with refined solves can tell
+            span = max(1e3 * delta, 1e-9 * w0)
+            lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
+            gz, wz = _zoom(h, lo, hi, -np.inf, w0, rounds=12)
+            if (np.isfinite(gz) and math.sqrt(gz) > 3.0 * g.max()
+                    and not (terms is not None and math.sqrt(gz) <= 1e-10 * terms(wz))):
+                return True, math.sqrt(gz), wz         # a barely damped resonance
+            return True, -np.inf, w0                   # hidden: |h| is smooth there
         w1 = w0 + dist[0] if w0 + dist[0] <= wmax else w0 - dist[0]
         if terms is not None and abs(h(np.array([w1]))[0]) <= 1e-10 * terms(w1):
             # rounding level of its own terms beside the pole: an exactly decoupled
@@ -839,7 +852,8 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         out_ = h_raw(np.maximum(w, floor))
         return np.where(w < floor, h0, out_)
 
-    S = _samples(p[None], wmin, wmax, width[None])[0]
+    level = np.where(np.abs(p) <= zero_level, zero_level, delta)
+    S = _samples(p[None], wmin, wmax, width[None], level[None])[0]
     with np.errstate(all="ignore"):
         G = np.abs(h(S)) ** 2
     if wmin == 0.0 and not np.isfinite(G[0]):

@@ -412,8 +412,10 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
         # wheel's tire, zeta ~ 2e-10, computed as < 1e-12; direct solves show its finite
         # half-width), so such modes are "near undamped": inf with a warning or the
         # matching finite peak are both accepted
-        truly = (zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
-                 and _undamped_visible(mck, inp, out, p, X, pk, Cn))
+        truly = zeta < 1e-9 and np.abs(C @ x).max() <= 1e-9 * Cn * xn
+        # ... and infinite in this channel only if the undamped mode itself is seen (not a
+        # damped neighbour at nearly the same frequency, see _undamped_visible)
+        seen = truly and _undamped_visible(mck, inp, out, p, X, pk, Cn)
         if not truly and zeta >= NEAR_UNDAMPED:
             continue                         # an ordinary (if light) resonance
         # visibility: |H| grows like 1/delta approaching a pole with a residue; offsets
@@ -435,7 +437,7 @@ def reference_peak(mck, inp, out, wmin, wmax, n_refine=6):
             continue
         ratios = gs[1:] / np.maximum(gs[:-1], 1e-300)
         if ratios.max() > 30:                # the pole is visible
-            if truly:
+            if seen:
                 undamped.append(wk)
             else:
                 res.near_undamped.append(wk)
@@ -1151,6 +1153,63 @@ def test_state_space_path_warns_when_the_matrices_limit_the_accuracy():
     assert _close(p2, _ref(hc.paper_model()).peak)
 
 
+def test_response_map_with_an_open_branch_equals_single_points():
+    """An open branch (Spring(0) + Spring(0)) leaves an empty coordinate in the map's
+    models; the re-checks by direct solves of Z(w) left it in (Z singular, every value inf
+    or garbage: 5e-7 instead of an undamped mode). Found by the harness."""
+    def build(x, y):
+        return hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(x) + (
+            hc.Spring(y) | (hc.Spring(0.0) + hc.Spring(0.0))))
+
+    xs, ys = np.array([1.0, 100.0]), np.array([3.0, 30.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = hc.response_map(build, x=("x", xs), y=("y", ys), input="zr", output="zs",
+                            omega_max=1.0)
+        m2 = hc.response_map(lambda ms, k: hc.QuarterCar(hc.QuarterCarParams(ms=ms), (
+            hc.Spring(2e4) + (hc.Spring(k) | (hc.Spring(0.0) + hc.Spring(0.0))))
+            | hc.Damper(1e3)), x=("ms", np.array([300.0, 400.0])), y=("k", ys * 1e3))
+    assert np.all(np.isinf(m.peak))             # body on a soft spring, no damper
+    for a, y in enumerate(ys * 1e3):
+        for b, x in enumerate([300.0, 400.0]):
+            ref = _ref(hc.QuarterCar(hc.QuarterCarParams(ms=x), (hc.Spring(2e4) + hc.Spring(y))
+                                     | hc.Damper(1e3)))
+            assert _close(m2.peak[a, b], ref.peak), (x, y, m2.peak[a, b], ref.peak)
+
+
+def test_zero_channels_of_symmetric_unsupported_cars():
+    """Found by the harness once unsupported bodies ran in the suite: the body force seen
+    in pitch of a symmetric car (exactly 0) next to hidden undamped poles (1.3e10 of
+    noise), and a modal value at w = 0 that missed the exact static limit by 1.2e-6."""
+    S, D = hc.Spring, hc.Damper
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sym = hc.HalfCar(hc.HalfCarParams(), hc.Inerter(100.0) + S(10.0),
+                         hc.Inerter(100.0) + S(10.0))
+        st_ = ((((S(10.0) + S(10.0)) | S(10.0)) + S(0.0)) | S(100000.0)) + D(1.0)
+        creep = hc.HalfCar(hc.HalfCarParams(), st_, st_)
+    for model, inp, out in [(sym, "F_s", "theta"), (creep, "zr_f", "zs")]:
+        ref = _ref(model, inp, out, 1.0)
+        got, exc, msgs = call_frf_peak(model, inp, out, 0.0, 1.0)
+        v = judge_values(ref, 0.0, 1.0, got, exc, msgs)
+        assert v.ok and v.cls != "skip", (inp, out, v)
+    assert hc.frf_peak(sym, "F_s", "theta", omega_max=1.0)[0] <= 1e-10
+    assert hc.frf_peak(creep, "zr_f", "zs", omega_max=1.0)[0] == pytest.approx(
+        exact_frf(creep.matrices(), "zr_f", "zs", 1e-12), rel=1e-12)
+
+
+def test_overdamped_body_peak_between_real_poles():
+    """Real poles only (an overdamped body): the sampling took every real pole for a zero
+    pole (|p| equals its half-width), so no decade below 1e-3 omega_max was sampled and
+    the broad maximum at 0.064 rad/s was missed (1.0158 at 0.1 instead of 1.0172)."""
+    car = hc.QuarterCar(hc.QuarterCarParams(ms=1000.0, mu=1.0, kt=1e4),
+                        hc.Spring(10.0) | hc.Damper(1000.0) | hc.Spring(10.0))
+    for wmax in (100.0, 1e4):
+        ref = _ref(car, "zr", "zs", wmax)
+        peak, w = hc.frf_peak(car, "zr", "zs", omega_max=wmax)
+        assert _close(peak, ref.peak) and abs(w - ref.omega) <= 1e-6, (wmax, peak, w)
+
+
 def test_omega_max_string_raises_type_error():
     with pytest.raises(TypeError, match="omega_max"):
         hc.frf_peak(hc.paper_model(), omega_max="50")
@@ -1176,26 +1235,10 @@ def test_bool_grid_raises_type_error():
 
 
 # ============================================================ hypothesis differential ===
-#: Known open failure class (see docs/robustness.rst): a body left without static support
-#: by struts of zero static stiffness (a free drift, or a creep with a time constant of
-#: years) still gives wrong w -> 0 limits in some cases. The suite's generated cases
-#: leave that class to the explicit reproducers below and to the large run
-#: (``HALFCAR_HARNESS_UNSUPPORTED=1`` includes it here, ``benchmarks/harness_peaks.py``
-#: always does).
-_INCLUDE_UNSUPPORTED = os.environ.get("HALFCAR_HARNESS_UNSUPPORTED", "") == "1"
-#: The generated half-car and state-space cases still find open failures (exactly
-#: decoupled channels of symmetric cars next to undamped poles, creep limits of
-#: stiff series inerters on system()): they run with HALFCAR_HARNESS=1 and in
-#: benchmarks/harness_peaks.py, not in the default suite, until those are fixed.
-_OPEN_DOMAINS = pytest.mark.skipif(
-    os.environ.get("HALFCAR_HARNESS", "") != "1",
-    reason="open failure classes (docs/robustness.rst); run with HALFCAR_HARNESS=1")
-
-
-def _supported(spec):
-    """Every strut carries a static load (the vehicle does not warn when built)."""
-    return _INCLUDE_UNSUPPORTED or all(
-        s is not None and float(s.static_stiffness()) > 0 for s in spec.struts)
+#: The generated cases cover every domain by default (quarter and half cars, the paper's
+#: js = ms lf lr car, bodies without static support, the state-space path); scale them
+#: with HALFCAR_HARNESS_EXAMPLES (docs/robustness.rst), or run
+#: benchmarks/harness_peaks.py for a survey with a failure table.
 
 
 #: Reproducers of the former open failure class "omega -> 0 limits of unsupported bodies"
@@ -1271,10 +1314,18 @@ def test_unsupported_body_limits_in_exact_arithmetic():
         assert np.isinf(hc.frf_peak(free, "F_s", "zs", omega_max=1.0)[0])
 
 
-@harness_settings(60)
+@harness_settings(120)
 @given(spec=quarter_car_specs(), data=st.data())
 def test_frf_peak_quarter_cars(spec, data):
-    assume(_supported(spec))
+    model = spec.build()
+    inp, out = data.draw(channels(model), label="channel")
+    wmin, wmax = data.draw(omega_ranges(), label="omega")
+    assert_case(spec, inp, out, wmin, wmax)
+
+
+@harness_settings(80)
+@given(spec=half_car_specs(), data=st.data())
+def test_frf_peak_half_cars(spec, data):
     model = spec.build()
     inp, out = data.draw(channels(model), label="channel")
     wmin, wmax = data.draw(omega_ranges(), label="omega")
@@ -1282,34 +1333,19 @@ def test_frf_peak_quarter_cars(spec, data):
 
 
 @harness_settings(40)
-@_OPEN_DOMAINS
-@given(spec=half_car_specs(), data=st.data())
-def test_frf_peak_half_cars(spec, data):
-    assume(_supported(spec))
-    model = spec.build()
-    inp, out = data.draw(channels(model), label="channel")
-    wmin, wmax = data.draw(omega_ranges(), label="omega")
-    assert_case(spec, inp, out, wmin, wmax)
-
-
-@harness_settings(20)
-@_OPEN_DOMAINS
 @given(spec=half_car_specs(params=st.just({})), data=st.data())
 def test_frf_peak_paper_half_car_random_struts(spec, data):
     """The paper's js = ms lf lr car (repeated eigenvalues when both struts are equal)."""
-    assume(_supported(spec))
     model = spec.build()
     inp, out = data.draw(channels(model), label="channel")
     wmin, wmax = data.draw(omega_ranges(), label="omega")
     assert_case(spec, inp, out, wmin, wmax)
 
 
-@harness_settings(12)
-@_OPEN_DOMAINS
+@harness_settings(25)
 @given(spec=vehicle_specs(max_leaves=12), data=st.data())
 def test_frf_peak_state_space_path(spec, data):
     """``frf_peak(model.system())`` (block interconnection) against the same reference."""
-    assume(_supported(spec))
     model = spec.build()
     inp, out = data.draw(channels(model), label="channel")
     E = model.rate_feedthrough()
@@ -1336,13 +1372,12 @@ def _map_case(spec, i, j, fx, fy):
     return build, vals[i] * np.asarray(fx), vals[j] * np.asarray(fy)
 
 
-@harness_settings(10)
+@harness_settings(20)
 @given(spec=st.one_of(quarter_car_specs(struts(12)),
                       half_car_specs(struts(8), max_leaves=8).map(
                           lambda s: VehicleSpec("half", s.params, (s.struts[0],) * 2))),
        data=st.data())
 def test_response_map_points_equal_reference(spec, data):
-    assume(_supported(spec))
     strut = spec.struts[0]
     vals = [leaf.value for leaf in strut.leaves()]
     nz = [k for k, v in enumerate(vals) if v > 0]
@@ -1378,7 +1413,7 @@ def test_response_map_points_equal_reference(spec, data):
     assert not fails, "\n".join(fails[:4])
 
 
-@harness_settings(40)
+@harness_settings(60)
 @given(k=element_value("k", zero=False), c=element_value("c", zero=False),
        params=st.one_of(st.just({}), quarter_car_params()), data=st.data())
 def test_frf_peak_conventional_strut_all_channels(k, c, params, data):

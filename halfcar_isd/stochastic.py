@@ -348,6 +348,27 @@ def _state_arrays(model, wheelbase):
     return (A, B, C, D[:, cols], E[:, cols]), list(mck.outputs), cols, L, mck
 
 
+def _rate_rounding_level(mck, cols):
+    r"""Size of the terms that form :math:`E = D_v + C_a Y_u` (:mod:`~halfcar_isd.firstorder`).
+
+    :math:`Y_u` holds :math:`M_{rr}^{-1} B_{c,r}` in the rotated inertial coordinates, so
+    an exactly zero entry of :math:`E` (no inertial path from a damped tire to a body
+    acceleration) comes out as a residue of about :math:`\epsilon` times
+    :math:`|D_v| + \|C_{a,i}\|\,\|M_{rr}^{-1}\|\,\|B_{c,j}\|`, returned here
+    (rows: outputs, columns: the road channels).
+    """
+    M = np.asarray(mck.M, float).reshape(mck.M.shape[-2:])
+    mu = np.linalg.eigvalsh(M)
+    top = float(mu.max()) if mu.size else 0.0
+    pos = mu[mu > 1e-12 * top] if top > 0 else mu[:0]
+    inv_norm = 1.0 / float(pos.min()) if pos.size else 0.0
+    Ca = np.asarray(mck.Ca, float).reshape(mck.Ca.shape[-2:])
+    Bc = np.asarray(mck.Bc, float).reshape(mck.Bc.shape[-2:])[:, cols]
+    Dv = np.asarray(mck.Dv, float).reshape(mck.Dv.shape[-2:])[:, cols]
+    return (np.abs(Dv) + np.linalg.norm(Ca, axis=1)[:, None] * inv_norm
+            * np.linalg.norm(Bc, axis=0)[None, :])
+
+
 def _identify(model, wheelbase, speed, weighting):
     """Road inputs, delays, outputs and the balanced, checked matrices."""
     (A, B, C, D, E), names, cols, L, mck = _state_arrays(model, wheelbase)
@@ -362,12 +383,17 @@ def _identify(model, wheelbase, speed, weighting):
     taus = (0.0,) if len(cols) == 1 else (0.0, L / speed)
     poles = np.linalg.eigvals(A) if A.shape[0] else np.zeros(0, complex)
     _check_stable(A, poles)
-    Dc, Ec = _clean_feedthrough(A, B, C, D, E, poles)
+    e_level = None
+    if mck is not None:
+        e_level = _rate_rounding_level(mck, cols)
+        if wk_row is not None:                         # the weighted copy of body_acc
+            e_level = np.vstack([e_level, e_level[wk_row]])
+    Dc, Ec = _clean_feedthrough(A, B, C, D, E, poles, e_level)
     direct = None if mck is None else _DirectFRF(mck, cols, wk_row)
     return _Problem(A, B, C, D, E, tuple(names), taus, poles, Dc, Ec, direct)
 
 
-def _clean_feedthrough(A, B, C, D, E, poles):
+def _clean_feedthrough(A, B, C, D, E, poles, e_level=None):
     r"""Set rounding-level entries of ``D`` and ``E`` to exactly zero.
 
     Whether an output has a feedthrough decides its finiteness on rough roads, so the
@@ -375,15 +401,21 @@ def _clean_feedthrough(A, B, C, D, E, poles):
     must not count for finiteness: an entry of :math:`D` (of :math:`E\omega_{max}`) is zero
     if it is below :math:`10^{-11}` of the size
     :math:`|D| + |E|\omega_{max} + |C(j\omega_{max} I - A)^{-1}B|` of the transfer function
-    at the fastest pole :math:`\omega_{max}`.
+    at the fastest pole :math:`\omega_{max}`. An entry of ``E`` is also zero if it is
+    below :math:`10^3\epsilon` times ``e_level``, the size of the terms it was formed
+    from (:func:`_rate_rounding_level`): a body behind a series damper has no
+    acceleration feedthrough, but its computed ``E`` is a residue of :math:`10^{-17}`
+    that the transfer-function size (itself small there) would keep.
     """
     w = float(np.abs(poles).max()) if poles.size else 1.0
     w = w if w > 0 else 1.0
     n = A.shape[0]
     G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) if n else np.zeros(D.shape)
     size = np.abs(D) + np.abs(E) * w + np.abs(G)
-    return (np.where(np.abs(D) <= 1e-11 * size, 0.0, D),
-            np.where(np.abs(E) * w <= 1e-11 * size, 0.0, E))
+    e_zero = np.abs(E) * w <= 1e-11 * size
+    if e_level is not None:
+        e_zero |= np.abs(E) <= 1e3 * _EPS * e_level
+    return np.where(np.abs(D) <= 1e-11 * size, 0.0, D), np.where(e_zero, 0.0, E)
 
 
 def _check_stable(A, poles):

@@ -880,3 +880,21 @@ def test_velocity_dc_gain_is_an_exact_zero(band):
     ref = reference_rms(model, road, 1.0, band)
     assert ref.rel_err["body_vel"] < 1e-9
     assert got["body_vel"] == pytest.approx(ref.rms["body_vel"], rel=RTOL)
+
+
+def test_body_behind_a_series_damper_has_no_acceleration_feedthrough():
+    """Found by the harness: the strut's outer series damper leaves no inertial path from
+    the damped tire to the body, so ``body_acc`` has no road-velocity feedthrough and a
+    finite RMS on an ISO road; its computed ``E`` was a 1e-17 residue that the
+    transfer-function-size test kept (RMS inf). Now ``E`` is also compared with the size
+    of the terms it is formed from."""
+    S, D, B = hc.Spring, hc.Damper, hc.Inerter
+    strut = (((((((((((S(10.0) + S(10.0)) | S(10.0)) + D(1.0)) | S(1e6)) + B(0.1)) | B(1.0))
+                  + S(10.0)) | S(10.0)) + B(1.0)) | S(0.0)) + D(1.0)) | S(10.0)
+    model = hc.QuarterCar(hc.QuarterCarParams(ms=10.0, mu=1.0, kt=1e4, ct=1.0), strut)
+    road = hc.ISORoad(Gd0=1e-3, waviness=2)
+    got = hc.stochastic_rms(model, road, 1.0)
+    ref = reference_rms(model, road, 1.0)
+    assert np.isfinite(ref.rms["body_acc"]) and ref.rel_err["body_acc"] < 1e-9
+    assert got["body_acc"] == pytest.approx(ref.rms["body_acc"], rel=RTOL)
+    assert got["tire"] == np.inf                     # the tire's own c_t feedthrough stays

@@ -683,7 +683,10 @@ def _exact_value(h, w, max_dofs=8):
     one = MCK(M=h.M, C=h.C, K=h.K, Bk=a1(h.bk), Bc=a1(h.bc), Cd=a2(h.cd), Cv=a2(h.cv),
               Ca=a2(h.ca), Dd=np.array([[h.dd]]), Dv=np.array([[h.dv]]),
               dofs=tuple(f"q{i}" for i in range(h.n)), inputs=("u",), outputs=("y",))
-    return exact_frf(one, "u", "y", w)
+    try:
+        return exact_frf(one, "u", "y", w)
+    except (StopIteration, ZeroDivisionError):      # Z(w) exactly singular
+        return math.nan
 
 
 def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):

@@ -286,12 +286,14 @@ class _DirectFRF:
     respect to ``M, C, K`` however stiff the model; the optional :math:`W_k` row is
     ``body_acc`` times the weighting."""
 
-    def __init__(self, mck, cols, wk_row=None):
+    def __init__(self, mck, cols, wk_row=None, rows=None):
         f = np.asarray
+        rows = slice(None) if rows is None else rows
         self.M, self.C, self.K = (f(getattr(mck, x), float) for x in ("M", "C", "K"))
         self.Bk, self.Bc = f(mck.Bk, float)[:, cols], f(mck.Bc, float)[:, cols]
-        self.Cd, self.Cv, self.Ca = (f(getattr(mck, x), float) for x in ("Cd", "Cv", "Ca"))
-        self.Dd, self.Dv = f(mck.Dd, float)[:, cols], f(mck.Dv, float)[:, cols]
+        self.Cd, self.Cv, self.Ca = (f(getattr(mck, x), float)[rows]
+                                     for x in ("Cd", "Cv", "Ca"))
+        self.Dd, self.Dv = f(mck.Dd, float)[rows][:, cols], f(mck.Dv, float)[rows][:, cols]
         self.wk_row = wk_row
         ld = np.longdouble
         self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.Bk, self.Bc, self.Cd,
@@ -369,13 +371,40 @@ def _rate_rounding_level(mck, cols):
             * np.linalg.norm(Bc, axis=0)[None, :])
 
 
-def _identify(model, wheelbase, speed, weighting):
+def _output_rows(names, outputs, weighting):
+    """Rows of the requested outputs (all by default), and whether ``body_acc_wk`` is
+    wanted; ``body_acc`` is kept as the source of the weighted row."""
+    if outputs is None:
+        return list(range(len(names))), weighting == "Wk"
+    want = [outputs] if isinstance(outputs, str) else outputs
+    try:
+        want = list(want)
+    except TypeError:
+        raise TypeError(f"outputs must be an output name or a sequence of them; got "
+                        f"{outputs!r}") from None
+    known = list(names) + (["body_acc_wk"] if weighting == "Wk" else [])
+    for n in want:
+        if not isinstance(n, str) or n not in known:
+            raise ValueError(f"unknown output {n!r}; the model's outputs are {known}")
+    if not want:
+        raise ValueError("outputs is empty: name at least one output")
+    wk = "body_acc_wk" in want
+    need = [n for n in want if n != "body_acc_wk"]
+    if wk and "body_acc" not in need:
+        need.append("body_acc")
+    return [names.index(n) for n in dict.fromkeys(need)], wk
+
+
+def _identify(model, wheelbase, speed, weighting, outputs=None):
     """Road inputs, delays, outputs and the balanced, checked matrices."""
     (A, B, C, D, E), names, cols, L, mck = _state_arrays(model, wheelbase)
+    if weighting == "Wk" and "body_acc" not in names:
+        raise ValueError(f"weighting='Wk' needs an output 'body_acc'; outputs: {names}")
+    rows, want_wk = _output_rows(names, outputs, weighting)
+    C, D, E = C[rows], D[rows], E[rows]
+    names = [names[r] for r in rows]
     wk_row = None
-    if weighting == "Wk":
-        if "body_acc" not in names:
-            raise ValueError(f"weighting='Wk' needs an output 'body_acc'; outputs: {names}")
+    if want_wk:
         wk_row = names.index("body_acc")
         A, B, C, D, E = _append_wk(A, B, C, D, E, wk_row)
         names.append("body_acc_wk")
@@ -385,11 +414,11 @@ def _identify(model, wheelbase, speed, weighting):
     _check_stable(A, poles)
     e_level = None
     if mck is not None:
-        e_level = _rate_rounding_level(mck, cols)
+        e_level = _rate_rounding_level(mck, cols)[rows]
         if wk_row is not None:                         # the weighted copy of body_acc
             e_level = np.vstack([e_level, e_level[wk_row]])
     Dc, Ec = _clean_feedthrough(A, B, C, D, E, poles, e_level)
-    direct = None if mck is None else _DirectFRF(mck, cols, wk_row)
+    direct = None if mck is None else _DirectFRF(mck, cols, wk_row, rows)
     return _Problem(A, B, C, D, E, tuple(names), taus, poles, Dc, Ec, direct)
 
 
@@ -1107,7 +1136,7 @@ def _result(names, var):
 
 
 def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=None,
-                   method="auto"):
+                   method="auto", outputs=None):
     r"""Exact expected (stationary) RMS of every output on a random road.
 
     Parameters
@@ -1126,6 +1155,11 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     weighting : {None, 'Wk'}
         ``'Wk'`` adds ``'body_acc_wk'``: the ISO 2631-1 :math:`W_k`-weighted body
         acceleration (:mod:`halfcar_isd.weighting`), m/s^2.
+    outputs : str or sequence of str, optional
+        Only these outputs (default: every output of the model, plus
+        ``'body_acc_wk'`` with ``weighting='Wk'``). The others are not computed at all,
+        so an output that cannot be computed exactly (say, the velocity of a barely
+        damped mode) does not make the call refuse the ones asked for.
     wheelbase : float, optional
         :math:`L` in m for a bare ``StateSpace`` with two road inputs.
     band : (float, float), optional
@@ -1172,15 +1206,21 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     """
     args = _check_arguments(road, speed, weighting, band, method)
     if isinstance(road, TwoTrackRoad):
-        return _result(*_two_track_variances(model, road, args, wheelbase))
-    if _road_sides(model) is not None:
+        out = _result(*_two_track_variances(model, road, args, wheelbase, outputs))
+    elif _road_sides(model) is not None:
         raise TypeError(f"{type(model).__name__} has left and right road inputs: give a "
                         f"TwoTrackRoad (e.g. TwoTrackRoad({road!r}, track_width, "
                         "coherence='isotropic')); coherence=1.0 drives both tracks alike")
-    prob = _identify(model, wheelbase, args.speed, args.weighting)
-    if isinstance(road, Sine):
-        return _result(prob.names, _sine_variances(prob, road, args.speed, args.band))
-    return _result(prob.names, _variances(prob, road, args))
+    else:
+        prob = _identify(model, wheelbase, args.speed, args.weighting, outputs)
+        if isinstance(road, Sine):
+            out = _result(prob.names, _sine_variances(prob, road, args.speed, args.band))
+        else:
+            out = _result(prob.names, _variances(prob, road, args))
+    if outputs is not None:                # only what was asked for, in that order
+        want = [outputs] if isinstance(outputs, str) else list(outputs)
+        out = {n: out[n] for n in want}
+    return out
 
 
 def _variances(prob, road, args):
@@ -1360,7 +1400,7 @@ def _channel_models(model, road, wheelbase):
     return out
 
 
-def _two_track_variances(model, road, args, wheelbase):
+def _two_track_variances(model, road, args, wheelbase, outputs=None):
     r"""Variances on a :class:`~halfcar_isd.twotrack.TwoTrackRoad`: the sum channel on
     :math:`G_d(1 + \gamma)/2` plus the difference channel on :math:`G_d(1 - \gamma)/2`
     (uncorrelated, :mod:`halfcar_isd.twotrack`)."""
@@ -1370,7 +1410,7 @@ def _two_track_variances(model, road, args, wheelbase):
         croad = _ChannelRoad(road, sign)
         if croad.constant == 0.0:
             continue                      # coherence +-1: this channel carries nothing
-        prob = _identify(channel, L, args.speed, args.weighting)
+        prob = _identify(channel, L, args.speed, args.weighting, outputs)
         var = _variances(prob, croad, args)
         names = prob.names
         total = var if total is None else total + var

@@ -446,3 +446,28 @@ def test_library_code_never_touches_warning_filters():
         src = inspect.getsource(mod)
         for word in ("catch_warnings", "filterwarnings", "simplefilter"):
             assert word not in src, (mod.__name__, word)
+
+
+def test_outputs_selects_a_subset_with_the_same_values():
+    model = hc.paper_model()
+    road = ISORoad("B")
+    full = stochastic_rms(model, road, 11.0, weighting="Wk")
+    some = stochastic_rms(model, road, 11.0, weighting="Wk", outputs=["body_acc_wk", "tire_r"])
+    assert list(some) == ["body_acc_wk", "tire_r"]
+    for k, v in some.items():
+        assert v == pytest.approx(full[k], rel=1e-12)
+    one = stochastic_rms(model, road, 11.0, outputs="theta", band=(0.01, 1.0))
+    assert list(one) == ["theta"]
+    assert one["theta"] == pytest.approx(
+        stochastic_rms(model, road, 11.0, band=(0.01, 1.0))["theta"], rel=1e-10)
+
+
+@pytest.mark.parametrize("bad, exc, match", [
+    ("nope", ValueError, "unknown output 'nope'"),
+    (["zs", "body_acc_wk"], ValueError, "unknown output 'body_acc_wk'"),
+    (5, TypeError, "outputs must be an output name"),
+    ([], ValueError, "outputs is empty"),
+])
+def test_outputs_validated(bad, exc, match):
+    with pytest.raises(exc, match=match):
+        stochastic_rms(hc.paper_model(), ISORoad("B"), 11.0, outputs=bad)

@@ -101,3 +101,34 @@ def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_resu
         else:
             on_result(i, r)
     return results
+
+
+def map_tasks(fn, tasks, scheduler=None, *, label, describe=None, progress=None):
+    """:func:`map_chunks` over a list of tasks with a progress bar fed as each finishes.
+
+    For sweeps with few, long tasks (a layout study, a network search): the results come
+    back as a list in the order of ``tasks`` on every scheduler, and the bar (stderr,
+    :class:`halfcar_isd.sweep._Progress`; ``progress=False`` silences it) advances on
+    arrival, in this process and on Dask alike.
+
+    Examples
+    --------
+    >>> map_tasks(abs, [-1, 2, -3], label="abs", progress=False)
+    [1, 2, 3]
+    """
+    from .sweep import _Progress
+
+    tasks = list(tasks)
+    out = [None] * len(tasks)
+    bar = _Progress(label, progress)
+    done = 0
+
+    def arrived(i, result):
+        nonlocal done
+        out[i] = result
+        done += 1
+        bar(done, len(tasks))
+
+    map_chunks(fn, tasks, scheduler, label=label, describe=describe, on_result=arrived,
+               total=len(tasks), progress=progress)
+    return out

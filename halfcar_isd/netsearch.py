@@ -42,10 +42,9 @@ from functools import lru_cache
 import numpy as np
 
 from . import layouts as _layouts
-from ._dispatch import map_chunks
+from ._dispatch import map_tasks
 from .elements import Damper, Inerter, Spring
 from .params import HalfCarParams, QuarterCarParams
-from .sweep import _Progress
 
 __all__ = ["NetworkBuild", "SearchResult", "count_networks", "enumerate_networks",
            "network_expression", "search_layouts"]
@@ -452,16 +451,8 @@ def search_layouts(max_elements=4, kinds=("spring", "damper", "inerter"), vehicl
     def describe(d):
         return f"network {network_expression(d['net'])}"
 
-    if scheduler is None:
-        bar = _Progress("search_layouts", progress)
-        out = []
-        for i, t in enumerate(tasks):
-            out += map_chunks(_search_task, [t], None, label="search_layouts",
-                              describe=describe)
-            bar(i + 1, len(tasks))
-    else:
-        out = map_chunks(_search_task, tasks, scheduler, label="search_layouts",
-                         describe=describe)
+    out = map_tasks(_search_task, tasks, scheduler, label="search_layouts",
+                    describe=describe, progress=progress)
     base = [r for r in out if r["expression"] == "c | k"]
     if base:
         baseline = base[0]["value"]

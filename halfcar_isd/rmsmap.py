@@ -73,7 +73,7 @@ import numpy as np
 from ._dispatch import map_chunks
 from .firstorder import first_order
 from .road import ISORoad
-from .sweep import ResponseMap, _axis, _Progress
+from .sweep import ResponseMap, _grid_axes, _Progress
 
 __all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
 
@@ -476,14 +476,7 @@ def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighti
     (4, 5)
     """
     outputs = _check_outputs(outputs, weighting)
-    fixed = {} if fixed is None else dict(fixed)
-    xn, xv = _axis(x, "x")
-    yn, yv = _axis(y, "y")
-    if xn == yn:
-        raise ValueError(f"x and y sweep the same parameter {xn!r}")
-    clash = sorted({xn, yn} & set(fixed))
-    if clash:
-        raise ValueError(f"{', '.join(map(repr, clash))} is swept and also in fixed")
+    fixed, xn, xv, yn, yv = _grid_axes(x, y, fixed)
     X, Y = np.meshgrid(xv, yv)
     vals, nf = rms_points(build, {xn: X.ravel(), yn: Y.ravel()}, road, speed, outputs,
                           fixed=fixed, weighting=weighting, chunk=chunk, scheduler=scheduler,

@@ -19,9 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import layouts as _layouts
-from ._dispatch import map_chunks
+from ._dispatch import map_tasks
 from .optimize import optimize_layout
-from .sweep import _Progress
 
 __all__ = ["LayoutStudy", "layout_study"]
 
@@ -214,16 +213,8 @@ def layout_study(layouts, static_stiffness, vehicle, road, speed, objective="bod
                               objective=objective,
                               fixed={**fixed.get(nm, {}), info.static: float(k)},
                               bounds=bounds.get(nm), constraints=constraints, options=opts))
-    if scheduler is None:
-        bar = _Progress("layout study", progress)
-        out = []
-        for i, t in enumerate(tasks):
-            out += map_chunks(_study_task, [t], None, label="layout_study",
-                              describe=_describe)
-            bar(i + 1, len(tasks))
-    else:
-        out = map_chunks(_study_task, tasks, scheduler, label="layout_study",
-                         describe=_describe)
+    out = map_tasks(_study_task, tasks, scheduler, label="layout_study",
+                    describe=_describe, progress=progress)
     results = {nm: out[i * ks.size:(i + 1) * ks.size] for i, nm in enumerate(todo)}
     values = np.array([[r["value"] for r in results[nm]] for nm in names])
     bvals = np.array([r["value"] for r in results[base]])

@@ -487,6 +487,19 @@ def _axis(spec, which):
     return name, v
 
 
+def _grid_axes(x, y, fixed):
+    """Checked ``(fixed, x_name, x_values, y_name, y_values)`` of a two-parameter map."""
+    fixed = {} if fixed is None else dict(fixed)
+    xn, xv = _axis(x, "x")
+    yn, yv = _axis(y, "y")
+    if xn == yn:
+        raise ValueError(f"x and y sweep the same parameter {xn!r}")
+    clash = sorted({xn, yn} & set(fixed))
+    if clash:
+        raise ValueError(f"{', '.join(map(repr, clash))} is swept and also in fixed")
+    return fixed, xn, xv, yn, yv
+
+
 class _Progress:
     """Progress of a map on stderr, shown once a map is predicted to take > 2 s.
 
@@ -732,14 +745,7 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     >>> round(float(m.peak[-1, 0]) * 1e6, 2)        # k1 = 20 kN/m, b = 220 kg: um/N
     133.26
     """
-    fixed = {} if fixed is None else dict(fixed)
-    xn, xv = _axis(x, "x")
-    yn, yv = _axis(y, "y")
-    if xn == yn:
-        raise ValueError(f"x and y sweep the same parameter {xn!r}")
-    clash = sorted({xn, yn} & set(fixed))
-    if clash:
-        raise ValueError(f"{', '.join(map(repr, clash))} is swept and also in fixed")
+    fixed, xn, xv, yn, yv = _grid_axes(x, y, fixed)
     if not callable(build):
         raise TypeError(f"build must be callable (e.g. halfcar_isd.paper_model); got {build!r}")
     wmin, wmax = _check_omega_range(omega_min, omega_max)

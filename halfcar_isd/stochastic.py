@@ -146,6 +146,7 @@ _F_EPS = 1e-10      # f_eps relative to the slowest time scale
 _F_B = 1e8          # f_B relative to the fastest
 _CHUNK = 4096       # quadrature nodes per resolvent evaluation
 _EPS = np.finfo(float).eps
+_EPS_LD = float(np.finfo(np.longdouble).eps)
 
 
 # ------------------------------------------------------------------ argument checking
@@ -491,8 +492,10 @@ def _solve(A, B, with_error=False):
     precision (``np.longdouble``): forward error about :math:`\kappa(A)\epsilon_{ld}`
     instead of :math:`\kappa(A)\epsilon` (stiff tires give :math:`\kappa \sim 10^6`).
 
-    With ``with_error`` also the size of one more correction,
-    :math:`|A^{-1}(B - AX)|` entry by entry: the solver's remaining error. An entry that
+    With ``with_error`` also the solver's remaining error: the size of one more
+    correction, :math:`|A^{-1}(B - AX)|` entry by entry, and at least the normwise effect
+    :math:`\|A^{-1}\|_\infty \|\epsilon_{ld}(|A||X| + |B|)\|_\infty` of rounding that
+    residual (per column). An entry that
     is exactly zero (a velocity at DC) comes out as a rounding residue of about that
     size, which no perturbation of the data reveals (the perturbed system has the same
     exact zero)."""
@@ -505,7 +508,12 @@ def _solve(A, B, with_error=False):
     if not with_error:
         return Xl.astype(float)
     err = np.abs(np.linalg.solve(A, (Bl - Al @ Xl).astype(float)))
-    return Xl.astype(float), err
+    # the residual itself is only known to the rounding of its extended-precision
+    # evaluation, eps_ld (|A||X| + |B|): its effect, bounded normwise, is a floor that
+    # the correction (computed from that residual) cannot see below
+    r_floor = (_EPS_LD * (np.abs(Al) @ np.abs(Xl) + np.abs(Bl))).astype(float)
+    floor = np.linalg.norm(np.linalg.inv(A), np.inf) * r_floor.max(axis=0)
+    return Xl.astype(float), np.maximum(err, floor)
 
 
 def _classify(value, noise, residue=0.0):

@@ -471,3 +471,22 @@ def test_outputs_selects_a_subset_with_the_same_values():
 def test_outputs_validated(bad, exc, match):
     with pytest.raises(exc, match=match):
         stochastic_rms(hc.paper_model(), ISORoad("B"), 11.0, outputs=bad)
+
+
+def test_lqr_closed_loop_velocity_dc_gain_is_classified_zero():
+    """A closed loop's body velocity has a DC gain that is exactly zero in exact
+    arithmetic; the refined solve leaves 2.6e-35 that neither a data perturbation nor the
+    componentwise correction sees (the residual's own rounding hides it), and the call
+    refused ("cannot decide"). The normwise floor of the solver error classifies it, and
+    the result equals the control module's independent road-velocity evaluation."""
+    import halfcar_isd.control as hcc
+
+    w = {"body_acc": 1.0, "pitch_acc": 1.0, "defl_f": 1e3, "defl_r": 1e3, "tire_f": 1e-6,
+         "tire_r": 1e-6, "Fa_f": 1e-8, "Fa_r": 1e-8}
+    design = hcc.lqr(hc.paper_model("conventional"), weights=w, road=ISORoad("B"), speed=V)
+    got = stochastic_rms(design.closed_loop, ISORoad("B"), V)
+    for name, ref in design.rms.items():
+        if np.isfinite(ref):
+            assert got[name] == pytest.approx(ref, rel=1e-9), name
+        else:
+            assert got[name] == np.inf, name

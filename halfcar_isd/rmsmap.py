@@ -30,6 +30,31 @@ intensity :math:`q`, :meth:`~halfcar_isd.road.ISORoad.velocity_intensity`)
     delay. The ISO 2631-1 :math:`W_k` weighting is appended to the state exactly as in
     :func:`~halfcar_isd.stochastic.stochastic_rms`.
 
+    When the two channels' DC gains are opposite, :math:`g_f = -g_r = g \ne 0` (a
+    static twist warps a full car: four wheels, three body coordinates), the sum
+    :math:`H_f + H_r e^{-s\tau}` still vanishes at :math:`s = 0` and the velocity
+    transfer function is :math:`C(sI-A)^{-1}(\tilde B_f + \tilde B_r e^{-s\tau})
+    + g\,(1 - e^{-s\tau})/s`, the last term a box of width :math:`\tau`. It adds
+
+    .. math::
+
+        q\left(g^2\tau + 2g\,\mathrm{Re}\sum_i u_{f,i}
+        \frac{e^{\lambda_i\tau} - 1}{\lambda_i}\right)
+
+    (its covariance with the rear term is zero: disjoint supports in time).
+
+Full car on a two-track road (:class:`~halfcar_isd.twotrack.TwoTrackRoad` with a
+*constant* coherence :math:`\gamma` and an ISO base road with waviness 2)
+    A model with road inputs ``zr_fl, zr_fr, zr_rl, zr_rr`` (parameters ``lf, lr`` and,
+    if present, ``tf = tr`` = half the road's track width) is split, as in
+    ``stochastic_rms``, into the uncorrelated sum and difference channels (left
+    :math:`\pm` right columns of :math:`B_k, B_c, D_d, D_v`, outputs a channel cannot
+    excite set to exactly zero: :func:`halfcar_isd.stochastic._channel_mcks`); each is
+    a front/rear problem on white road velocity of intensity :math:`q(1 \pm
+    \gamma)/2`, computed as above, and the variances and error estimates add. An
+    isotropic or user-function coherence depends on frequency: those points are
+    computed one by one by ``stochastic_rms``.
+
 Accuracy guard (never silently wrong)
     The modal route is as accurate as the eigenvectors are well conditioned. Per point
     and output the error is estimated as
@@ -74,6 +99,7 @@ from ._dispatch import map_chunks
 from .firstorder import first_order
 from .road import ISORoad
 from .sweep import ResponseMap, _grid_axes, _Progress
+from .twotrack import TwoTrackRoad
 
 __all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
 
@@ -84,6 +110,7 @@ MODAL_RTOL = 3e-10
 CHUNK = 1024
 
 _EPS = np.finfo(float).eps
+_FOUR = ("zr_fl", "zr_fr", "zr_rl", "zr_rr")      # road inputs of a full car
 
 
 # --------------------------------------------------------------------------- engine
@@ -110,8 +137,10 @@ def _wk_append(A, B, C, D, E, row):
     return A2, B2, C2, D2, E2
 
 
-def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
-    r"""Variances (N, p) and an accepted mask (N, p) for one batch of state spaces.
+def _modal_terms(A, B, C, D, E, taus, q):
+    r"""Variances (N, p), their absolute error estimates :math:`\epsilon_{est}|E[y^2]|`
+    and a mask of the points and outputs the modal route can take (zero DC gain, no
+    road-velocity feedthrough, stable, regular, finite), for one batch of state spaces.
 
     ``B, D, E`` hold the road columns only (front[, rear]); ``taus`` (N, nch) their
     delays. Formula and estimate: module docstring.
@@ -135,7 +164,12 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
         scale = (np.abs(D).max(-1, keepdims=True) + np.abs(C).sum(-1, keepdims=True)
                  * np.abs(Bt).max(axis=(-1, -2))[:, None, None])
         g0 = D - C @ Bt                                               # DC gains
-        eligible = np.all(np.abs(g0) <= 1e-10 * scale, axis=-1) & np.all(E == 0, axis=-1)
+        dc_zero = np.all(np.abs(g0) <= 1e-10 * scale, axis=-1)
+        eligible = dc_zero.copy()
+        if nch == 2:     # opposite DC gains (the warp of a full car): the box term below
+            eligible |= np.abs(g0.sum(-1)) <= 1e-10 * scale[..., 0]
+            gf = np.where(dc_zero, 0.0, g0[..., 0])                   # (N, p)
+        eligible &= np.all(E == 0, axis=-1)
         lam, V = np.linalg.eig(A)
         Vi = np.linalg.inv(V)
         # condition number of each eigenvalue (and of its residue): |x_i| |y_i| with
@@ -166,10 +200,41 @@ def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
             var = var + quad(ur, K, ur.conj()).real + 2 * quad(uph, K, ur.conj()).real
             ar = np.abs(ur)
             err = err + quad(ar, W, ar) + 2 * quad(np.abs(uph), W, ar)
+            # g_f (1 - e^{-s tau}) / s: a box of width tau, variance g^2 tau, covariance
+            # with the front term int_0^tau C e^{A s} Bt_f ds = sum_i u_fi (e^{l tau}-1)/l
+            tau = taus[:, 1:2]
+            with np.errstate(all="ignore"):
+                box = np.where(lam == 0, tau, (ph - 1.0) / lam)        # (N, n)
+            cross = np.sum(uf * box[:, None, :], -1)
+            var = var + gf**2 * tau + 2 * gf * cross.real
+            absbox = np.sum(au * (kap * np.abs(box) * (1.0 + mag * tau))[:, None, :], -1)
+            gerr = n * scale[..., 0] * 2 * (np.abs(gf) * tau + np.sum(
+                au * np.abs(box)[:, None, :], -1))                    # rounding of g_f
+            err = err + gf**2 * tau + 2 * np.abs(gf) * absbox + np.where(gf != 0, gerr, 0)
         var = q * var
-        est = _EPS * (q * err + 10 * n * np.abs(var)) / np.abs(var)
-    ok = (eligible & (stable & regular)[:, None] & np.isfinite(var) & (var >= 0)
-          & (est <= rtol))
+        abserr = _EPS * (q * err + 10 * n * np.abs(var))
+    valid = eligible & (stable & regular)[:, None] & np.isfinite(var)
+    return var, abserr, valid
+
+
+def _accept(var, abserr, valid, rtol):
+    """Accepted mask and relative estimate of (summed) modal variances; an output whose
+    residues are all exactly zero (a row a two-track channel cannot excite) is an exact
+    zero."""
+    with np.errstate(all="ignore"):
+        est = np.where((var == 0) & (abserr == 0), 0.0, abserr / np.abs(var))
+    return valid & (var >= 0) & (est <= rtol), est
+
+
+def _modal_variances(A, B, C, D, E, taus, q, rtol=MODAL_RTOL):
+    r"""Variances (N, p), an accepted mask (N, p) and the estimated relative errors for
+    one batch of state spaces.
+
+    ``B, D, E`` hold the road columns only (front[, rear]); ``taus`` (N, nch) their
+    delays. Formula and estimate: module docstring.
+    """
+    var, abserr, valid = _modal_terms(A, B, C, D, E, taus, q)
+    ok, est = _accept(var, abserr, valid, rtol)
     return var, ok, est
 
 
@@ -228,7 +293,9 @@ def _rms_chunk(desc):
     N = len(next(iter(params.values())))
     out = np.full((N, len(names)), np.nan)
     ok = np.zeros((N, len(names)), bool)
-    batched = isinstance(road, ISORoad) and road.waviness == 2.0
+    batched = _white_velocity(road) or (isinstance(road, TwoTrackRoad)
+                                        and road.constant is not None
+                                        and _white_velocity(road.road))
     if batched:
         try:
             model = _batch_models(build, params, fixed, N)
@@ -251,35 +318,84 @@ def _rms_chunk(desc):
     return out, len(bad), failures
 
 
+def _white_velocity(road):
+    return isinstance(road, ISORoad) and road.waviness == 2.0
+
+
+def _two_track_channels(mck, model, road, speed, needed):
+    r"""``[(channel MCK, q), ...]`` of a batch of full cars on a constant-coherence
+    two-track road, or ``None`` when the batch is not one (then every point falls back).
+
+    The sum and difference channels (:func:`halfcar_isd.stochastic._channel_mcks`, the
+    helper of ``stochastic_rms``) see white road velocity of intensity
+    :math:`q\,(1 \pm \gamma)/2`; a channel with a zero factor is left out.
+    """
+    from .stochastic import _channel_mcks
+
+    if not set(_FOUR) <= set(mck.inputs):
+        return None
+    p = getattr(model, "params", None)
+    if not (hasattr(p, "lf") and hasattr(p, "lr")):
+        return None
+    for t in ("tf", "tr"):                  # the wheels must run in the two tracks
+        if hasattr(p, t) and np.any(np.abs(2 * np.asarray(getattr(p, t), float)
+                                           - road.track_width) > 1e-9 * road.track_width):
+            return None
+    chans = _channel_mcks(mck, [("zr_fl", "zr_fr"), ("zr_rl", "zr_rr")], ["zr_f", "zr_r"],
+                          outputs=needed)
+    q = road.road.velocity_intensity(speed)
+    g = road.constant
+    return [(ch, q * (1 + sign * g) / 2) for ch, sign in zip(chans, (1, -1), strict=True)
+            if (1 + sign * g) / 2 > 0]
+
+
 def _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol):
     N = mck.size
     base = [nm for nm in names if nm != "body_acc_wk"]
     if any(nm not in mck.outputs for nm in base):
         return
-    rows = [mck.outputs.index(nm) for nm in base]
     want_wk = "body_acc_wk" in names
     if want_wk and "body_acc" not in mck.outputs:
         return
-    cols = _road_columns(mck.inputs)
-    taus = np.zeros((N, len(cols)))
-    if len(cols) == 2:
-        taus[:, 1] = _wheelbase(model, N) / speed
-    q = road.velocity_intensity(speed)
-    try:
-        groups = first_order(mck)
-    except ValueError:
-        return
-    for g in groups:
-        A, B, C, D, E = g.A, g.B[..., cols], g.C, g.D[..., cols], g.E[..., cols]
-        sel = list(rows)
-        if want_wk:
-            A, B, C, D, E = _wk_append(A, B, C, D, E, mck.outputs.index("body_acc"))
-            sel.append(C.shape[1] - 1)
-        var, good, _ = _modal_variances(A, B, C[:, sel], D[:, sel], E[:, sel],
-                                        taus[g.index], q, rtol)
-        order = [base.index(nm) if nm != "body_acc_wk" else len(base) for nm in names]
-        out[g.index] = np.sqrt(np.maximum(var[:, order], 0.0))
-        ok[g.index] = good[:, order]
+    needed = list(dict.fromkeys(base + (["body_acc"] if want_wk else [])))
+    if isinstance(road, TwoTrackRoad):
+        chans = _two_track_channels(mck, model, road, speed, needed)
+        if chans is None:
+            return
+    elif not ({"zr"} <= set(mck.inputs) or {"zr_f", "zr_r"} <= set(mck.inputs)):
+        return                  # e.g. a full car on one track: stochastic_rms says why
+    else:
+        chans = [(mck, road.velocity_intensity(speed))]
+    taus = np.zeros((N, 2))
+    taus[:, 1] = _wheelbase(model, N) / speed
+    nsel = len(base) + want_wk
+    var = np.zeros((N, nsel))
+    abserr = np.zeros((N, nsel))
+    valid = np.ones((N, nsel), bool)
+    covered = np.zeros(N, int)              # a point must be in a group of every channel
+    for ch, q in chans:
+        rows = [ch.outputs.index(nm) for nm in base]
+        cols = _road_columns(ch.inputs)
+        try:
+            groups = first_order(ch)
+        except ValueError:
+            return
+        for g in groups:
+            A, B, C, D, E = g.A, g.B[..., cols], g.C, g.D[..., cols], g.E[..., cols]
+            sel = list(rows)
+            if want_wk:
+                A, B, C, D, E = _wk_append(A, B, C, D, E, ch.outputs.index("body_acc"))
+                sel.append(C.shape[1] - 1)
+            v, e, good = _modal_terms(A, B, C[:, sel], D[:, sel], E[:, sel],
+                                      taus[g.index][:, :len(cols)], q)
+            var[g.index] += v
+            abserr[g.index] += e
+            valid[g.index] &= good
+            covered[g.index] += 1
+    good, _ = _accept(var, abserr, valid & (covered == len(chans))[:, None], rtol)
+    order = [base.index(nm) if nm != "body_acc_wk" else len(base) for nm in names]
+    out[:] = np.sqrt(np.maximum(var[:, order], 0.0))
+    ok[:] = good[:, order]
 
 
 # ----------------------------------------------------------------------- public API
@@ -319,10 +435,12 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         picklable for distributed schedulers.
     params : dict
         Parameter name -> 1-D array, all of the same length ``N`` (SI units).
-    road : ISORoad, WhiteNoiseRoad or Sine
+    road : ISORoad, WhiteNoiseRoad, Sine or TwoTrackRoad
         As for :func:`~halfcar_isd.stochastic.stochastic_rms`; the batched route needs
-        an :class:`~halfcar_isd.road.ISORoad` with waviness 2, other roads are computed
-        point by point.
+        an :class:`~halfcar_isd.road.ISORoad` with waviness 2, or for a full car a
+        :class:`~halfcar_isd.twotrack.TwoTrackRoad` on one with a constant coherence
+        (module docstring); other roads (an isotropic coherence) are computed point by
+        point.
     speed : float
         Vehicle speed, m/s.
     outputs : str or sequence of str

@@ -1313,11 +1313,12 @@ _TEST_W = np.geomspace(1e-3, 1e5, 170)     # rad/s (w = 0 would be singular for 
 def _silent_rows(H, pairs, sign):
     r"""Outputs that a channel cannot excite: :math:`|H_L \pm H_R| \le 10^{-12}
     (|H_L| + |H_R|)` at every test frequency (the symmetry of the vehicle makes them
-    exactly zero; what is left is rounding). ``H`` has shape (nw, p, m)."""
-    silent = np.ones(H.shape[1], bool)
+    exactly zero; what is left is rounding). ``H`` has shape (..., nw, p, m) (a leading
+    grid shape gives one answer per model, shape (..., p))."""
+    silent = np.ones(H.shape[:-3] + H.shape[-2:-1], bool)
     for li, ri in pairs:
-        comb = np.abs(H[:, :, li] + sign * H[:, :, ri]).max(axis=0)
-        size = (np.abs(H[:, :, li]) + np.abs(H[:, :, ri])).max(axis=0)
+        comb = np.abs(H[..., li] + sign * H[..., ri]).max(axis=-2)
+        size = (np.abs(H[..., li]) + np.abs(H[..., ri])).max(axis=-2)
         silent &= comb <= 1e-12 * size
     return silent
 
@@ -1329,8 +1330,6 @@ def _channel_models(model, road, wheelbase):
     inputs ``zr`` (one axle) or ``zr_f``, ``zr_r`` (two axles, delayed by their
     distance) and the other inputs unchanged.
     """
-    from dataclasses import replace
-
     import control as ct
 
     layout = _road_sides(model)
@@ -1390,21 +1389,40 @@ def _channel_models(model, road, wheelbase):
         raise ValueError("stochastic_rms needs a model with scalar parameters; this one "
                          "holds arrays (a grid): evaluate one point at a time")
     mck = model.matrices()
+    return [(_TrackChannel(ch), L) for ch in _channel_mcks(mck, pairs_names, road_names)]
+
+
+def _channel_mcks(mck, pairs_names, road_names, outputs=None):
+    r"""The sum and difference channels (signs +1, -1) of a direct model ``mck``.
+
+    Each left/right pair ``pairs_names`` of road columns of :math:`B_k, B_c, D_d, D_v`
+    becomes one column (left :math:`\pm` right) named by ``road_names``; the other
+    inputs are kept. Output rows that a channel cannot excite (:func:`_silent_rows`)
+    are set exactly to zero. ``mck`` may hold a grid (one test per model); ``outputs``
+    (names) limits the test to those rows (the others are left as they are).
+    """
+    from dataclasses import replace
+
     inputs = list(mck.inputs)
+    names = {n for pair in pairs_names for n in pair}
     pairs = [(inputs.index(a), inputs.index(b)) for a, b in pairs_names]
     rest = [i for i, n in enumerate(inputs) if n not in names]
-    H = mck.frf(_TEST_W, inputs=[inputs[i] for p in pairs for i in p])
+    test = list(mck.outputs) if outputs is None else list(outputs)
+    rows_t = [list(mck.outputs).index(n) for n in test]
+    H = mck.frf(_TEST_W, inputs=[inputs[i] for p in pairs for i in p], outputs=test)
     local = [(2 * k, 2 * k + 1) for k in range(len(pairs))]
+    out = []
     for sign in (1, -1):
-        silent = _silent_rows(H, local, sign)
-        rows = {f: np.where(silent[:, None], 0.0, np.asarray(getattr(mck, f)))
+        silent = np.zeros(mck.shape + (len(mck.outputs),), bool)
+        silent[..., rows_t] = _silent_rows(H, local, sign)
+        rows = {f: np.where(silent[..., None], 0.0, np.asarray(getattr(mck, f)))
                 for f in ("Cd", "Cv", "Ca")}
         cols = {f: _combine_columns(np.asarray(getattr(mck, f)), pairs, sign, rest)
                 for f in ("Bk", "Bc", "Dd", "Dv")}
         for f in ("Dd", "Dv"):
-            cols[f] = np.where(silent[:, None], 0.0, cols[f])
-        ch = replace(mck, **rows, **cols, inputs=tuple(road_names + [inputs[i] for i in rest]))
-        out.append((_TrackChannel(ch), L))
+            cols[f] = np.where(silent[..., None], 0.0, cols[f])
+        out.append(replace(mck, **rows, **cols,
+                           inputs=tuple(road_names + [inputs[i] for i in rest])))
     return out
 
 

@@ -330,7 +330,7 @@ def _two_track_channels(mck, model, road, speed, needed):
     helper of ``stochastic_rms``) see white road velocity of intensity
     :math:`q\,(1 \pm \gamma)/2`; a channel with a zero factor is left out.
     """
-    from .stochastic import _channel_mcks
+    from .stochastic import _TEST_W, _channel_mcks
 
     if not set(_FOUR) <= set(mck.inputs):
         return None
@@ -342,7 +342,7 @@ def _two_track_channels(mck, model, road, speed, needed):
                                            - road.track_width) > 1e-9 * road.track_width):
             return None
     chans = _channel_mcks(mck, [("zr_fl", "zr_fr"), ("zr_rl", "zr_rr")], ["zr_f", "zr_r"],
-                          outputs=needed)
+                          outputs=needed, omega=_TEST_W[::6])  # 29 of the 170: memory
     q = road.road.velocity_intensity(speed)
     g = road.constant
     return [(ch, q * (1 + sign * g) / 2) for ch, sign in zip(chans, (1, -1), strict=True)

@@ -1392,14 +1392,15 @@ def _channel_models(model, road, wheelbase):
     return [(_TrackChannel(ch), L) for ch in _channel_mcks(mck, pairs_names, road_names)]
 
 
-def _channel_mcks(mck, pairs_names, road_names, outputs=None):
+def _channel_mcks(mck, pairs_names, road_names, outputs=None, omega=_TEST_W):
     r"""The sum and difference channels (signs +1, -1) of a direct model ``mck``.
 
     Each left/right pair ``pairs_names`` of road columns of :math:`B_k, B_c, D_d, D_v`
     becomes one column (left :math:`\pm` right) named by ``road_names``; the other
     inputs are kept. Output rows that a channel cannot excite (:func:`_silent_rows`)
     are set exactly to zero. ``mck`` may hold a grid (one test per model); ``outputs``
-    (names) limits the test to those rows (the others are left as they are).
+    (names) limits the test to those rows (the others are left as they are); ``omega``
+    (rad/s) are the test frequencies.
     """
     from dataclasses import replace
 
@@ -1409,7 +1410,7 @@ def _channel_mcks(mck, pairs_names, road_names, outputs=None):
     rest = [i for i, n in enumerate(inputs) if n not in names]
     test = list(mck.outputs) if outputs is None else list(outputs)
     rows_t = [list(mck.outputs).index(n) for n in test]
-    H = mck.frf(_TEST_W, inputs=[inputs[i] for p in pairs for i in p], outputs=test)
+    H = mck.frf(omega, inputs=[inputs[i] for p in pairs for i in p], outputs=test)
     local = [(2 * k, 2 * k + 1) for k in range(len(pairs))]
     out = []
     for sign in (1, -1):

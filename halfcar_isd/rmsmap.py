@@ -30,8 +30,10 @@ intensity :math:`q`, :meth:`~halfcar_isd.road.ISORoad.velocity_intensity`)
     delay. The ISO 2631-1 :math:`W_k` weighting is appended to the state exactly as in
     :func:`~halfcar_isd.stochastic.stochastic_rms`.
 
-    When the two channels' DC gains are opposite, :math:`g_f = -g_r = g \ne 0` (a
-    static twist warps a full car: four wheels, three body coordinates), the sum
+    When the two channels' DC gains are opposite, :math:`g_f = -g_r = g \ne 0` (the
+    pitch angle of a half car, :math:`\theta = (z_{rf} - z_{rr})/L` statically; the
+    difference channel of a full car, whose static twist warps it: four wheels, three
+    body coordinates), the sum
     :math:`H_f + H_r e^{-s\tau}` still vanishes at :math:`s = 0` and the velocity
     transfer function is :math:`C(sI-A)^{-1}(\tilde B_f + \tilde B_r e^{-s\tau})
     + g\,(1 - e^{-s\tau})/s`, the last term a box of width :math:`\tau`. It adds

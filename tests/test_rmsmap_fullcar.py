@@ -122,3 +122,20 @@ def test_track_mismatch_falls_back_and_reports():
 def test_single_track_road_on_a_full_car_is_refused_as_before():
     with pytest.raises(TypeError, match="TwoTrackRoad"):
         rms_points(_car, {"k": np.array([4e4]), "b": np.array([80.0])}, ISO, SPEED)
+
+
+def test_half_car_pitch_angle_is_batched_with_the_box_term():
+    """The pitch angle's front and rear DC gains are opposite (+-1/L): exact through the
+    box term, no fallback, equal to stochastic_rms (its quadrature path)."""
+    hp = hc.HalfCarParams(ms=650.0, js=1200.0, lf=1.1, lr=1.5)
+
+    def build(k, b):
+        return hc.HalfCar(hp, layouts.series_inerter(k, 1500.0, b), hc.paper_isd(b=b))
+
+    pts = {"k": np.array([3e4, 7e4]), "b": np.array([40.0, 300.0])}
+    vals, nf = rms_points(build, pts, ISO, SPEED, outputs=("theta", "pitch_acc"))
+    assert nf == 0
+    for i in range(2):
+        ref = hc.stochastic_rms(build(pts["k"][i], pts["b"][i]), ISO, SPEED,
+                                outputs=("theta",))
+        assert vals["theta"][i] == pytest.approx(ref["theta"], rel=1e-9)

@@ -68,6 +68,7 @@ _N_CAND = 3
 _MERGE = 1e-11
 #: eigenvector condition number above which a point is solved directly
 _COND_MAX = 1e8
+_DROPPED_RTOL = 1e-9  # a dropped residue's largest effect |r|/|Re p| beyond this: direct
 #: default number of grid points per chunk (bounded memory)
 CHUNK = 2048
 
@@ -476,9 +477,13 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     undamped = (osc & (np.abs(r) > rnoise) & (np.abs(p.imag) >= wmin)
                 & (np.abs(p.imag) <= wmax))
     static = zero & visible & (wmin == 0.0)
+    # what a dropped residue can still do: up to (|r| + its noise)/|Re p| near w = |Im p|
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lost = np.where(visible | zero | osc, 0.0,
+                        (np.abs(r) + rnoise) / np.maximum(np.abs(p.real), _TINY))
     r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
     width = np.maximum(np.abs(p.real), delta)
-    return r, undamped, static, width, delta
+    return r, undamped, static, width, delta, lost.max(axis=1, initial=0.0)
 
 
 def _merge_repeated(p, r, rnoise, delta, kap):
@@ -556,13 +561,25 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
     ok = np.isfinite(cond) & (cond < _COND_MAX)
     if ok.any():
         k = np.flatnonzero(ok)
-        r, und, static, width, delta = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k], wmin,
+        r, und, static, width, delta, lost = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k],
+                                                       wmin,
                                                  wmax)
         r0 = np.where(und, 0.0, r)
         # a term with a zero residue is no term: move its pole out of the way, so that
         # 0/0 cannot arise exactly on it (a free drift at w = 0)
         pe = np.where(r0 == 0, -np.abs(p[k]) - 1.0, p[k])
         pk, wk = _search_modal(pe, r0, d[k], e[k], wmin, wmax, width, delta)
+        # a residue dropped as rounding noise next to a slow pole still moves the curve
+        # by up to |r|/|Re p| (a near-cancelling pole-zero pair at 0.0056 rad/s: 3e-5 of
+        # the transmissibility near w = 0, where the modal curve then peaks wrongly):
+        # where that can exceed the tolerance, the modal curve is not the FRF; those
+        # points are searched by direct solves
+        unsure = np.flatnonzero(lost > _DROPPED_RTOL * pk)
+        for j in unsure:
+            kj = k[j]
+            _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
+                         int(flat[kj]), labels, h=direct(kj))
+            pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
         # points whose modal value may have lost digits: re-evaluate by refined solves
         bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
         if bad.size:

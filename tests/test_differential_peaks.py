@@ -757,6 +757,18 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
             return Verdict(True, "reference search missed the maximum",
                            f"got {peak:.10g} at {omega:.10g} (attained per the reference), "
                            f"ref {ref.peak:.10g}")
+    if err > tol and peak < ref.peak and wmin <= omega <= wmax and ref.omega > 0:
+        # smaller than the reference's claimed maximum: exact rational arithmetic of the
+        # float model evaluates |H| at the reference's own omega; a reference value that
+        # is not attained there (the refined solves overshoot next to a resonance of
+        # zeta ~ 1e-6 on repeated modes) is the reference's error, provided the package's
+        # value is at least the exact one there
+        g = _exact_value(ref.h, ref.omega)
+        if np.isfinite(g) and abs(g - ref.peak) > tol and peak >= g - _tol(ref, omega,
+                                                                           atol_scale):
+            return Verdict(True, "reference overestimates (exact arithmetic)",
+                           f"got {peak:.10g}, ref {ref.peak:.10g} at {ref.omega:.10g}, "
+                           f"exact there {g:.10g}")
     if err > tol:
         kind = "too small" if peak < ref.peak else "too large"
         tiny = ("near-zero channel (|H| < 1e-8 |row||x|): "
@@ -1427,3 +1439,27 @@ def test_frf_peak_conventional_strut_all_channels(k, c, params, data):
     inp, out = data.draw(channels(model), label="channel")
     wmin, wmax = data.draw(omega_ranges(), label="omega")
     assert_case(spec, inp, out, wmin, wmax)
+
+
+def test_overdamped_body_overshoot_behind_a_near_rigid_tire():
+    """Found by the suite: the slow pole's residue (2e-7) is below its rounding level and
+    is dropped, so the modal curve peaks at w = 0 (1.0000316); the refined value there
+    (1.0) was within 1e-3 of it and the modal location was kept, missing the true
+    overshoot 1.0000314 at 0.0906 rad/s. A refined value off the modal one by more than
+    1e-8 now sends the point to the direct search."""
+    model = hc.QuarterCar(hc.QuarterCarParams(ms=10.0, mu=1.0, kt=1e7, ct=0.0),
+                          hc.Spring(10.0) | hc.Damper(1778.0))
+    v, _, got = judge_case(model, "zr", "zs", 0.0, 1.0)
+    assert v.ok, v.detail
+    assert got[1] == pytest.approx(0.0906, rel=1e-2)       # (peak, omega)
+
+
+def test_slow_pole_with_a_dropped_residue_goes_to_the_direct_search():
+    """Like the overshoot case above but found at the modal stage: the dropped residue's
+    effect |r|/|Re p| (3e-5 of the value) puts the modal maximum at w = 0 with 1.0000340
+    where |H(0)| = 1; the true peak is 1.0000337 at 0.052 rad/s."""
+    model = hc.QuarterCar(hc.QuarterCarParams(ms=31.62, mu=10.0, kt=1e7, ct=0.0),
+                          hc.Spring(10.0) | hc.Damper(3051.0))
+    v, _, got = judge_case(model, "zr", "zs", 0.0, 1.0)
+    assert v.ok, v.detail
+    assert got[1] == pytest.approx(0.052, rel=1e-2)

@@ -271,9 +271,14 @@ def _pointwise(build, params, fixed, i, road, speed, names, weighting):
     """
     from .stochastic import stochastic_rms
 
+    model = _scalar_model(build, params, fixed, i)
+    known = list(getattr(model, "outputs", ())) + (["body_acc_wk"] if weighting == "Wk"
+                                                   else [])
+    unknown = [nm for nm in names if nm not in known]
+    if unknown:                     # a usage error, not a point that cannot be computed
+        raise ValueError(f"unknown output {unknown[0]!r}; the model's outputs are {known}")
     try:
-        res = stochastic_rms(_scalar_model(build, params, fixed, i), road, speed,
-                             weighting=weighting)
+        res = stochastic_rms(model, road, speed, weighting=weighting)
     except ValueError as err:
         return np.full(len(names), np.nan), str(err)
     return np.array([res[nm] for nm in names]), None

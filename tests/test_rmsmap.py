@@ -210,3 +210,11 @@ def test_modal_guard_refuses_defective_and_matches_scipy_lyapunov():
     # a Jordan block (defective double eigenvalue): refused, so it falls back
     var, ok, est = _modal_variances(*case([[-1.0, 1.0], [0.0, -1.0]]), np.zeros((1, 1)), 2.0)
     assert not ok[0, 0] and not est[0, 0] <= 1e-6
+
+
+def test_unknown_output_is_refused_with_the_model_outputs():
+    veh = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
+    with pytest.raises(ValueError, match=r"unknown output 'nope'; the model's outputs are"):
+        hc.rms_map(lambda c, b: hc.QuarterCar(veh, hc.layouts.series_inerter(60e3, c, b)),
+                   x=("c", np.geomspace(1e2, 1e4, 3)), y=("b", np.geomspace(1, 1e3, 3)),
+                   road=hc.ISORoad(Gd0=1e-4), speed=25.0, outputs=("body_acc", "nope"))

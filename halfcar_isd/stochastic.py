@@ -372,17 +372,24 @@ def _rate_rounding_level(mck, cols):
             * np.linalg.norm(Bc, axis=0)[None, :])
 
 
-def _output_rows(names, outputs, weighting):
-    """Rows of the requested outputs (all by default), and whether ``body_acc_wk`` is
-    wanted; ``body_acc`` is kept as the source of the weighted row."""
+def _requested(outputs):
+    """``outputs`` of :func:`stochastic_rms` as a list of names (``None``: every output)."""
     if outputs is None:
-        return list(range(len(names))), weighting == "Wk"
+        return None
     want = [outputs] if isinstance(outputs, str) else outputs
     try:
-        want = list(want)
+        return list(want)
     except TypeError:
         raise TypeError(f"outputs must be an output name or a sequence of them; got "
                         f"{outputs!r}") from None
+
+
+def _output_rows(names, want, weighting):
+    """Rows of the requested outputs ``want`` (a list from :func:`_requested`; ``None``:
+    all), and whether ``body_acc_wk`` is wanted; ``body_acc`` is kept as the source of the
+    weighted row."""
+    if want is None:
+        return list(range(len(names))), weighting == "Wk"
     known = list(names) + (["body_acc_wk"] if weighting == "Wk" else [])
     for n in want:
         if not isinstance(n, str) or n not in known:
@@ -1213,6 +1220,7 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
     1.0
     """
     args = _check_arguments(road, speed, weighting, band, method)
+    outputs = _requested(outputs)
     if isinstance(road, TwoTrackRoad):
         out = _result(*_two_track_variances(model, road, args, wheelbase, outputs))
     elif _road_sides(model) is not None:
@@ -1226,8 +1234,7 @@ def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=N
         else:
             out = _result(prob.names, _variances(prob, road, args))
     if outputs is not None:                # only what was asked for, in that order
-        want = [outputs] if isinstance(outputs, str) else list(outputs)
-        out = {n: out[n] for n in want}
+        out = {n: out[n] for n in outputs}
     return out
 
 

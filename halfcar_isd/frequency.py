@@ -562,8 +562,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
     if ok.any():
         k = np.flatnonzero(ok)
         r, und, static, width, delta, lost = _classify(A[k], B[k], C[k], p[k], V[k], Vi[k],
-                                                       wmin,
-                                                 wmax)
+                                                       wmin, wmax)
         r0 = np.where(und, 0.0, r)
         # a term with a zero residue is no term: move its pole out of the way, so that
         # 0/0 cannot arise exactly on it (a free drift at w = 0)
@@ -573,15 +572,17 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         # by up to |r|/|Re p| (a near-cancelling pole-zero pair at 0.0056 rad/s: 3e-5 of
         # the transmissibility near w = 0, where the modal curve then peaks wrongly):
         # where that can exceed the tolerance, the modal curve is not the FRF; those
-        # points are searched by direct solves
-        unsure = np.flatnonzero(lost > _DROPPED_RTOL * pk)
-        for j in unsure:
+        # points are searched by direct solves, whose result the modal re-checks below
+        # leave alone
+        searched = lost > _DROPPED_RTOL * pk
+        for j in np.flatnonzero(searched):
             kj = k[j]
             _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
                          int(flat[kj]), labels, h=direct(kj))
             pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
         # points whose modal value may have lost digits: re-evaluate by refined solves
-        bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0))
+        bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0)
+                             & ~searched)
         if bad.size:
             kb = k[bad]
             refined = np.abs(_refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
@@ -604,7 +605,8 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
             # a peak at w = 0 from the modal sum: the static value of the second-order
             # model (a refined solve of K, or the exact limit of a singular K's deflated
             # structure) decides; where they differ the point is searched directly
-            for j in np.flatnonzero((wk == 0.0) & ~und.any(axis=1) & ~static.any(axis=1)):
+            for j in np.flatnonzero((wk == 0.0) & ~und.any(axis=1) & ~static.any(axis=1)
+                                    & ~searched):
                 kj = k[j]
                 h = direct(kj)
                 v = abs(h(np.zeros(1))[0])

@@ -26,3 +26,30 @@ def frf_ss(sys, omega):
     import control as ct
 
     return np.moveaxis(ct.frequency_response(sys, np.asarray(omega)).complex, -1, 0)
+
+
+def match_sets(got, ref):
+    """Pair the entries of two equally long 1-d sets (e.g. eigenvalues, poles).
+
+    Returns ``(got[i], ref[j])`` reordered so that ``got[k]`` is matched to ``ref[k]``:
+    the assignment minimising the sum of ``|got - ref|`` (Hungarian algorithm). Sorting
+    (``np.sort_complex``, ``lexsort``) is no substitute: two conjugate pairs whose real
+    parts agree to rounding sort in an order decided by their last bits.
+    """
+    import scipy.optimize
+
+    got = np.asarray(got).ravel()
+    ref = np.asarray(ref).ravel()
+    assert got.shape == ref.shape, f"{got.size} values against {ref.size}"
+    cost = np.abs(got[:, None] - ref[None, :])
+    assert np.all(np.isfinite(cost)), "non-finite values in a set"
+    i, j = scipy.optimize.linear_sum_assignment(cost)
+    return got[i], ref[j]
+
+
+def assert_sets_close(got, ref, rtol=1e-9, atol=0.0):
+    """``got`` and ``ref`` are the same multiset to ``rtol`` (each value relative to
+    its matched reference value) plus ``atol``, whatever their order; see
+    :func:`match_sets`."""
+    a, b = match_sets(got, ref)
+    np.testing.assert_allclose(a, b, rtol=rtol, atol=atol)

@@ -3,7 +3,7 @@
 import control as ct
 import numpy as np
 import pytest
-from helpers import assert_frf_close, frf_ss
+from helpers import assert_frf_close, assert_sets_close, frf_ss
 
 import halfcar_isd as hc
 
@@ -195,10 +195,11 @@ def test_modes_of_single_dof_and_half_car():
     # symmetric car (js = ms lf lr): bounce and pitch have the same frequency
     assert conv.frequency[0] == pytest.approx(conv.frequency[1], rel=1e-9)
     # eigenvalues are the poles of the interconnected system
-    poles = np.sort_complex(ct.poles(hc.paper_model("isd").system()))
+    # (matched as sets: the repeated pairs of the symmetric car sort in an order decided
+    # by the last bits of their real parts)
+    poles = ct.poles(hc.paper_model("isd").system())
     lam = hc.modes(hc.paper_model("isd")).eigenvalues
-    lam = np.sort_complex(np.concatenate([lam, lam.conj()]))
-    np.testing.assert_allclose(lam, poles, rtol=1e-9)
+    assert_sets_close(np.concatenate([lam, lam.conj()]), poles, rtol=1e-9)
 
 
 def test_modes_skip_free_node_drift():
@@ -210,7 +211,7 @@ def test_modes_skip_free_node_drift():
     poles = ct.poles(model.system())
     assert model.system().nstates == 10
     lam = np.concatenate([md.eigenvalues, md.eigenvalues[md.eigenvalues.imag > 0].conj()])
-    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(poles), rtol=1e-8)
+    assert_sets_close(lam, poles, rtol=1e-8)
 
 
 def test_singular_impedance_at_zero_frequency_gives_the_limit():

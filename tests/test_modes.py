@@ -9,6 +9,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from helpers import assert_sets_close
 
 import halfcar_isd as hc
 from halfcar_isd.modes import REPEAT_RTOL, _localise
@@ -261,9 +262,9 @@ def test_stiffnessless_nodes_drift_is_recorded():
         " ".join(repr(md).split())
     # every eigenvalue of the 12-eigenvalue pencil is accounted for
     assert 2 * np.count_nonzero(~md.real) + np.count_nonzero(md.real) + d.count == 12
-    poles = np.sort_complex(ct.poles(model.system()))
+    poles = ct.poles(model.system())
     lam = np.concatenate([md.eigenvalues, md.eigenvalues[~md.real].conj()])
-    np.testing.assert_allclose(np.sort_complex(lam), poles, rtol=1e-8)
+    assert_sets_close(lam, poles, rtol=1e-8)
 
 
 def test_massless_nodes_infinite_eigenvalues_are_recorded_and_real_modes_marked():
@@ -283,9 +284,9 @@ def test_massless_nodes_infinite_eigenvalues_are_recorded_and_real_modes_marked(
     assert [r.endswith("(real)") for r in rows] == md.real.tolist()
     assert "note: (real) marks real eigenvalues" in text
     # the real modes are the first-order relaxation of the Maxwell branch: the poles
-    poles = np.sort_complex(ct.poles(model.system()))
+    poles = ct.poles(model.system())
     lam = np.concatenate([md.eigenvalues, md.eigenvalues[~md.real].conj()])
-    np.testing.assert_allclose(np.sort_complex(lam), poles, rtol=1e-8)
+    assert_sets_close(lam, poles, rtol=1e-8)
     assert 2 * np.count_nonzero(~md.real) + md.real.sum() + d.count == 2 * 6
 
 
@@ -304,9 +305,9 @@ def test_statespace_modes_are_those_of_A(suspension):
     md = hc.modes(sys)
     assert md.dofs == tuple(sys.state_labels) and md.shapes.shape == (sys.nstates, len(md))
     np.testing.assert_allclose(md.eigenvalues, hc.modes(model).eigenvalues, rtol=1e-8)
-    poles = np.sort_complex(ct.poles(sys))
+    poles = ct.poles(sys)
     lam = np.concatenate([md.eigenvalues, md.eigenvalues[~md.real].conj()])
-    np.testing.assert_allclose(np.sort_complex(lam), poles, rtol=1e-9)
+    assert_sets_close(lam, poles, rtol=1e-9)
     A = sys.A
     for lam, phi in zip(md.eigenvalues, md.shapes.T, strict=True):
         err = np.linalg.norm(A @ phi - lam * phi)

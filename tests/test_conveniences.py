@@ -113,11 +113,14 @@ def test_frf_peak_in_hz():
     model = hc.paper_model()
     peak, w = hc.frf_peak(model, "F_s", "zs", 50.0)
     peak_hz, f = hc.frf_peak(model, "F_s", "zs", 50.0, Hz=True)
-    assert peak_hz == peak and f == pytest.approx(w / (2 * np.pi), rel=1e-15)
+    # Hz is a unit conversion at the boundary: the same peak, and w times a rounded
+    # 1/(2 pi) against one division by 2 pi is at most 3 roundings (1.5 eps) apart
+    conv = 4 * np.finfo(float).eps
+    assert peak_hz == peak and f == pytest.approx(w / (2 * np.pi), rel=conv)
     grid = hc.paper_model(b=np.array([20.0, 220.0]))
     _, fg = hc.frf_peak(grid, "F_s", "zs", 50.0, Hz=True)
     _, wg = hc.frf_peak(grid, "F_s", "zs", 50.0)
-    np.testing.assert_allclose(fg, wg / (2 * np.pi), rtol=1e-15)
+    np.testing.assert_allclose(fg, wg / (2 * np.pi), rtol=conv)
 
 
 def test_progress_on_a_terminal_uses_tqdm():

@@ -68,7 +68,9 @@ def _n(k):
 
 
 def harness_settings(n):
-    return settings(max_examples=_n(n), deadline=None, derandomize=True, database=None,
+    # built on the loaded profile (conftest.py: derandomised, no database, no deadline,
+    # no shrinking in CI); only the example count and the health checks change
+    return settings(max_examples=_n(n),
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                            HealthCheck.filter_too_much])
 

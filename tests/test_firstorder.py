@@ -67,8 +67,21 @@ def test_regular_points_are_the_paper_state_space():
     (g,) = first_order(mck)
     assert g.regular
     A, _, C, _ = mck.state_matrices()
-    np.testing.assert_array_equal(g.A, A)
-    np.testing.assert_allclose(g.C, C, rtol=1e-14, atol=1e-12 * np.abs(C).max())
+    # the same products, possibly summed in another order: each side is within
+    # gamma_n |Mi| |C| of the exact product (gamma_n = n eps, n terms, standard bound),
+    # so the two are within twice that; the output rows chain one product more
+    M, Cm, K = (np.asarray(x) for x in (mck.M, mck.C, mck.K))
+    n = mck.ndof
+    Mi = np.abs(np.linalg.inv(M))
+    eye, zero = np.broadcast_to(np.eye(n), M.shape), np.zeros(M.shape)
+    gam = 2 * 2 * n * np.finfo(float).eps
+    bound_A = gam * np.concatenate([np.concatenate([Mi @ np.abs(Cm), Mi @ np.abs(K)], -1),
+                                    np.concatenate([eye, zero], -1)], -2)
+    assert np.all(np.abs(g.A - A) <= bound_A)
+    Ca = np.abs(np.asarray(mck.Ca))
+    bound_C = 2 * gam * np.concatenate([np.abs(mck.Cv) + Ca @ Mi @ np.abs(Cm),
+                                        np.abs(mck.Cd) + Ca @ Mi @ np.abs(K)], -1)
+    assert np.all(np.abs(g.C - C) <= bound_C)
 
 
 def test_mixed_grid_is_grouped_by_structure():
@@ -132,7 +145,7 @@ NETS = st.recursive(_leaf(), lambda kids: st.lists(kids, min_size=2, max_size=4)
     lambda xs: st.sampled_from([hc.Series(*xs), hc.Parallel(*xs)])), max_leaves=14)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=60)
 @given(strut=NETS)
 def test_random_networks_on_a_quarter_car(strut):
     if strut.static_stiffness() == 0:

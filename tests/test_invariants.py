@@ -94,7 +94,7 @@ supported = st.builds(lambda k, net: Spring(k) | net, st.floats(5e3, 5e4), netwo
 damped = st.builds(lambda c, net: Damper(c) | net, st.floats(50.0, 3000.0), supported)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(networks)
 def test_random_network_passive(net):
     """Re Y(jw) >= 0 for every series-parallel network of passive elements."""
@@ -104,7 +104,7 @@ def test_random_network_passive(net):
     assert np.all(Y.real >= -1e-9 * scale)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150)
 @given(damped, supported)
 def test_random_networks_interconnection_equals_mck(front, rear):
     model = hc.HalfCar(hc.HalfCarParams(lf=1.1, lr=1.4, js=1000.0), front, rear)

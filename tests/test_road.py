@@ -213,9 +213,30 @@ def test_call_is_faster_than_the_direct_sum_path_and_keeps_shapes():
     assert z.shape == (3, 4)
     assert p._grid() is grid
     np.testing.assert_allclose(z, p._direct_sum(x), rtol=0, atol=1e-13 * p.rms)
-    # a point alone or inside a batch: the same value (to rounding)
-    np.testing.assert_allclose([float(p(v)) for v in x.ravel()], z.ravel(), rtol=0,
-                               atol=1e-15 * p.rms)
+    # a point alone or inside a batch: the same value to rounding, bounded by the
+    # forward error of the barycentric sum (whatever order its terms are added in)
+    alone = np.array([float(p(v)) for v in x.ravel()])
+    assert np.all(np.abs(alone - z.ravel()) <= barycentric_rounding_bound(p, x.ravel()))
+
+
+def barycentric_rounding_bound(p, x):
+    """Twice the forward rounding bound of the interpolation ``sum(c v) / sum(c)`` at the
+    distances ``x`` (m): ``gamma_n (sum|c v| + |z| sum|c|) / |sum c|`` per evaluation,
+    ``gamma_n = n eps / (1 - n eps)`` with ``n`` = 2 x order + 2 operations per term;
+    on (or within rounding of) a grid node, ``2 gamma_n max|v|``."""
+    g = p._grid()
+    s = (x - p.x_min) * p.dn * g.size
+    j = np.floor(s)
+    t = s - j
+    hit = t == 0.0
+    c = g.weights / (np.where(hit, 0.5, t)[:, None] - g.nodes)
+    v = g.grid[(j.astype(np.int64)[:, None] - g.left + np.arange(g.order)) % g.size]
+    n = 2 * g.order + 2
+    gamma = n * np.finfo(float).eps / (1 - n * np.finfo(float).eps)
+    z = np.abs(np.sum(c * v, axis=1) / np.sum(c, axis=1))
+    bound = 2 * gamma * (np.sum(np.abs(c * v), axis=1) + z * np.sum(np.abs(c), axis=1)) \
+        / np.abs(np.sum(c, axis=1))
+    return np.where(hit, 2 * gamma * np.abs(v).max(axis=1), bound)
 
 
 @pytest.mark.parametrize("k0", [1, 8, 40])

@@ -277,8 +277,8 @@ def _pointwise(build, params, fixed, i, road, speed, names, weighting):
     unknown = [nm for nm in names if nm not in known]
     if unknown:                     # a usage error, not a point that cannot be computed
         raise ValueError(f"unknown output {unknown[0]!r}; the model's outputs are {known}")
-    try:
-        res = stochastic_rms(model, road, speed, weighting=weighting)
+    try:                  # only the outputs asked for: another one's refusal is no NaN here
+        res = stochastic_rms(model, road, speed, weighting=weighting, outputs=list(names))
     except ValueError as err:
         return np.full(len(names), np.nan), str(err)
     return np.array([res[nm] for nm in names]), None

@@ -75,8 +75,12 @@ Spectral quadrature (any other stationary road, bands, and the pitch angle)
     (j2\pi\varphi_i - \lambda_i))`, :math:`\varphi_i = \mathrm{Im}\lambda_i/2\pi`, so a
     sharp resonance is not blurred by the rounding of :math:`2\pi f`; the error estimate
     includes the rounding of the nodes themselves (:math:`\epsilon f`), which no
-    bisection reduces: a mode with a damping ratio below about :math:`10^{-7}` is refused
-    by the quadrature (the Lyapunov path, when it applies, handles it). Below
+    bisection reduces: on a state-space form (whose poles are only known to
+    :math:`\epsilon\|A\|` as well) a mode with a damping ratio below about
+    :math:`10^{-7}` is out of its reach. A vehicle model is then integrated by the
+    direct :math:`M, C, K` solves, which take the nodes in extended precision
+    (:math:`\epsilon_{ld} f`, 2048 times finer on x86-64), down to damping ratios of
+    about :math:`10^{-8}`; below that the call refuses, naming the mode. Below
     :math:`f_\epsilon` (:math:`10^{-10}` of the slowest time scale) the integrand equals
     its leading low-frequency term :math:`|c_k|^2\omega^{2k}G(f)` (Taylor coefficients
     of :math:`H_f + H_r e^{-s\tau}` at :math:`s = 0`), integrated in closed form; above
@@ -135,6 +139,7 @@ MAX_PANELS = 100_000
 
 _NG = 16
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_NG)
+_GL_X_LD = _GL_X.astype(np.longdouble)   # (nodes rounded to double, then exact in long double)
 _K = np.arange(_NG)
 _P = np.polynomial.legendre.legvander(_GL_X, _NG - 1)          # P_k(x_i), (node, k)
 _TO_LEG = (_P * _GL_W[:, None] * (2 * _K + 1) / 2).T           # values -> Legendre coefs
@@ -909,6 +914,10 @@ class _Integrand:
     def __init__(self, prob, rows, spec, low, direct=False):
         self.prob, self.spec = prob, spec
         self.rows, self.direct = rows, direct
+        # relative rounding of the quadrature nodes as the transfer sees them: the
+        # direct M, C, K solves take the extended-precision nodes (and refine in
+        # extended precision), the state-space forms see them rounded to double
+        self.node_eps = _EPS_LD if direct else _EPS
         self.C, self.D, self.E = prob.C[rows], prob.D[rows], prob.E[rows]
         self.g0 = low.g0[rows]
         self.c0_zero = low.c0_zero[rows]
@@ -927,13 +936,14 @@ class _Integrand:
         at low frequency, exact zero DC gains), :math:`D + C(sI-A)^{-1}B + sE` above; or,
         with ``direct``, the vehicle's exact :class:`_DirectFRF`.
         """
-        s = 2j * np.pi * f
         out = np.empty((f.size, self.C.shape[0], self.prob.nch), complex)
         m = self.prob.nch
-        if self.direct:
+        if self.direct:           # nodes in extended precision (``node_eps``)
             for i in range(0, f.size, _CHUNK // 4):
                 out[i:i + _CHUNK // 4] = self.prob.direct(f[i:i + _CHUNK // 4])[:, self.rows]
             return out
+        f = np.asarray(f, float)
+        s = 2j * np.pi * f
         for i in range(0, f.size, _CHUNK):
             ss = s[i:i + _CHUNK]
             R = self.res(f[i:i + _CHUNK])
@@ -944,8 +954,11 @@ class _Integrand:
         return out
 
     def terms(self, f, delay_split, sinc_split):
-        """``[(T, alpha)]`` at nodes ``f`` (all in one mode), alpha (nodes, rows)."""
+        """``[(T, alpha)]`` at nodes ``f`` (all in one mode), alpha (nodes, rows).
+
+        ``f`` may be in extended precision (the transfer uses what it can of it)."""
         H = self.transfer(f)
+        f = np.asarray(f, float)
         tau = self.prob.tau
         if self.prob.nch == 1:
             delay = [(0.0, np.abs(H[:, :, 0]) ** 2)]
@@ -997,10 +1010,15 @@ def _panel_integrals(integrand, a, b):
 
     Shapes (panels, rows). The node-rounding error :math:`4\epsilon b\max|\alpha|`
     bounds :math:`\sum_i W_i|\alpha'(f_i)|\,\epsilon f_i` (the nodes are only known
-    to :math:`\epsilon f`); bisection does not reduce it.
+    to :math:`\epsilon f`); bisection does not reduce it. The nodes are formed in
+    extended precision; :math:`\epsilon` is ``integrand.node_eps``: that of long double
+    for the direct :math:`M, C, K` solves (which take the extended-precision nodes),
+    that of double for the state-space forms (where it also stands for the rounding
+    of the eigenvalues, :math:`\epsilon\|A\|`, which moves a pole by as much).
     """
     spec, tau = integrand.spec, integrand.prob.tau
-    f = ((b - a)[:, None] / 2 * _GL_X + (a + b)[:, None] / 2)
+    al, bl = a.astype(np.longdouble), b.astype(np.longdouble)
+    f = ((bl - al)[:, None] / 2 * _GL_X_LD + (al + bl)[:, None] / 2)
     nrow = integrand.C.shape[0]
     val = np.zeros((a.size, nrow))
     err = np.zeros((a.size, nrow))
@@ -1020,8 +1038,13 @@ def _panel_integrals(integrand, a, b):
                 leg = np.einsum("ki,pir->pkr", _TO_LEG, al)
                 tail = np.abs(leg[:, -1]) + np.abs(leg[:, -2])
                 err[sel] += (b[sel] - a[sel])[:, None] * tail
-                nerr[sel] += 4 * _EPS * b[sel][:, None] * np.abs(al).max(axis=1)
+                nerr[sel] += (4 * integrand.node_eps * b[sel][:, None]
+                              * np.abs(al).max(axis=1))
     return val, err, nerr
+
+
+class _QuadratureRefusal(ValueError):
+    """The spectral quadrature cannot reach :data:`QUADRATURE_RTOL` (message: why)."""
 
 
 def _quadrature_body(integrand, edges):
@@ -1063,7 +1086,7 @@ def _quadrature_body(integrand, edges):
         return total
     rel = np.maximum(err.sum(axis=0) / np.maximum(np.abs(total), np.finfo(float).tiny), node)
     i = int(np.argmax(rel))
-    raise ValueError(
+    raise _QuadratureRefusal(
         f"the spectral quadrature cannot reach {QUADRATURE_RTOL:g}: estimated relative error "
         f"{rel[i]:.2g} of the variance of {integrand.names[i]!r} with {a.size} panels "
         f"({reason or 'the frequencies themselves are rounded'}); "
@@ -1078,8 +1101,9 @@ def _narrowest_mode(prob):
     zeta = np.abs(p.real) / np.abs(p)
     i = int(np.argmin(zeta))
     return (f"the most lightly damped mode, at {p[i].imag / (2 * np.pi):.6g} Hz, has damping "
-            f"ratio {zeta[i]:.2g} (a resonance that narrow is not resolved in double "
-            "precision below about 1e-7)")
+            f"ratio {zeta[i]:.2g} (a resonance that narrow is not resolved: the "
+            "quadrature reaches damping ratios of about 1e-7 on a state-space form and "
+            "about 1e-8 by a vehicle's direct M, C, K solves)")
 
 
 def _head(integrand, low, rows, spec, f_eps):
@@ -1274,7 +1298,15 @@ def _variances(prob, road, args):
     if rows.size:
         band_hz = None if args.band is None else (args.band[0] * args.speed,
                                                   args.band[1] * args.speed)
-        var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low, direct)
+        try:
+            var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low, direct)
+        except _QuadratureRefusal:
+            # a resonance too narrow for the state-space form (its nodes and poles are
+            # only known to double precision): a vehicle's exact M, C, K solves take the
+            # nodes in extended precision
+            if direct or prob.direct is None:
+                raise
+            var[rows] = _quadrature_variances(prob, rows, road, spec, band_hz, low, True)
     return var
 
 

@@ -65,6 +65,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -663,6 +664,163 @@ def _tail(split, f_end, p_hi, nout, rd):
     return t, err
 
 
+# ============================================== 50-digit Lyapunov reference (ISO, w = 2) ===
+def mp_lyapunov_rms(model, road, speed, dps=60):
+    r"""RMS of every output on an ISO road of waviness 2 (whole axis) from the direct
+    :math:`M, C, K` model in ``dps``-digit arithmetic (mpmath), independent of the package's
+    state-space, Lyapunov and quadrature code.
+
+    The first-order pencil :math:`sE - A`, :math:`E = \mathrm{diag}(I, M)`,
+    :math:`A = [[0, I], [-K, -C]]` (exact in the model's floats), is shifted and inverted,
+    :math:`T = (A - \sigma E)^{-1}E = V\,\mathrm{diag}(\mu)\,V^{-1}`; its finite
+    eigenvalues :math:`\lambda = \sigma + 1/\mu` are the poles, and the residue of
+    :math:`Z(s)^{-1} = (K + sC + s^2M)^{-1}` at :math:`\lambda_k` is
+    :math:`V_{1,k}(V^{-1}(A - \sigma E)^{-1})_{k,2}/\mu_k`. Per output and road channel the
+    residues :math:`u_k` of :math:`H(s)/s` give
+    :math:`E[y^2] = q\,\mathrm{Re}\sum_{kl}(u_{f,k}\bar u_{f,l} + u_{r,k}\bar u_{r,l}
+    + 2e^{\lambda_k\tau}u_{f,k}\bar u_{r,l})/(-(\lambda_k + \bar\lambda_l))`,
+    :math:`q = 2\pi^2 n_0^2 G_d v` (white road velocity). The partial fractions are
+    verified against :math:`H(s)/s` by direct ``dps``-digit solves at test frequencies:
+    where they differ (a feedthrough that makes :math:`H(s)/s` not strictly proper) or
+    the DC gain is not zero (beyond 1e-12 of its terms: the assembly's rounding of an
+    exact zero) the output is ``inf``.
+
+    Returns ``(rms, poles)``: output name -> RMS (``inf`` where infinite, ``None``
+    where undecided: a channel pair whose DC gains cancel only in the sum, the pitch
+    angle), and the poles (mpc). Raises ``Undecided`` for a pole not strictly left of
+    the imaginary axis.
+    """
+    import mpmath
+
+    with mpmath.workdps(dps):
+        return _mp_lyapunov(mpmath, model, road, speed)
+
+
+def _mp_lyapunov(mpmath, model, road, speed):
+    mck = model.matrices()
+    road_cols = [i for i, n in enumerate(mck.inputs) if n.startswith("zr")]
+    f = np.asarray
+
+    def M_(x, cols=None):
+        x = f(x, float)
+        if cols is not None:
+            x = x[:, cols]
+        return mpmath.matrix([[mpmath.mpf(float(v)) for v in row] for row in x])
+
+    M, C, K = M_(mck.M), M_(mck.C), M_(mck.K)
+    Bk, Bc = M_(mck.Bk, road_cols), M_(mck.Bc, road_cols)
+    Cd, Cv, Ca = M_(mck.Cd), M_(mck.Cv), M_(mck.Ca)
+    Dd, Dv = M_(mck.Dd, road_cols), M_(mck.Dv, road_cols)
+    n, nch, nout = M.rows, len(road_cols), Cd.rows
+    tau = mpmath.mpf(float(model.params.wheelbase)) / mpmath.mpf(speed) if nch == 2 else 0
+    N = 2 * n
+    E = mpmath.zeros(N, N)
+    A = mpmath.zeros(N, N)
+    for i in range(n):
+        E[i, i] = 1
+        A[i, n + i] = 1
+        for j in range(n):
+            E[n + i, n + j] = M[i, j]
+            A[n + i, j] = -K[i, j]
+            A[n + i, n + j] = -C[i, j]
+    kmax = max(abs(x) for x in K) or 1
+    mmax = max(abs(x) for x in M) or 1
+    sigma = -mpmath.sqrt(kmax / mmax) * mpmath.mpf("0.8660254")   # a real shift
+    S = mpmath.inverse(A - sigma * E)
+    T = S * E
+    mu, V = mpmath.eig(T)
+    W = mpmath.inverse(V)
+    G = W * S                                         # rows k: W_k (A - sigma E)^-1
+    top = max(abs(m) for m in mu)
+    fin = [k for k in range(N) if abs(mu[k]) > mpmath.mpf(10) ** (-20) * top]
+    lam_all = [sigma + 1 / mu[k] for k in fin]
+    scale = max(abs(x) for x in lam_all)
+    # a zero pole (a coordinate that no spring holds, e.g. the node between a series
+    # damper and inerter) is left out: it must not reach any output, which the check of
+    # the partial fractions below decides (an output it reaches is not stationary: inf)
+    keep = [i for i, x in enumerate(lam_all) if abs(x) > mpmath.mpf(10) ** (-30) * scale]
+    fin, lam = [fin[i] for i in keep], [lam_all[i] for i in keep]
+    if any(x.real >= -mpmath.mpf(10) ** (-30) * scale for x in lam):
+        raise Undecided("a pole on or right of the imaginary axis (50-digit pencil)")
+
+    def uvec(s, c):
+        return mpmath.matrix([Bk[i, c] + s * Bc[i, c] for i in range(n)])
+
+    def orow(s, r):
+        return [Cd[r, j] + s * Cv[r, j] + s * s * Ca[r, j] for j in range(n)]
+
+    # residues of H_c(s)/s at every finite pole, per (output, channel)
+    u = [[[None] * len(fin) for _ in range(nch)] for _ in range(nout)]
+    for idx, k in enumerate(fin):
+        lk = lam[idx]
+        x = [V[i, k] for i in range(n)]                 # Z^-1 residue: x g^T / mu
+        for c in range(nch):
+            ub = uvec(lk, c)
+            gu = mpmath.fsum(G[k, n + i] * ub[i] for i in range(n)) / mu[k]
+            for r in range(nout):
+                o = orow(lk, r)
+                u[r][c][idx] = mpmath.fsum(o[j] * x[j] for j in range(n)) * gu / lk
+
+    def Z_of(s):
+        Z = mpmath.matrix(n, n)
+        for i in range(n):
+            for j in range(n):
+                Z[i, j] = K[i, j] + s * C[i, j] + s * s * M[i, j]
+        return Z
+
+    def H_direct(s, r, c):
+        X = mpmath.lu_solve(Z_of(s), uvec(s, c))
+        o = orow(s, r)
+        return mpmath.fsum(o[j] * X[j] for j in range(n)) + Dd[r, c] + s * Dv[r, c]
+
+    mags = sorted(abs(x) for x in lam) or [mpmath.mpf(1)]
+    tests = [mpmath.mpc(0, mags[0] / 7), mpmath.mpc(0, mpmath.sqrt(mags[0] * mags[-1]) * 1.1),
+             mpmath.mpc(0, mags[-1] * 1e4)]
+    q = 2 * mpmath.pi**2 * mpmath.mpf(0.1) ** 2 * mpmath.mpf(float(road.Gd0)) * \
+        mpmath.mpf(float(speed))
+    out = {}
+    s0 = mags[0] * mpmath.mpf(10) ** (-40)      # H(s0) = H(0) to 40 digits (Z(0) may be
+    for r, name in enumerate(mck.outputs):      # singular: a node that no spring holds)
+        h0, size0 = [], []
+        for c in range(nch):
+            X = mpmath.lu_solve(Z_of(s0), uvec(s0, c))
+            o = [Cd[r, j] for j in range(n)]             # (s Cv + s^2 Ca vanish at 0)
+            h0.append(mpmath.fsum(o[j] * X[j] for j in range(n)) + Dd[r, c])
+            size0.append(abs(Dd[r, c]) + mpmath.fsum(abs(o[j] * X[j]) for j in range(n)))
+        # a DC gain below 1e-12 of its terms is the assembly's rounding of an exact zero
+        # (k + kt rounded: the tire load's static gain is 1e-16 of kt, not 0): it is left
+        # out, as a structural zero, and so the variance is that of (H(s) - H(0))/s
+        if not all(abs(h) <= mpmath.mpf(10) ** (-12) * z for h, z in zip(h0, size0, strict=True)):
+            cancel = nch == 2 and abs(h0[0] + h0[1]) <= mpmath.mpf(10) ** (-12) * (
+                size0[0] + size0[1])
+            out[name] = None if cancel else np.inf   # the pitch angle: undecided here
+            continue
+        ok = True
+        for s in tests:      # relative to the larger channel (a decoupled one is 0)
+            h = [H_direct(s, r, c) / s for c in range(nch)]
+            p = [h0[c] / s + mpmath.fsum(u[r][c][i] / (s - lam[i]) for i in range(len(fin)))
+                 for c in range(nch)]
+            pairs = list(zip(h, p, strict=True))
+            size = max(abs(x) + abs(y) for x, y in pairs) + mpmath.mpf(10) ** (-300)
+            if any(abs(x - y) > mpmath.mpf(10) ** (-25) * size for x, y in pairs):
+                ok = False
+        if not ok:           # not strictly proper: a road-velocity feedthrough
+            out[name] = np.inf
+            continue
+        tot = mpmath.mpf(0)
+        m = len(fin)
+        for i in range(m):
+            for j in range(m):
+                den = -(lam[i] + mpmath.conj(lam[j]))
+                t = u[r][0][i] * mpmath.conj(u[r][0][j])
+                if nch == 2:
+                    t += u[r][1][i] * mpmath.conj(u[r][1][j])
+                    t += 2 * mpmath.exp(lam[i] * tau) * u[r][0][i] * mpmath.conj(u[r][1][j])
+                tot += (t / den).real
+        out[name] = float(mpmath.sqrt(max(q * tot, 0)))
+    return out, lam
+
+
 # ====================================================== reference self-checks ===
 def _sdof(k=4e4, c=2e3, m=400.0, kt=None):
     """Quarter car whose body sits on ``k | c`` over a (stiff) tire."""
@@ -900,3 +1058,84 @@ def test_body_behind_a_series_damper_has_no_acceleration_feedthrough():
     assert np.isfinite(ref.rms["body_acc"]) and ref.rel_err["body_acc"] < 1e-9
     assert got["body_acc"] == pytest.approx(ref.rms["body_acc"], rel=RTOL)
     assert got["tire"] == np.inf                     # the tire's own c_t feedthrough stays
+
+
+# ============================================ over-cautious refusals turned numbers ===
+_SI_VEH = hc.QuarterCarParams(ms=250.0, mu=35.0, kt=150e3)
+
+
+def _series_inerter_car(k, c, b):
+    return hc.QuarterCar(_SI_VEH, hc.layouts.series_inerter(k, c, b))
+
+
+def _assert_matches_mp(got, ref, rtol=1e-9):
+    compared = 0
+    for name, r in ref.items():
+        if r is None:
+            continue
+        if r == np.inf:
+            assert got[name] == np.inf, name
+        else:
+            assert got[name] == pytest.approx(r, rel=rtol), name
+            compared += 1
+    assert compared >= 3
+
+
+def test_series_inerter_with_a_small_inerter_is_exact():
+    """Issue 16: ``stochastic_rms`` refused these quarter cars ("the spectral quadrature
+    cannot reach 1e-10: estimated relative error 1.1e-10"), although the values exist.
+    A small inerter in series with the damper leaves the body mode damped only through
+    it (damping ratio 2.8e-5); the state space is too sensitive to its own rounding for
+    the Lyapunov path, so the direct M, C, K quadrature runs, and its floor for the
+    rounding of the nodes was that of double precision although those solves take the
+    nodes in extended precision. Checked against the 50-digit Lyapunov reference."""
+    model = _series_inerter_car(60e3, 2546.79, 2.37982)
+    road = hc.ISORoad("B")
+    ref, _ = mp_lyapunov_rms(model, road, 15.0)
+    got = hc.stochastic_rms(model, road, 15.0)
+    _assert_matches_mp(got, ref)
+    assert ref["body_acc"] == pytest.approx(61.8951545, rel=1e-8)
+    rm = hc.rms_map(lambda c, b: _series_inerter_car(60e3, c, b), x=("c", [2546.79]),
+                    y=("b", [2.37982]), road=road, speed=15.0, progress=False)
+    assert rm["body_acc"].peak[0, 0] == pytest.approx(ref["body_acc"], rel=1e-9)
+
+
+def test_series_inerter_quarter_cars_with_inerters_below_3_kg_are_exact():
+    # the issue's family: random series-inerter quarter cars, b in [1, 3] kg (11 of
+    # 42 such cars were refused); every output against the 50-digit reference
+    rng = np.random.default_rng(16)
+    road = hc.ISORoad("B")
+    for _ in range(6):
+        k, c = 10 ** rng.uniform(4, 5.1), 10 ** rng.uniform(2.5, 4)
+        b, v = 10 ** rng.uniform(0, np.log10(3)), rng.uniform(5, 40)
+        model = _series_inerter_car(k, c, b)
+        ref, _ = mp_lyapunov_rms(model, road, v)
+        _assert_matches_mp(hc.stochastic_rms(model, road, v), ref)
+
+
+def test_paper_half_car_over_small_inerters_has_no_nan():
+    """Issue 16: 16 of 100 grid points of the paper half car with b in [1, 1000] kg
+    (all with b < 2.9 kg) came back NaN from ``rms_map`` (the per-point fallback was
+    refused for the same reason as above, and one refused output made every output of
+    the point NaN). Values against the 50-digit reference (and the pitch angle, whose
+    channels' DC gains cancel only in their sum, against the reference quadrature)."""
+    bs = np.geomspace(1.0, 1000.0, 100)
+    road, v = hc.ISORoad("B"), 40 / 3.6
+    names = ("body_acc", "pitch_acc", "theta", "defl_f", "tire_f")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                   # no "could not be computed"
+        rm = hc.rms_map(lambda c, b: hc.paper_model(c=c, b=b), x=("c", [1100.0]),
+                        y=("b", bs), road=road, speed=v, outputs=names, progress=False)
+    for name in names:
+        assert np.all(np.isfinite(rm[name].peak)), name
+    for i in (0, 12):                                    # b = 1 and 2.3 kg: refused before
+        model = hc.paper_model(b=float(bs[i]))
+        ref, _ = mp_lyapunov_rms(model, road, v)
+        got = hc.stochastic_rms(model, road, v)
+        _assert_matches_mp(got, ref)
+        for name in names:
+            if ref[name] is not None:
+                assert rm[name].peak[i, 0] == pytest.approx(ref[name], rel=1e-9), name
+    quad = reference_rms(hc.paper_model(b=1.0), road, v)
+    assert quad.rel_err["theta"] < 1e-8
+    assert rm["theta"].peak[0, 0] == pytest.approx(quad.rms["theta"], rel=RTOL)

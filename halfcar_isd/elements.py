@@ -98,9 +98,6 @@ class Spring(Element):
         """Stiffness, N/m."""
         return self.value
 
-    def _rational(self):
-        return np.array([self.value]), np.array([1.0, 0.0])
-
 
 class Damper(Element):
     r"""Linear viscous damper, :math:`F = c\,(\dot x_1 - \dot x_2)`, :math:`Y(s) = c`.
@@ -127,9 +124,6 @@ class Damper(Element):
         """Damping coefficient, N s/m."""
         return self.value
 
-    def _rational(self):
-        return np.array([self.value]), np.array([1.0])
-
 
 class Inerter(Element):
     r"""Ideal inerter, :math:`F = b\,(\ddot x_1 - \ddot x_2)`, :math:`Y(s) = b s`.
@@ -155,9 +149,6 @@ class Inerter(Element):
     def b(self):
         """Inertance, kg."""
         return self.value
-
-    def _rational(self):
-        return np.array([self.value, 0.0]), np.array([1.0])
 
 
 class Tire(Parallel):

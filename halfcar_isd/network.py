@@ -30,6 +30,8 @@ network containing one behaves exactly as the network without it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._frozen import Frozen
@@ -37,98 +39,116 @@ from ._frozen import Frozen
 __all__ = ["OnePort", "Parallel", "Series"]
 
 
-# --- rational functions in s as (num, den) coefficient arrays, highest power first ---------
+# --- exact admittance: integer polynomials in s, lowest power first ----------------------
 
 
-def _trim(p):
-    p = np.atleast_1d(np.asarray(p, dtype=float))
-    nz = np.flatnonzero(p)
-    return p[nz[0]:] if nz.size else np.zeros(1)
+def _exact_element(el):
+    """``(num, den)`` of an element's admittance from its exact (float) value."""
+    v = float(el.value)
+    if v == 0.0:
+        return [], [1]
+    p, q = v.as_integer_ratio()
+    return {"K": ([p], [0, q]), "C": ([p], [q]), "M": ([0, p], [q])}[el.kind]
 
 
-def _is_zero(p):
-    return not np.any(p)
+def _sum_exact(parts):
+    """Exact sum of integer rational functions ``[(num, den), ...]`` in lowest terms.
 
-
-def _normalize(num, den):
-    """Cancel common powers of s exactly and make ``den`` monic."""
-    num, den = _trim(num), _trim(den)
-    if _is_zero(num):
-        return np.zeros(1), np.ones(1)
-    while num.size > 1 and den.size > 1 and num[-1] == 0 and den[-1] == 0:
-        num, den = num[:-1], den[:-1]
-    lead = den[0]
-    return num / lead, den / lead
-
-
-def _same(p, q):
-    return p.shape == q.shape and np.allclose(p, q, rtol=1e-13, atol=0.0)
-
-
-def _group(parts, key):
-    """Merge parts whose ``key`` polynomial (0: num, 1: den) is identical.
-
-    Identical denominators in parallel (identical numerators in series) would
-    otherwise create an exact pole/zero cancellation, i.e. a non-minimal state.
+    Parts with the same denominator up to a constant are added first (their common
+    denominator is not squared); the remaining common factors are cancelled exactly by
+    :func:`halfcar_isd._exact.reduce_int`.
     """
-    groups = []
+    from . import _exact as ex
+
+    groups = {}
     for n, d in parts:
-        n, d = _trim(n), _trim(d)
-        for g in groups:
-            if key == 1 and _same(g[1], d):
-                g[0] = np.polyadd(g[0], n)
-                break
-            if key == 0 and _same(g[0], n):
-                g[1] = np.polyadd(g[1], d)
-                break
-        else:
-            groups.append([n, d])
-    return groups
+        if not n:
+            continue
+        pd = ex.primitive(d)
+        c = d[-1] // pd[-1]                           # d = c * pd exactly
+        groups.setdefault(tuple(pd), []).append((n, c))
+    num, den = [], [1]
+    for pd, members in groups.items():
+        lcm = 1
+        for _, c in members:
+            lcm = lcm * abs(c) // math.gcd(lcm, abs(c))
+        gn = []
+        for n, c in members:
+            gn = ex.add(gn, ex.scale(n, lcm // c))
+        gd = ex.scale(list(pd), lcm)
+        num, den = ex.add(ex.mul(num, gd), ex.mul(gn, den)), ex.mul(den, gd)
+    return ex.reduce_int(num, den)
 
 
-def _rat_parallel(parts):
-    num, den = np.zeros(1), np.ones(1)
-    for n, d in _group(parts, key=1):
-        num = np.polyadd(np.polymul(num, d), np.polymul(n, den))
-        den = np.polymul(den, d)
-        num, den = _normalize(num, den)
-    return num, den
+def exact_admittance(net):
+    r"""The admittance of a network as an exact rational function in lowest terms.
 
+    Every element value is a float, i.e. an exact rational; springs, dampers and
+    inerters give :math:`k/s`, :math:`c`, :math:`bs`; parallel branches add admittances,
+    series ones impedances, in exact integer arithmetic. Common factors are cancelled
+    only where they are exact (no tolerance). Zero-valued elements are open connections.
 
-def _rat_series(parts):
-    # Y = 1 / sum(D_i / N_i); an open (N_i = 0) child opens the chain.
-    if any(_is_zero(n) for n, _ in parts):
-        return np.zeros(1), np.ones(1)
-    znum, zden = np.zeros(1), np.ones(1)  # impedance accumulator Z = znum / zden
-    for n, d in _group(parts, key=0):
-        znum = np.polyadd(np.polymul(znum, n), np.polymul(d, zden))
-        zden = np.polymul(zden, n)
-        zden, znum = _normalize(zden, znum)  # normalise the admittance zden / znum
-    return _normalize(zden, znum)
+    Parameters
+    ----------
+    net : OnePort
+        Scalar element values.
 
+    Returns
+    -------
+    num, den : list of int
+        Coefficients, lowest power of :math:`s` first; no common factor, ``den`` with a
+        positive leading coefficient; ``([], [1])`` for an open network.
 
-def _cancel(num, den, rtol=1e-9):
-    """Cancel pole/zero pairs that coincide to ``rtol`` (relative to their modulus).
-
-    The tolerance is tight on purpose: distinct but close pairs are physical (a
-    lightly coupled resonance) and must be kept; exact coincidences are already
-    avoided structurally by :func:`_group`.
+    Examples
+    --------
+    >>> from halfcar_isd import Spring, Damper
+    >>> from halfcar_isd.network import exact_admittance
+    >>> exact_admittance(Spring(2e4) | Damper(1e3))          # (1000 s + 20000) / s
+    ([20000, 1000], [0, 1])
     """
-    zeros, poles = list(np.roots(num)), list(np.roots(den))
-    if not zeros or not poles:
-        return num, den
-    kept = []
-    for z in zeros:
-        dist = [abs(z - p) for p in poles]
-        i = int(np.argmin(dist))
-        if dist[i] <= rtol * max(abs(z), 1.0):
-            poles.pop(i)
-        else:
-            kept.append(z)
-    if len(kept) == len(zeros):
-        return num, den
-    gain = num[0] / den[0]
-    return gain * np.real(np.poly(kept)), np.real(np.poly(poles))
+    from . import _exact as ex
+
+    net._require_scalar("admittance()")
+    if net.is_element:
+        return _exact_element(net)
+    kids = [exact_admittance(c) for c in net.children]
+    if isinstance(net, Series):
+        if any(not n for n, _ in kids):
+            return [], [1]
+        zn, zd = _sum_exact([(d, n) for n, d in kids])     # impedance Z = zn / zd
+        return ex.reduce_int(zd, zn)
+    return _sum_exact(kids)
+
+
+def _float_coefficients(num, den):
+    """Correctly rounded float coefficients (highest power first, ``den`` monic) of an
+    exact rational function; refuses coefficients outside the normal float range."""
+    from fractions import Fraction
+
+    lead = den[-1]
+    out = []
+    for poly in (num, den):
+        coeffs = []
+        for c in reversed(poly):
+            x = Fraction(c, lead)
+            try:
+                f = float(x)
+            except OverflowError:
+                f = math.inf
+            if c != 0 and not (np.finfo(float).tiny <= abs(f) < math.inf):
+                raise ValueError(
+                    f"the admittance's coefficients (den monic) span beyond the float range "
+                    f"(a coefficient of about 10^{_log10(x):.0f}); its transfer function "
+                    "cannot be represented in floating point: use the direct M, C, K path "
+                    "(matrices(), frf_peak on the model) or rescale the element values")
+            coeffs.append(f)
+        out.append(np.array(coeffs) if coeffs else np.zeros(1))
+    return out[0], out[1]
+
+
+def _log10(x):
+    x = abs(x)
+    return (math.log10(x.numerator) if x.numerator else 0.0) - math.log10(x.denominator)
 
 
 class OnePort(Frozen):
@@ -197,9 +217,6 @@ class OnePort(Frozen):
         """
         raise NotImplementedError
 
-    def _rational(self):
-        raise NotImplementedError
-
     def static_stiffness(self):
         r"""Static stiffness :math:`k_0 = \lim_{s \to 0} s\,Y(s)`, N/m.
 
@@ -228,9 +245,22 @@ class OnePort(Frozen):
         named signals: input ``'v'`` (relative velocity, m/s), output ``'F'`` (force,
         N); ``name`` names the system (default: python-control's ``sys[k]``). The
         result may be improper (a parallel inerter gives a pole at infinity,
-        :math:`Y \to b_\infty s`). Exact common factors of :math:`s` are cancelled,
-        identical sub-denominators are merged, and pole/zero pairs that coincide to
-        1e-9 are cancelled, so that the realisation is minimal.
+        :math:`Y \to b_\infty s`).
+
+        The rational function is built exactly from the element values
+        (:func:`exact_admittance`: integer arithmetic, common factors cancelled only
+        where they are exact, so a close but distinct pole/zero pair is kept and an exact
+        one, such as two Kelvin cells with equal ratios ``k/c`` in series, is removed);
+        its coefficients are then rounded once to floats, the denominator monic. The
+        result keeps the network as attribute ``network``: while its coefficients are
+        unchanged, :func:`halfcar_isd.control.is_positive_real` decides it positive real
+        by construction (the rounded coefficients alone may miss a lossless frequency by
+        a rounding error).
+
+        Raises
+        ------
+        ValueError
+            Array-valued elements, or coefficients outside the float range.
 
         Examples
         --------
@@ -243,15 +273,17 @@ class OnePort(Frozen):
         """
         import control as ct
 
-        self._require_scalar("admittance()")
-        reduced = self.simplify()
         labels = dict(inputs="v", outputs="F")
         if name is not None:
             labels["name"] = name
-        if reduced is None:
-            return ct.tf([0.0], [1.0], **labels)
-        num, den = _cancel(*reduced._rational())
-        return ct.tf(num, den, **labels)
+        num, den = exact_admittance(self)
+        if not num:
+            Y = ct.tf([0.0], [1.0], **labels)
+        else:
+            Y = ct.tf(*_float_coefficients(num, den), **labels)
+        Y.network = self
+        Y._network_coefficients = (Y.num_array[0, 0].copy(), Y.den_array[0, 0].copy())
+        return Y
 
     def _require_scalar(self, what):
         if not self.is_scalar:
@@ -337,9 +369,6 @@ class Series(_Connection):
                 merged.append(k)
         return merged[0] if len(merged) == 1 else Series(*merged)
 
-    def _rational(self):
-        return _rat_series([c._rational() for c in self.children])
-
     def static_stiffness(self):
         ks = np.broadcast_arrays(*(np.asarray(c.static_stiffness(), dtype=float)
                                    for c in self.children))
@@ -379,9 +408,6 @@ class Parallel(_Connection):
         if not merged:
             return None
         return merged[0] if len(merged) == 1 else Parallel(*merged)
-
-    def _rational(self):
-        return _rat_parallel([c._rational() for c in self.children])
 
     def static_stiffness(self):
         return sum(c.static_stiffness() for c in self.children)

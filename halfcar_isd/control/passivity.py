@@ -8,36 +8,59 @@ of a network of springs, dampers and inerters, Smith 2002). A real rational
    :math:`\mathrm{Re}\,p > 0`);
 2. poles on the imaginary axis, including :math:`s = 0` (a spring, :math:`k/s`) and
    :math:`s = \infty` (an inerter, :math:`bs`), are simple with real positive residues;
-3. :math:`\mathrm{Re}\,Y(j\omega) \ge 0` for every :math:`\omega`. With
-   :math:`\mathrm{Re}\,Y(j\omega) = \mathrm{Re}[n(j\omega)\,d(-j\omega)] / |d(j\omega)|^2`,
-   the numerator is an even polynomial :math:`P(x)`, :math:`x = \omega^2`, and the
-   condition is :math:`P(x) \ge 0` for all :math:`x \ge 0`. It is decided exactly: the
-   real non-negative roots of :math:`P` (eigenvalues of its companion matrix,
-   :func:`numpy.roots`) split :math:`[0, \infty)` into intervals on which :math:`P` has
-   one sign; :math:`P` is evaluated at one interior point of each interval and at the
-   leading coefficient (the sign at infinity). No frequency sampling decides it.
+3. :math:`\mathrm{Re}\,Y(j\omega) \ge 0` for every :math:`\omega`.
 
-A rounding tolerance ``rtol`` (relative to the size of the terms) separates "zero" from
-"negative" and "on the axis" from "in the right half plane".
+Networks
+    A :class:`~halfcar_isd.network.OnePort` is a series-parallel connection of springs,
+    dampers and inerters with non-negative values: positive real by construction (sums
+    of positive-real functions and reciprocals of positive-real functions are positive
+    real). No numerics decides it.
+Transfer functions and ``(num, den)`` pairs
+    Decided in exact rational arithmetic on the coefficients as given (a float is a
+    rational; no tolerance anywhere):
+
+    * common factors of :math:`n` and :math:`d` are cancelled exactly (Euclid);
+    * :math:`e = \gcd(d(s), d(-s))` holds the roots of :math:`d` that come in pairs
+      :math:`\pm p`, among them every imaginary-axis root; :math:`d/e` has none on the
+      axis, so the Routh array (exact) decides whether it has a right-half-plane root;
+      the roots of :math:`e` all lie on the axis if and only if the real polynomial
+      :math:`e(j\omega)` has only real roots (Sturm sequence count);
+    * the axis poles are simple if :math:`e` is square-free; their residues are those of
+      the Foster part :math:`F = m/e`, :math:`m = n\,(d/e)^{-1} \bmod e`: real if and only if
+      :math:`F` is odd, positive if the reactance :math:`X(\omega) = F(j\omega)/j = U/V`
+      satisfies :math:`U V' < 0` at every real root of :math:`V` (a Tarski query: the
+      signs of a polynomial at the real roots of another, from one signed remainder
+      sequence);
+    * :math:`\mathrm{Re}\,Y(j\omega) = \mathrm{Re}[n(j\omega)\,d(-j\omega)] / |d(j\omega)|^2`
+      with an even numerator :math:`P(x)`, :math:`x = \omega^2`: :math:`P \ge 0` on
+      :math:`[0, \infty)` if and only if, after removing the factor :math:`x^a`, it is
+      positive at 0 and has no root of odd multiplicity in :math:`(0, \infty)` (Yun's
+      square-free decomposition and a Sturm count). No frequency sampling decides it.
+
+    The answer is exact for the function given; a function computed in floating point
+    (an equivalent admittance) is decided as rounded, so a lossless or borderline
+    function may be decided by its rounding.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import control as ct
 import numpy as np
 import scipy.optimize
 
+from .. import _exact as ex
+
 __all__ = ["PassiveFit", "admittance_values", "is_positive_real", "passive_fit"]
 
 
 def _polys(Y):
-    """``(num, den)`` real coefficient arrays of a SISO rational admittance."""
-    from ..network import OnePort
-
-    if isinstance(Y, OnePort):
-        Y = Y.admittance()
+    """``(num, den)`` exact coefficient lists (lowest power first) of a SISO rational
+    admittance given as a transfer function or a ``(num, den)`` pair."""
     if isinstance(Y, ct.TransferFunction):
         if Y.ninputs != 1 or Y.noutputs != 1:
             raise ValueError("Y must be a SISO transfer function")
@@ -49,50 +72,157 @@ def _polys(Y):
     else:
         raise TypeError(f"Y must be a control.TransferFunction, a OnePort or a (num, den) "
                         f"pair of coefficient arrays; got {type(Y).__name__}")
-    num = np.trim_zeros(np.atleast_1d(np.asarray(num, float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(den, float)), "f")
-    if den.size == 0:
+    out = []
+    for label, p in (("numerator", num), ("denominator", den)):
+        vals = list(np.atleast_1d(np.asarray(p, dtype=object)).ravel())
+        coeffs = []
+        for c in vals:
+            if isinstance(c, (bool, np.bool_)) or not isinstance(
+                    c, (int, float, Fraction, np.integer, np.floating)):
+                raise TypeError(f"the {label} coefficients of Y must be real numbers; "
+                                f"got {c!r}")
+            if isinstance(c, (float, np.floating)) and not np.isfinite(c):
+                raise ValueError("Y has non-finite coefficients")
+            coeffs.append(Fraction(int(c)) if isinstance(c, np.integer) else
+                          Fraction(float(c)) if isinstance(c, np.floating) else Fraction(c))
+        out.append(ex.from_floats(coeffs))
+    num, den = out
+    if not den:
         raise ValueError("the denominator of Y is zero")
-    if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
-        raise ValueError("Y has non-finite coefficients")
     return num, den
 
 
-def _cancel(num, den, rtol):
-    """Cancel common roots (closer than ``rtol`` relative) of two polynomials.
-
-    The coefficients are kept as given unless a factor is cancelled (then both are
-    deflated by it, :func:`numpy.polydiv`), so that exact zeros (a pole at :math:`s = 0`)
-    stay exact.
-    """
-    z, p = list(np.roots(num)), list(np.roots(den))
-    common = []
-    i = 0
-    while i < len(z):
-        d = [abs(z[i] - pj) for pj in p]
-        j = int(np.argmin(d)) if d else -1
-        if j >= 0 and d[j] <= rtol * max(1.0, abs(p[j])):
-            common.append(p[j])
-            z.pop(i)
-            p.pop(j)
-        else:
-            i += 1
-    if common:
-        f = np.real(np.poly(common))
-        num, den = np.polydiv(num, f)[0], np.polydiv(den, f)[0]
-    return num, den, np.array(p, complex)
+def _fmt_root(p):
+    return f"{complex(p):.6g}" if abs(p.imag) > 0 else f"{p.real:.6g}"
 
 
-def is_positive_real(Y, rtol=1e-9, explain=False):
+def _float_roots(p):
+    """Approximate roots of an exact polynomial (for messages only)."""
+    if len(p) <= 1:
+        return np.zeros(0, complex)
+    lead = p[-1]
+    return np.roots([float(c / lead) for c in reversed(p)])
+
+
+def _rhp_message(d):
+    r = _float_roots(d)
+    if r.size:
+        worst = r[np.argmax(r.real)]
+        return (f"pole in the right half plane (exact Routh test; computed pole "
+                f"{_fmt_root(worst)})")
+    return "pole in the right half plane (exact Routh test)"
+
+
+def _axis_poles(e):
+    r"""Real polynomial :math:`V(\omega)` whose real roots are the :math:`\omega` of the
+    roots :math:`j\omega` of ``e`` (``e`` even or odd)."""
+    re, im = ex.jw_parts(e)
+    return re if re else im
+
+
+def _decide(num, den):
+    """``(ok, reason)`` for exact coefficient lists (lowest power first)."""
+    g = ex.gcd_q(num, den)
+    if len(g) > 1:
+        num, den = ex.divmod_q(num, g)[0], ex.divmod_q(den, g)[0]
+    if den[-1] < 0:
+        num, den = [-c for c in num], [-c for c in den]
+    dn, dd = len(num) - 1, len(den) - 1
+    if abs(dn - dd) > 1:
+        return False, (f"degrees of numerator and denominator differ by {dn - dd} "
+                       "(more than one)")
+    if dn == dd + 1 and num[-1] / den[-1] <= 0:
+        return False, (f"pole at infinity with residue {float(num[-1] / den[-1]):.4g} <= 0 "
+                       "(a negative inertance)")
+    # poles: e = gcd(d(s), d(-s)) holds the axis roots; d / e has none on the axis
+    e = ex.gcd_q(den, ex.reflect(den))
+    d2 = ex.divmod_q(den, e)[0] if len(e) > 1 else list(den)
+    if not ex.is_hurwitz(d2):
+        return False, _rhp_message(d2)
+    if len(e) > 1:
+        V = _axis_poles(e)
+        e1 = ex.squarefree(e)
+        V1 = _axis_poles(e1)
+        if ex.count_real_roots(V1) != len(V1) - 1:
+            return False, _rhp_message(e1)           # a pair p, -p off the axis
+        if len(e1) != len(e):
+            w = sorted({round(abs(float(r.imag)), 6) for r in _float_roots(e)})
+            return False, ("repeated pole on the imaginary axis (more than one at "
+                           f"s = ±j w, w among {', '.join(f'{x:.6g}' for x in w)} rad/s)")
+        # residues at the axis poles: those of the Foster part F = m / e
+        m = ex.divmod_q(ex.mul(num, ex.inverse_mod(d2, e)), e)[1] if len(d2) > 1 \
+            else ex.divmod_q(ex.scale(num, 1 / Fraction(d2[0])), e)[1]
+        odd = ex.add(ex.mul(m, ex.reflect(e)), ex.mul(ex.reflect(m), e))
+        mr, mi = ex.jw_parts(m)
+        er, ei = ex.jw_parts(e)
+        if odd or (not er and mi) or (not ei and mr):
+            return False, ("pole on the imaginary axis with residue not real positive "
+                           "(a complex residue)")
+        U, V = (mr, [-c for c in ei]) if not er else (mi, er)
+        Q = [-c for c in ex.mul(U, ex.deriv(V))]            # residue -U/V' > 0
+        if ex.tarski_query(Q, V) != len(V) - 1:
+            return False, ("pole on the imaginary axis with residue not real positive "
+                           f"(poles near {', '.join(_fmt_root(r) for r in _float_roots(e))})")
+    # Re Y(jw) >= 0: P(x) = Re[n(jw) d(-jw)], x = w^2
+    nr, ni = ex.jw_parts(num)
+    dr, di = ex.jw_parts(den)
+    P = ex.add(ex.mul(nr, dr), ex.mul(ni, di))            # even in w
+    if any(P[1::2]):                                      # pragma: no cover - algebra
+        raise ArithmeticError("Re[n(jw) d(-jw)] is not even")
+    if not P:
+        return True, "lossless: Re Y(jw) = 0 for all w"
+    Px = ex.trim(P[0::2])
+    a = ex.lowest_power(Px)
+    Qx = Px[a:]
+    if Qx[0] < 0:
+        if a == 0:
+            return False, "Re Y(0) < 0"
+        return False, _negative_band(Qx, Fraction(0))
+    odd = ex.odd_multiplicity_part(Qx)
+    if len(odd) > 1 and ex.count_real_roots(odd, 0, math.inf) > 0:
+        first = ex.positive_root_intervals(odd)[0]
+        return False, _negative_band(Qx, first[1], start=first[0])
+    return True, "positive real"
+
+
+def _negative_band(Qx, lo, start=None):
+    """Message for ``Qx < 0`` just above ``lo`` (x = w^2), up to the next sign change."""
+    odd = ex.odd_multiplicity_part(Qx)
+    roots = [iv for iv in ex.positive_root_intervals(odd) if iv[0] >= lo]
+    w_lo = math.sqrt(float(start if start is not None else lo))
+    w_hi = math.sqrt(float(roots[0][0])) if roots else math.inf
+    return f"Re Y(jw) < 0 for w in ({w_lo:.4g}, {w_hi:.4g})"
+
+
+def _from_network(Y):
+    """True for an unchanged :meth:`OnePort.admittance` result."""
+    from ..network import OnePort
+
+    net = getattr(Y, "network", None)
+    saved = getattr(Y, "_network_coefficients", None)
+    if not isinstance(Y, ct.TransferFunction) or not isinstance(net, OnePort) or saved is None:
+        return False
+    if Y.ninputs != 1 or Y.noutputs != 1 or not Y.isctime():
+        return False
+    now = (np.asarray(Y.num_array[0, 0]), np.asarray(Y.den_array[0, 0]))
+    return all(a.shape == b.shape and np.array_equal(a, b) for a, b in zip(now, saved,
+                                                                           strict=True))
+
+
+def is_positive_real(Y, rtol=None, explain=False):
     r"""Exact positive-real test of a rational admittance (module docstring).
 
     Parameters
     ----------
     Y : control.TransferFunction or OnePort or (num, den)
         Force per relative velocity, N s/m (e.g.
-        :meth:`~halfcar_isd.control._design.LinearDesign.equivalent_admittance`).
-    rtol : float
-        Relative rounding tolerance of the decisions.
+        :meth:`~halfcar_isd.control._design.LinearDesign.equivalent_admittance`); a
+        OnePort, or its unchanged :meth:`~halfcar_isd.network.OnePort.admittance`, is
+        positive real by construction;
+        ``(num, den)`` coefficient sequences, highest power first, of floats, ints or
+        :class:`fractions.Fraction` (exact rationals are taken as they are).
+    rtol : None
+        Deprecated and ignored: the decision is exact, it has no tolerance.
     explain : bool
         Also return the reason (str).
 
@@ -109,68 +239,25 @@ def is_positive_real(Y, rtol=1e-9, explain=False):
     >>> s = ct.tf('s')
     >>> is_positive_real((s - 1) / (s + 1), explain=True)
     (False, 'Re Y(0) < 0')
+    >>> is_positive_real(([1, 5e-8], [1, -5e-8]), explain=True)[1][:30]
+    'pole in the right half plane (e'
     """
-    num, den = _polys(Y)
-    if num.size == 0 or not np.any(num):
-        return (True, "Y = 0 (an open circuit)") if explain else True
+    from ..network import OnePort
+
+    if rtol is not None:
+        warnings.warn("is_positive_real: rtol is ignored (the decision is exact)",
+                      DeprecationWarning, stacklevel=2)
 
     def out(ok, why):
         return (ok, why) if explain else ok
 
-    num, den, poles = _cancel(num / den[0], den / den[0], 1e-7)
-    dn, dd = num.size - 1, den.size - 1
-    if abs(dn - dd) > 1:
-        return out(False, f"degrees of numerator and denominator differ by {dn - dd} "
-                          "(more than one)")
-    if dn == dd + 1 and num[0] / den[0] <= 0:
-        return out(False, f"pole at infinity with residue {num[0] / den[0]:.4g} <= 0 "
-                          "(a negative inertance)")
-    scale = max(1.0, float(np.max(np.abs(poles), initial=0.0)))
-
-    def tol(p):        # rounding of a computed root: relative, or absolute for small ones
-        return rtol * max(abs(p), 1e-3 * scale)
-
-    for p in poles:
-        if p.real > tol(p):
-            return out(False, f"pole {p:.6g} in the right half plane")
-    axis = [p for p in poles if abs(p.real) <= tol(p)]
-    dden = np.polyder(den)
-    for p in axis:
-        close = [q for q in poles if abs(q - p) <= 1e-6 * max(1.0, abs(p))]
-        if len(close) > 1:
-            return out(False, f"repeated pole {p:.6g} on the imaginary axis")
-        res = np.polyval(num, p) / np.polyval(dden, p)
-        if abs(res.imag) > 1e-6 * abs(res) or res.real <= 0:
-            return out(False, f"pole {p:.6g} on the imaginary axis with residue {res:.4g} "
-                              "(not real positive)")
-    # P(x) = Re[n(jw) d(-jw)], x = w^2
-    jw_n = num * (1j) ** np.arange(dn, -1, -1)            # coefficients of n(jw) in w
-    jw_d = den * (-1j) ** np.arange(dd, -1, -1)           # d(-jw)
-    prod = np.real(np.polymul(jw_n, jw_d))                # polynomial in w (even)
-    noise = np.polymul(np.abs(jw_n), np.abs(jw_d))        # size of the summed products
-    prod[np.abs(prod) <= 1e3 * np.finfo(float).eps * noise] = 0.0   # exact cancellations
-    even = prod[::-1][0::2]                               # coefficients of x^k, k = 0..
-    P = np.trim_zeros(even[::-1], "f")                    # highest power first
-    if P.size == 0:
-        return out(True, "lossless: Re Y(jw) = 0 for all w")
-    mag = np.abs(P[::-1])                                 # |c_k|, k ascending
-
-    def size(x):
-        return float(np.sum(mag * x ** np.arange(mag.size)))
-
-    roots = np.roots(P) if P.size > 1 else np.array([])
-    real = np.sort([r.real for r in roots
-                    if abs(r.imag) <= 1e-7 * max(1.0, abs(r)) and r.real > 0])
-    edges = np.concatenate([[0.0], real])
-    tests = list((edges[:-1] + edges[1:]) / 2) + [edges[-1] * 2 + 1.0]
-    if P[-1] < -rtol * mag.sum():
-        return out(False, "Re Y(0) < 0")
-    for x in tests:
-        if np.polyval(P, x) < -rtol * size(x):
-            lo = edges[np.searchsorted(edges, x) - 1]
-            hi = edges[np.searchsorted(edges, x)] if x < edges[-1] else np.inf
-            return out(False, f"Re Y(jw) < 0 for w in ({np.sqrt(lo):.4g}, {np.sqrt(hi):.4g})")
-    return out(True, "positive real")
+    if isinstance(Y, OnePort) or _from_network(Y):
+        return out(True, "a network of springs, dampers and inerters (values >= 0): "
+                         "positive real by construction")
+    num, den = _polys(Y)
+    if not num:
+        return out(True, "Y = 0 (an open circuit)")
+    return out(*_decide(num, den))
 
 
 def admittance_values(net, s):

@@ -239,8 +239,8 @@ def is_positive_real(Y, rtol=None, explain=False):
     >>> s = ct.tf('s')
     >>> is_positive_real((s - 1) / (s + 1), explain=True)
     (False, 'Re Y(0) < 0')
-    >>> is_positive_real(([1, 5e-8], [1, -5e-8]), explain=True)[1][:30]
-    'pole in the right half plane (e'
+    >>> is_positive_real(([1, 5e-8], [1, -5e-8]), explain=True)     # pole at +5e-8
+    (False, 'pole in the right half plane (exact Routh test; computed pole 5e-08)')
     """
     from ..network import OnePort
 

@@ -6,6 +6,13 @@ the temporary file is flushed and ``fsync``-ed, then renamed over the target. On
 error, including ``KeyboardInterrupt``, the temporary file is removed and an earlier
 file of that name is left untouched.
 
+Only regular files are ever replaced. A symbolic link is written through: the new
+file replaces the link's target (the temporary file is made beside the target, so the
+rename stays atomic) and the link is kept; a dangling link creates its target. A path
+that names anything else -- a named pipe, a device such as ``/dev/null``, a socket,
+``/proc/self/fd/1`` opened on a terminal or a pipe -- is refused with
+:class:`NotRegularFileError` before anything is written (:func:`check_target`).
+
 * :func:`atomic_path` -- a temporary *path* for writers that want a file name
   (``matplotlib`` ``savefig``, ``np.savetxt``); the temporary name keeps the target's
   suffix, so writers that choose a format by suffix still do.
@@ -16,6 +23,11 @@ file of that name is left untouched.
 * :func:`check_writable_dir` -- create a folder if needed and prove that files can be
   created in it (by creating and removing one: permission bits alone say nothing for
   root, nor for read-only mounts).
+* :func:`check_target` -- the regular file a write to a path would replace (symbolic
+  links followed), or :class:`NotRegularFileError`.
+* :func:`read_regular` -- the bytes of a regular file, at most a given size: named
+  pipes (which block), devices (``/dev/zero`` never ends) and oversized files are
+  refused instead of read.
 
 A process killed outright (``SIGKILL``, power loss) cannot clean up: it may leave a
 hidden ``.<name>.<random>.tmp<suffix>`` file beside the target, never a damaged target.
@@ -29,7 +41,8 @@ import secrets
 import stat
 from pathlib import Path
 
-__all__ = ["AtomicBatch", "atomic_open", "atomic_path", "check_writable_dir",
+__all__ = ["AtomicBatch", "FileTooLargeError", "NotRegularFileError", "atomic_open",
+           "atomic_path", "check_target", "check_writable_dir", "read_regular",
            "write_text_atomic"]
 
 _TMP_TAG = ".tmp"
@@ -96,18 +109,162 @@ def _remove(path):
         os.remove(path)
 
 
-def _target(path):
-    if isinstance(path, (str, os.PathLike)):
-        s = os.fspath(path)
-        if isinstance(s, bytes):
-            s = os.fsdecode(s)
-        if s == "":
-            raise ValueError("empty file name")
-        target = Path(s)
-        if target.is_dir():
-            raise IsADirectoryError(f"{target} is a folder, not a file name")
-        return target
-    raise TypeError(f"expected a file path (str or os.PathLike); got {path!r}")
+class NotRegularFileError(ValueError):
+    """The path names something other than a regular file (a pipe, a device, ...)."""
+
+
+class FileTooLargeError(ValueError):
+    """A file larger than the reader's limit."""
+
+
+def _kind(mode):
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a pipe (FIFO)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"         # pragma: no cover - doors, ports, whiteouts
+
+
+def _name(path, what="file"):
+    """``path`` as a str (``ValueError`` if empty or with a NUL, ``TypeError`` if no path)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"expected a {what} path (str or os.PathLike); got {path!r}")
+    s = os.fspath(path)
+    if isinstance(s, bytes):
+        s = os.fsdecode(s)
+    if s == "":
+        raise ValueError(f"empty {what} name")
+    if "\0" in s:
+        raise ValueError(f"the {what} name {s!r} contains a NUL character")
+    return s
+
+
+def _check_mode(s, mode, doing):
+    """Refuse anything but a regular file: a folder (``IsADirectoryError``), or other."""
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(f"{s} is a folder, not a file name")
+    if not stat.S_ISREG(mode):
+        raise NotRegularFileError(f"{s} is {_kind(mode)}, not a regular file: {doing}")
+
+
+def check_target(path):
+    """The file that a write to ``path`` replaces: symbolic links followed, checked.
+
+    Returns the real path (absolute, every link resolved) of an existing regular file,
+    or of a file to be created (``path`` is missing, or is a dangling link). Anything
+    else is refused before anything is written.
+
+    Raises
+    ------
+    NotRegularFileError
+        ``path`` (or what its links lead to) is a named pipe, a device, a socket, or a
+        ``/proc`` link to one (``/proc/self/fd/1`` on a terminal or a pipe), or its real
+        name cannot be told (a link to a deleted file). A ``ValueError``.
+    IsADirectoryError
+        ``path`` is a folder.
+    ValueError, TypeError
+        An empty name, a NUL character in it, or no path at all.
+    OSError
+        A link loop, or a parent that is not a folder.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> os.symlink('real.csv', os.path.join(folder, 'link.csv'))
+    >>> check_target(os.path.join(folder, 'link.csv')).name
+    'real.csv'
+    >>> check_target(os.devnull)
+    Traceback (most recent call last):
+    ...
+    halfcar_isd.atomic.NotRegularFileError: /dev/null is a character device, not a regular file: ...
+    """
+    s = _name(path)
+    doing = "a written file would replace it; give the name of a regular file"
+    try:
+        st = os.stat(s)                             # follows the links
+    except FileNotFoundError:
+        st = None
+    real = os.path.realpath(s)
+    if st is None:
+        if os.path.lexists(real):                   # pragma: no cover - a race, or /proc
+            raise NotRegularFileError(f"{s}: cannot tell which file it names ({real})")
+        return Path(real)
+    _check_mode(s, st.st_mode, doing)
+    try:
+        same = os.path.samestat(st, os.stat(real))
+    except OSError:
+        same = False
+    if not same:                                    # /proc/self/fd/N of a deleted file
+        raise NotRegularFileError(f"{s}: cannot tell which file it names (it leads to "
+                                  f"{real!r})")
+    return Path(real)
+
+
+def _still_replaceable(target):
+    """Just before the rename: the target is (still) a regular file, or absent."""
+    try:
+        mode = os.lstat(target).st_mode
+    except FileNotFoundError:
+        return
+    _check_mode(target, mode, "it changed while the new file was written; not replaced")
+
+
+def read_regular(path, limit, what="file"):
+    """The bytes of the regular file ``path``, refused if larger than ``limit`` bytes.
+
+    Never blocks and never reads without end: a named pipe (which would wait for a
+    writer), a device (``/dev/zero`` and ``/dev/urandom`` never end) or a folder is
+    refused before it is read; a file is read with a cap of ``limit + 1`` bytes, so a
+    file that grows while read, or a pseudo-file that reports size 0, is bounded too.
+
+    Raises
+    ------
+    NotRegularFileError, FileTooLargeError
+        ``ValueError`` subclasses naming the path.
+    ValueError, TypeError
+        An empty name, a NUL character in it, or no path.
+    OSError
+        The file cannot be opened or read (missing, no permission).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), 'a.toml')
+    >>> write_text_atomic(path, 'x = 1\\n')
+    >>> read_regular(path, 100)
+    b'x = 1\\n'
+    """
+    s = _name(path, what)
+    doing = f"only a regular file is read as a {what}"
+    _check_mode(s, os.stat(s).st_mode, doing)       # before opening: no device is opened
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+    fd = os.open(s, flags)
+    try:
+        st = os.fstat(fd)                           # what was opened, not what was named
+        _check_mode(s, st.st_mode, doing)
+        if st.st_size > limit:
+            raise FileTooLargeError(f"{s}: {st.st_size} bytes; a {what} is at most "
+                                    f"{limit} bytes")
+        parts, n = [], 0
+        while True:
+            part = os.read(fd, min(1 << 20, limit + 1 - n))
+            if not part:
+                break
+            parts.append(part)
+            n += len(part)
+            if n > limit:
+                raise FileTooLargeError(f"{s}: more than {limit} bytes; a {what} is at "
+                                        f"most {limit} bytes")
+    finally:
+        os.close(fd)
+    return b"".join(parts)
 
 
 @contextlib.contextmanager
@@ -140,11 +297,12 @@ def atomic_path(path):
     >>> np.loadtxt(target).tolist()
     [1.0, 2.0]
     """
-    target = _target(path)
+    target = check_target(path)
     tmp = _create_temp(target)
     try:
         yield tmp
         _fsync_file(tmp)
+        _still_replaceable(target)
         os.replace(tmp, target)
     except BaseException:
         _remove(tmp)
@@ -230,7 +388,7 @@ class AtomicBatch:
         """A new temporary file (empty) beside ``target``, renamed to it on commit."""
         if self._done:
             raise RuntimeError("this AtomicBatch has already been committed or aborted")
-        target = _target(target)
+        target = check_target(target)
         if any(t == target for _, t in self._pending):
             raise ValueError(f"{target} is already part of this batch")
         tmp = _create_temp(target)
@@ -245,6 +403,8 @@ class AtomicBatch:
         try:
             for tmp, _ in self._pending:
                 _fsync_file(tmp)
+            for _, target in self._pending:
+                _still_replaceable(target)
             while self._pending:
                 tmp, target = self._pending[0]
                 os.replace(tmp, target)

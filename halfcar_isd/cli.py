@@ -17,6 +17,9 @@ The car comes from ``--params FILE`` (TOML, :mod:`halfcar_isd.paramfile`; defaul
 shipped ``paper.toml``, Table 1). Output files are written atomically: to temporary
 names, renamed into place only once all are complete, so a failed or interrupted rerun
 leaves earlier results intact; the folders are checked before anything is computed.
+Only regular files are replaced: a symbolic link is written through to its target, a
+pipe or a device is refused; ``--csv -`` (``--table -``) writes the CSV to standard
+output instead, and the summary lines then go to standard error.
 Errors are reported in one line on stderr with exit status 2 (``--debug``: the full
 traceback); no subcommand prints the help and exits with status 2.
 """
@@ -32,7 +35,7 @@ import traceback
 
 import numpy as np
 
-from .atomic import AtomicBatch, check_writable_dir
+from .atomic import AtomicBatch, NotRegularFileError, check_target, check_writable_dir
 
 __all__ = ["main"]
 
@@ -66,23 +69,42 @@ def _output_folder(out_dir, names=None):
         if (folder / name).is_dir():
             raise CommandError(f"--out {str(out_dir)!r}: {folder / name} is a folder; the "
                                f"command writes a file of that name")
+        try:
+            check_target(folder / name)
+        except (OSError, ValueError) as err:
+            raise CommandError(f"--out {str(out_dir)!r}: {err}") from err
     return folder
 
 
-def _output_file(option, path):
-    """``path`` checked as a file the command can write (its folder created if missing)."""
+STDOUT = "-"        # --csv -, --table -: the CSV goes to standard output
+
+
+def _output_file(option, path, stdout=False):
+    """``path`` checked as a file the command can write (its folder created if missing).
+
+    Refused before anything is computed: a folder, a pipe, a device (a write replaces
+    only regular files; a symbolic link is written through). ``-`` is standard output
+    where ``stdout`` allows it (CSV tables).
+    """
     if path is None:
         return None
-    target = pathlib.Path(path)
     if str(path).strip() == "":
         raise CommandError(f"{option}: the file name is empty")
-    if target.is_dir():
+    if str(path) == STDOUT:
+        if stdout:
+            return STDOUT
+        raise CommandError(f"{option} '-': this output cannot go to standard output; give a "
+                           f"file name")
+    if pathlib.Path(path).is_dir():
         raise CommandError(f"{option} {str(path)!r}: is a folder, not a file name")
     try:
-        check_writable_dir(target.parent if str(target.parent) else ".")
+        target = check_target(path)
+        check_writable_dir(target.parent)
     except (OSError, ValueError) as err:
-        raise CommandError(f"{option} {str(path)!r}: {err}") from err
-    return target
+        hint = " (or '-' for standard output)" if stdout and isinstance(
+            err, NotRegularFileError) else ""
+        raise CommandError(f"{option} {str(path)!r}: {err}{hint}") from err
+    return pathlib.Path(path)
 
 
 def _write(batch, target, writer):
@@ -94,19 +116,38 @@ def _write(batch, target, writer):
 
 
 def _commit(batch_files, stream):
-    """Write ``{target: writer}`` together (all or none)."""
-    if not batch_files:
-        return
-    batch = AtomicBatch()
-    try:
-        with batch:
-            for target, writer in batch_files.items():
-                _write(batch, target, writer)
-    except OSError as err:
-        raise CommandError(f"cannot move the new files into place: "
-                           f"{err.strerror or err}") from err
-    for target in batch_files:
-        print(f"wrote {target}", file=stream)
+    """Write ``{target: writer}`` together (all or none); ``-`` to standard output last."""
+    to_stdout = batch_files.pop(STDOUT, None)
+    if batch_files:
+        batch = AtomicBatch()
+        try:
+            with batch:
+                for target, writer in batch_files.items():
+                    _write(batch, target, writer)
+        except OSError as err:
+            raise CommandError(f"cannot move the new files into place: "
+                               f"{err.strerror or err}") from err
+        for target in batch_files:
+            print(f"wrote {target}", file=stream)
+    if to_stdout is not None:
+        _write_stdout(to_stdout)
+
+
+def _write_stdout(writer):
+    """``writer(path)`` into a private temporary file, then its bytes to standard output."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "out.csv"
+        writer(path)
+        data = path.read_bytes()
+    sys.stdout.flush()
+    buffer = getattr(sys.stdout, "buffer", None)
+    if buffer is None:
+        sys.stdout.write(data.decode("utf-8"))
+    else:
+        buffer.write(data)
+        buffer.flush()
 
 
 def _setup(path):
@@ -252,7 +293,7 @@ def _cmd_modes(args, out):
     from .plot import plot_modes
 
     setup = _setup(args.params)
-    csv_path = _output_file("--csv", args.csv)
+    csv_path = _output_file("--csv", args.csv, stdout=True)
     plot_path = _output_file("--plot", args.plot)
     models = _models(setup, args.layout)
     rows, files = [], {}
@@ -281,7 +322,7 @@ def _cmd_frf(args, out):
     from .plot import plot_frf
 
     setup = _setup(args.params)
-    csv_path = _output_file("--csv", args.csv)
+    csv_path = _output_file("--csv", args.csv, stdout=True)
     plot_path = _output_file("--plot", args.plot)
     if not (0 < args.omega_min < args.omega_max) or not np.isfinite(args.omega_max):
         raise CommandError(f"--omega-min {args.omega_min:g}, --omega-max {args.omega_max:g}: "
@@ -355,7 +396,7 @@ def _cmd_map(args, out):
     from .sweep import response_map
 
     setup = _setup(args.params)
-    csv_path = _output_file("--csv", args.csv)
+    csv_path = _output_file("--csv", args.csv, stdout=True)
     plot_path = _output_file("--plot", args.plot)
     x, y = _axis_spec("--x", args.x), _axis_spec("--y", args.y)
     fixed = _fixed_spec(args.fixed)
@@ -409,7 +450,7 @@ def _cmd_road(args, out):
     from .paper_fig3 import paper_figure3, road_words
 
     setup = _setup(args.params)
-    table_path = _output_file("--table", args.table)
+    table_path = _output_file("--table", args.table, stdout=True)
     plot_path = _output_file("--plot", args.plot)
     road = _road(args.road)
     if not (np.isfinite(args.speed) and args.speed > 0):
@@ -541,7 +582,8 @@ def _parser():
     params(md)
     md.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
                     help=_LAYOUT_HELP + " (default: isd conventional)")
-    md.add_argument("--csv", metavar="FILE", help="write the modes table as CSV")
+    md.add_argument("--csv", metavar="FILE", help="write the modes table as CSV ('-': to "
+                                                  "standard output)")
     md.add_argument("--plot", metavar="FILE",
                     help="draw the mode shapes of the first layout (PNG, PDF, SVG)")
 
@@ -567,7 +609,8 @@ def _parser():
                                                       "(the grid is still given in rad/s)")
     fr.add_argument("--plot", metavar="FILE", help="write the Bode magnitude plot")
     fr.add_argument("--csv", metavar="FILE",
-                    help="write magnitude (output units per input unit) and phase (rad)")
+                    help="write magnitude (output units per input unit) and phase (rad) as "
+                         "CSV ('-': to standard output)")
 
     mp = add("map", "FRF-peak response map over two parameters",
              "Exact peak of |output/input| over [omega-min, omega-max] for every point of a "
@@ -593,7 +636,8 @@ def _parser():
                     help="plot kind (default contour)")
     mp.add_argument("--log", action="store_true", help="logarithmic magnitude scale")
     mp.add_argument("--csv", metavar="FILE", help="write the map (readable by "
-                                                  "ResponseMap.from_csv)")
+                                                  "ResponseMap.from_csv; '-': to standard "
+                                                  "output)")
     mp.add_argument("--plot", metavar="FILE", help="write the map plot")
     mp.add_argument("--scheduler", metavar="ADDRESS", default=None,
                     help="compute the map on a Dask scheduler at ADDRESS (needs dask)")
@@ -621,7 +665,8 @@ def _parser():
     rd.add_argument("--exact", action="store_true",
                     help="also the exact expected RMS (stationary roads)")
     rd.add_argument("--plot", metavar="FILE", help="write the time histories")
-    rd.add_argument("--table", metavar="FILE", help="write the RMS table as CSV")
+    rd.add_argument("--table", metavar="FILE", help="write the RMS table as CSV ('-': to "
+                                                    "standard output)")
     return parser
 
 
@@ -675,7 +720,9 @@ def main(argv=None):
             return reproduce(args.out, params=args.params, roads=roads,
                              conventional=args.conventional, grid=args.grid,
                              quiet=args.quiet)
-        return globals()[f"_cmd_{args.command}"](args, sys.stdout)
+        # with a CSV on standard output, the summary goes to standard error
+        data_out = STDOUT in (getattr(args, "csv", None), getattr(args, "table", None))
+        return globals()[f"_cmd_{args.command}"](args, sys.stderr if data_out else sys.stdout)
     except KeyboardInterrupt:
         _report("interrupted", debug)
         return 130

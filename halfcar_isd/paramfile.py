@@ -35,11 +35,16 @@ import ast
 import inspect
 import math
 import os
+import re
 import sys
-from dataclasses import dataclass, field
+import warnings
+from dataclasses import dataclass, field, fields
 from importlib import resources
 
+import numpy as np
+
 from . import layouts as _layouts
+from .atomic import read_regular
 from .elements import Damper, Inerter, Spring, Tire
 from .network import OnePort
 from .params import HalfCarParams
@@ -73,9 +78,22 @@ def layout_defaults(layout):
 
 
 # -- the safe expression parser ----------------------------------------------------------------
+def _as_float(value, where):
+    """``float(value)`` of a TOML or expression number; huge integers are refused."""
+    try:
+        return float(value)
+    except OverflowError:
+        try:
+            digits = len(str(abs(value)))
+        except ValueError:                  # beyond Python's limit of integer conversion
+            digits = f"over {sys.get_int_max_str_digits()}"
+        raise ParamFileError(f"{where}: an integer of {digits} digits is beyond double "
+                             f"precision (at most about 1.8e308)") from None
+
+
 def _number(node, where):
     if isinstance(node, ast.Constant) and type(node.value) in (int, float):
-        return float(node.value)
+        return _as_float(node.value, f"{where} (column {node.col_offset + 1})")
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
         v = _number(node.operand, where)
         return -v if isinstance(node.op, ast.USub) else v
@@ -101,6 +119,9 @@ def _walk(node, where):
             if kw.arg is None:
                 raise ParamFileError(f"{where}: '**' is not allowed (column "
                                      f"{kw.value.col_offset + 1})")
+            if kw.arg in kwargs:
+                raise ParamFileError(f"{where}: keyword argument {kw.arg!r} repeated (column "
+                                     f"{kw.value.col_offset + 1}: {node.func.id}(...))")
             kwargs[kw.arg] = _number(kw.value, where)
         try:
             return STRUT_NAMES[node.func.id](*args, **kwargs)
@@ -149,20 +170,39 @@ def parse_strut(text, where="strut"):
         raise ParamFileError(f"{where} must be a string; got {text!r}")
     if len(text) > 10_000:
         raise ParamFileError(f"{where}: expression longer than 10000 characters")
+    long = re.search(r"[0-9][0-9_]{4300,}", text)
+    if long:                # beyond Python's limit of integer conversion: ast.parse fails
+        raise ParamFileError(f"{where} (column {long.start() + 1}): an integer of "
+                             f"{len(long.group())} digits is beyond double precision (at most "
+                             f"about 1.8e308)")
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as err:
-        raise ParamFileError(f"{where}: syntax error at column {err.offset}: "
-                             f"{text.strip()!r}") from None
-    except (ValueError, RecursionError):
-        raise ParamFileError(f"{where}: cannot parse {text[:60]!r}") from None
+        why = f" ({err.msg[:90]})" if err.msg else ""
+        raise ParamFileError(f"{where}: syntax error at column {err.offset}{why}: "
+                             f"{_clip(repr(text.strip()))}") from None
+    except (ValueError, RecursionError, MemoryError):
+        # MemoryError: the parser's own stack overflowed (deep nesting; the text is short)
+        raise ParamFileError(f"{where}: expression nested too deeply to parse: "
+                             f"{_clip(repr(text))}") from None
     try:
         strut = _walk(tree, where)
     except RecursionError:
         raise ParamFileError(f"{where}: expression nested too deeply") from None
     if not isinstance(strut, OnePort):   # pragma: no cover - every allowed call is one
         raise ParamFileError(f"{where}: not a strut")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        k0 = float(strut.static_stiffness())
+    if not math.isfinite(k0):
+        raise ParamFileError(f"{where}: the static stiffness of {_clip(repr(text.strip()))} "
+                             f"overflows double precision ({k0} N/m)")
     return strut
+
+
+def _clip(text, n=60):
+    """``text`` cut to ``n`` characters for a message, saying how long it was."""
+    return text if len(text) <= n else f"{text[:n]}... ({len(text)} characters)"
 
 
 # -- parameter files ---------------------------------------------------------------------------
@@ -277,27 +317,70 @@ class LayoutBuilder:
         return self.setup.layout_model(self.layout, **values)
 
 
+#: the largest parameter file read (bytes); the shipped one has about 1 kB
+MAX_FILE_BYTES = 1 << 20
+
+
 def _read_toml(path):
     if sys.version_info >= (3, 11):
         import tomllib
     else:  # pragma: no cover - Python 3.10
         import tomli as tomllib
-    where = os.fspath(path)
+    where = _source(path)
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except tomllib.TOMLDecodeError as err:
-        raise ParamFileError(f"{where}: not valid TOML: {err}") from None
-    except UnicodeDecodeError as err:
-        raise ParamFileError(f"{where}: not valid TOML (not UTF-8: {err.reason})") from None
+        data = read_regular(path, MAX_FILE_BYTES, "parameter file")
     except OSError as err:
         raise ParamFileError(f"{where}: cannot read the file: {err.strerror or err}") from None
+    except ValueError as err:       # not a regular file, too large, a NUL in the name
+        raise ParamFileError(str(err)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ParamFileError(f"{where}: not valid TOML (not UTF-8: {err.reason} at byte "
+                             f"{err.start})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ParamFileError(f"{where}: not valid TOML: {err}") from None
+    except RecursionError:
+        raise ParamFileError(f"{where}: not valid TOML: arrays or tables nested too "
+                             f"deeply") from None
+    except ValueError as err:       # an integer beyond Python's 4300-digit conversion limit
+        raise ParamFileError(_huge_integer(where, text, err)) from None
+
+
+def _huge_integer(where, text, err):
+    long = re.search(r"[0-9][0-9_]{4300,}", text)
+    if long is None:                # pragma: no cover - the only ValueError tomllib lets out
+        return f"{where}: not valid TOML: {err}"
+    start = long.start()
+    line = text.count("\n", 0, start) + 1
+    key = text[text.rfind("\n", 0, start) + 1:start].strip(" =\t+-")
+    return (f"{where} line {line}{f' {key[:40]}' if key else ''}: an integer of "
+            f"{len(long.group().replace('_', ''))} digits is beyond double precision (at "
+            f"most about 1.8e308)")
+
+
+def _source(path):
+    """``path`` for messages (``repr`` if it holds a control character such as a NUL)."""
+    try:
+        s = os.fspath(path)
+    except TypeError:
+        raise ParamFileError(f"the parameter file must be a path (str or os.PathLike); got "
+                             f"{path!r}") from None
+    if isinstance(s, bytes):
+        s = os.fsdecode(s)
+    return s if s.isprintable() else repr(s)
 
 
 def _real(where, value):
-    if type(value) not in (int, float) or not math.isfinite(value):
+    if type(value) not in (int, float):
+        raise ParamFileError(f"{where} must be a finite number (SI units); got "
+                             f"{_clip(repr(value))}")
+    v = _as_float(value, where)
+    if not math.isfinite(v):
         raise ParamFileError(f"{where} must be a finite number (SI units); got {value!r}")
-    return float(value)
+    return v
 
 
 def _vehicle(table, src):
@@ -334,6 +417,9 @@ def _strut(table, axle, src):
         raise ParamFileError(f"{where}: give either layout = \"isd\" (or conventional, "
                              f"conventional_rigid) with its values, or strut = \"...\"")
     layout = table["layout"]
+    if not isinstance(layout, str):
+        raise ParamFileError(f"{where} layout must be a string, one of "
+                             f"{', '.join(LAYOUT_NAMES)}; got {_clip(repr(layout))}")
     if layout not in LAYOUT_NAMES:
         raise ParamFileError(f"{where} layout: unknown layout {layout!r}; choose from "
                              f"{', '.join(LAYOUT_NAMES)}")
@@ -385,12 +471,16 @@ def load_params(path):
     >>> s.params.ms, s.front_layout[0]
     (700.0, 'isd')
     """
-    src = os.fspath(path)
+    src = _source(path)
     data = _read_toml(path)
     unknown = sorted(set(data) - {"vehicle", "front", "rear", "meta"})
     if unknown:
         raise ParamFileError(f"{src}: unknown table {', '.join(map(repr, unknown))}; "
                              f"tables: [vehicle], [front], [rear], [meta]")
+    meta = data.get("meta", {})
+    if not isinstance(meta, dict):
+        raise ParamFileError(f"{src}: meta must be a table ([meta] with keys); got "
+                             f"{_clip(repr(meta))}")
     params = _vehicle(data.get("vehicle", {}), src)
     if "front" not in data:
         raise ParamFileError(f"{src}: no [front] table (the front strut)")
@@ -399,8 +489,110 @@ def load_params(path):
         rear, rear_layout = _strut(data["rear"], "rear", src)
     else:
         rear, rear_layout = front, front_layout
+    _check_numbers(src, data, params, front, rear)
     return CarSetup(params, front, rear, front_layout, rear_layout, source=src,
-                    extra=dict(data.get("meta", {})))
+                    extra=dict(meta))
+
+
+# -- values that each pass their own checks, but together overflow the model ------------------
+def _model_problem(params, front, rear):
+    """Why the car cannot be computed in double precision (a short reason), or ``None``."""
+    from .mck import MCK
+    from .vehicle import HalfCar
+
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        try:
+            mck = HalfCar(params, front, rear).matrices()
+        except (ArithmeticError, ValueError) as err:    # LinAlgError is a ValueError
+            return f"{type(err).__name__}: {_clip(str(err), 120)}"
+    bad = [f for f in MCK._FIELDS if not np.all(np.isfinite(getattr(mck, f)))]
+    return f"its matrices {', '.join(bad)} overflow to inf or nan" if bad else None
+
+
+def _check_numbers(src, data, params, front, rear):
+    """Refuse values that overflow the car's M, C, K, naming the file's keys to blame.
+
+    Each value of the file has passed its own checks; here the assembled car must be
+    finite. On failure the culprits are found by putting values back to their defaults
+    (the paper's, Table 1): first one at a time, then, most extreme first, as many as
+    it takes.
+    """
+    problem = _model_problem(params, front, rear)
+    if problem is None:
+        return
+    cands = _candidates(data)
+
+    def fixed_by(chosen):
+        try:
+            parts = _with_defaults(data, params, front, rear, chosen)
+        except (TypeError, ValueError):     # a default that does not fit the other values
+            return False
+        return _model_problem(*parts) is None
+
+    blame = [c for c in cands if fixed_by([c])]
+    if not blame:
+        chosen = []
+        for c in sorted(cands, key=lambda c: -c[2]):
+            chosen.append(c)
+            if fixed_by(chosen):
+                blame = chosen
+                break
+    named = ", ".join(_describe(data, t, k) for t, k, _ in blame) if blame else "its values"
+    raise ParamFileError(f"{src} {named}: the car cannot be computed in double precision "
+                         f"with {'this value' if len(blame) == 1 else 'these values'} "
+                         f"({problem}); use SI values of physical size")
+
+
+def _describe(data, table, key):
+    value = data[table][key]
+    if key == "strut":
+        return f"[{table}] strut = {_clip(repr(value))}"
+    if table == "vehicle":
+        unit = {f.name: f.metadata.get("unit", "") for f in fields(HalfCarParams)}.get(key, "")
+    else:
+        unit = LAYOUT_UNITS.get(key, ("", ""))[1]
+    return f"[{table}] {key} = {float(value):g}{f' {unit}' if unit else ''}"
+
+
+def _candidates(data):
+    """``(table, key, extremeness)`` of every value of the file (a strut expression: one)."""
+    out = []
+    for table in ("vehicle", "front", "rear"):
+        for key, value in data.get(table, {}).items():
+            if key == "layout":
+                continue
+            if key == "strut":
+                nums = [float(x) for x in re.findall(r"\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+"
+                                                     r"(?:[eE][+-]?\d+)?", value)
+                        if len(x) < 400]
+                v = max(nums, key=lambda x: abs(math.log10(x)) if x > 0 else 0.0, default=1.0)
+            else:
+                v = abs(float(value))
+            out.append((table, key, abs(math.log10(v)) if 0 < v < math.inf else 0.0))
+    return out
+
+
+def _with_defaults(data, params, front, rear, chosen):
+    """``(params, front, rear)`` with the ``chosen`` values put back to their defaults."""
+    keys = {(t, k) for t, k, _ in chosen}
+    veh = [k for t, k in keys if t == "vehicle"]
+    if veh:
+        default = HalfCarParams()
+        params = params.replace(**{k: getattr(default, k) for k in veh})
+    struts = {"front": front, "rear": rear}
+    for axle in ("front", "rear") if "rear" in data else ("front",):
+        table = data[axle]
+        if "strut" in table:
+            if (axle, "strut") in keys:
+                struts[axle] = _layouts.paper_isd()
+            continue
+        values = {k: float(v) for k, v in table.items()
+                  if k != "layout" and (axle, k) not in keys}
+        struts[axle] = LAYOUT_NAMES[table["layout"]](**values)
+    if "rear" not in data:
+        struts["rear"] = struts["front"]
+    return params, struts["front"], struts["rear"]
 
 
 def paper_toml_path():

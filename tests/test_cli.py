@@ -428,3 +428,139 @@ def test_usage_errors_are_one_line(args, words, capsys):
     assert cli.main(args) == 2
     line = one_error_line(capsys.readouterr().err)
     assert words in line and "--help" in line
+
+
+# -- only regular files are replaced; '-' is standard output (issue 16, section 3 item 5) ----
+@pytest.fixture
+def no_map(monkeypatch):
+    """Record any map computation: a bad --csv must be refused before it."""
+    import halfcar_isd.sweep as sweep
+
+    calls = []
+    monkeypatch.setattr(sweep, "response_map", lambda *a, **k: calls.append("map"))
+    return calls
+
+
+_SMALL_MAP = ["map", "--x", "k1=20e3:30e3:2", "--y", "b=20:220:2", "--quiet"]
+
+
+def test_csv_to_a_pipe_or_a_device_is_refused_before_computing(tmp_path, capsys, no_map):
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    os.symlink(os.devnull, tmp_path / "null.csv")
+    for target, kind in ((fifo, "a pipe (FIFO)"), (tmp_path / "null.csv",
+                                                   "a character device")):
+        assert cli.main(_SMALL_MAP + ["--csv", str(target)]) == 2
+        captured = capsys.readouterr()
+        line = one_error_line(captured.err)
+        assert line.startswith(f"halfcar-isd: error: --csv {str(target)!r}: {target} is "
+                               f"{kind}, not a regular file"), line
+        assert line.endswith("(or '-' for standard output)") and captured.out == ""
+    assert no_map == [] and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert os.path.islink(tmp_path / "null.csv")
+    assert sorted(os.listdir(tmp_path)) == ["null.csv", "pipe.csv"]
+
+
+@pytest.mark.parametrize("cmd", [["modes"], ["frf", "--points", "3"],
+                                 ["road", "--duration", "1", "--skip", "0"]])
+def test_other_outputs_refuse_pipes_too(cmd, tmp_path, capsys):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    option = "--table" if cmd[0] == "road" else "--csv"
+    for opt in (option, "--plot"):
+        assert cli.main(cmd + [opt, str(fifo)]) == 2
+        assert f"{opt} {str(fifo)!r}: {fifo} is a pipe (FIFO)" in one_error_line(
+            capsys.readouterr().err)
+    assert os.listdir(tmp_path) == ["pipe"] and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+
+
+def test_csv_through_a_symlink_replaces_its_target(tmp_path, capsys):
+    real = tmp_path / "real.csv"
+    real.write_text("old\n")
+    os.symlink("real.csv", tmp_path / "link.csv")
+    assert cli.main(_SMALL_MAP + ["--csv", str(tmp_path / "link.csv")]) == 0
+    assert f"wrote {tmp_path / 'link.csv'}" in capsys.readouterr().out
+    assert os.path.islink(tmp_path / "link.csv")
+    assert ResponseMap.from_csv(real).shape == (2, 2)
+    assert sorted(os.listdir(tmp_path)) == ["link.csv", "real.csv"]
+
+
+def test_csv_to_standard_output(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(_SMALL_MAP + ["--csv", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("# halfcar_isd response map {")       # the CSV only
+    assert "2 x 2 map of the peak" in captured.err and "wrote" not in captured.err
+    (tmp_path / "m.csv").write_text(captured.out)
+    assert ResponseMap.from_csv(tmp_path / "m.csv").shape == (2, 2)
+    assert cli.main(["modes", "--layout", "isd", "--csv", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.splitlines()[0] == ("layout,mode,frequency_hz,damping_ratio,"
+                                            "dominant")
+    assert len(captured.out.splitlines()) == 7 and "Modes of isd" in captured.err
+    assert sorted(os.listdir(tmp_path)) == ["m.csv"]                    # no file named '-'
+
+
+def test_plot_to_standard_output_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["modes", "--plot", "-"]) == 2
+    assert one_error_line(capsys.readouterr().err) == (
+        "halfcar-isd: error: --plot '-': this output cannot go to standard output; give a "
+        "file name")
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc")
+def test_proc_self_fd_1_on_a_pipe_is_refused(tmp_path):
+    # the reproducer: --csv /proc/self/fd/1 replaced the pipe by a regular file, exit 0
+    r = subprocess.run([sys.executable, "-m", "halfcar_isd", *_SMALL_MAP, "--csv",
+                        "/proc/self/fd/1"], capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg"))
+    assert r.returncode == 2 and r.stdout == ""
+    assert "--csv '/proc/self/fd/1': /proc/self/fd/1 is a pipe (FIFO)" in one_error_line(
+        r.stderr)
+
+
+def test_reproduce_refuses_an_artefact_that_is_a_pipe(tmp_path, no_compute, capsys):
+    os.mkfifo(tmp_path / "table2.md")
+    assert cli.main(["reproduce", "--out", str(tmp_path)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert f"{tmp_path / 'table2.md'} is a pipe (FIFO), not a regular file" in line
+    assert no_compute == [] and os.listdir(tmp_path) == ["table2.md"]
+
+
+# -- parameter files: every bad one is one line and status 2 (issue 16, section 4) ----------
+@pytest.mark.parametrize("text, words", [
+    ("[front]\nstrut = 'paper_isd(k1=22e3, k1=1e3)'\n", "keyword argument 'k1' repeated"),
+    ("[front]\nlayout = 'isd'\nk1 = " + "1" * 400 + "\n",
+     "[front] k1: an integer of 400 digits is beyond double precision"),
+    ("[front]\nlayout = 'isd'\nk1 = " + "1" * 4400 + "\n",
+     "line 3 k1: an integer of 4400 digits"),
+    ("[front]\nstrut = 'Spring(" + "-" * 9000 + "1)'\n", "expression nested too deeply"),
+    ("[front]\nlayout = ['isd']\n", "[front] layout must be a string"),
+    ("[front]\nlayout = {a = 1}\n", "[front] layout must be a string"),
+    ("meta = 5\n[front]\nlayout = 'isd'\n", "meta must be a table"),
+    ("meta = 'ab'\n[front]\nlayout = 'isd'\n", "meta must be a table"),
+    ("[front]\nstrut = 'paper_isd(1e308, 1e308, 1e308, 1e308)'\n",
+     "[front] strut = 'paper_isd(1e308, 1e308, 1e308, 1e308)': the car cannot be computed"),
+    ("[front]\nlayout = 'isd'\nk1 = 1e308\n", "[front] k1 = 1e+308 N/m: the car cannot be"),
+])
+def test_bad_parameter_files_are_one_line(text, words, tmp_path, capsys):
+    p = tmp_path / "car.toml"
+    p.write_text(text)
+    assert cli.main(["modes", "--params", str(p)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert line.startswith(f"halfcar-isd: error: --params: {p}") and words in line, line
+
+
+def test_params_that_are_not_regular_files_are_one_line(tmp_path, capsys):
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)                 # blocked for ever before
+    for path, words in ((fifo, "is a pipe (FIFO)"), ("/dev/zero", "is a character device"),
+                        ("/dev/urandom", "is a character device"),
+                        (str(tmp_path / "a\0b.toml"), "contains a NUL character")):
+        if str(path).startswith("/dev/") and not os.path.exists(path):
+            continue
+        assert cli.main(["modes", "--params", str(path)]) == 2
+        line = one_error_line(capsys.readouterr().err)
+        assert line.startswith("halfcar-isd: error: --params: ") and words in line, line

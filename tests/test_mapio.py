@@ -14,9 +14,13 @@ import pytest
 import halfcar_isd.atomic as atomic
 from halfcar_isd.atomic import (
     AtomicBatch,
+    FileTooLargeError,
+    NotRegularFileError,
     atomic_open,
     atomic_path,
+    check_target,
     check_writable_dir,
+    read_regular,
     write_text_atomic,
 )
 from halfcar_isd.compare import ComparisonTable
@@ -186,6 +190,171 @@ def test_atomic_temp_names_are_hidden_and_distinct(tmp_path):
     assert all(re.fullmatch(r"\.m\.csv\.[0-9a-f]{12}\.tmp\.csv", n) for n in names)
 
 
+# -- only regular files are replaced (issue 16, section 3 item 5) -------------------------------
+def test_symlink_is_written_through_and_kept(tmp_path, small_map):
+    real = tmp_path / "data" / "real.csv"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    os.chmod(real, 0o640)
+    link = tmp_path / "link.csv"
+    os.symlink(os.path.join("data", "real.csv"), link)         # relative, as users make them
+    small_map.to_csv(link)
+    assert link.is_symlink() and os.readlink(link) == os.path.join("data", "real.csv")
+    assert ResponseMap.from_csv(real).peak.tobytes() == small_map.peak.tobytes()
+    assert stat.S_IMODE(real.stat().st_mode) == 0o640        # the target's mode kept
+    assert listing(tmp_path) == ["data", "link.csv"] and listing(real.parent) == ["real.csv"]
+
+
+def test_symlink_chain_and_batch(tmp_path):
+    real = tmp_path / "real.txt"
+    real.write_text("old")
+    os.symlink(real, tmp_path / "a")
+    os.symlink(tmp_path / "a", tmp_path / "b")
+    write_text_atomic(tmp_path / "b", "new")
+    assert real.read_text() == "new" and (tmp_path / "a").is_symlink()
+    with AtomicBatch() as batch:
+        batch.path(tmp_path / "b").write_text("newer")
+        with pytest.raises(ValueError, match="already part of this batch"):
+            batch.path(real)                                   # the same file by another name
+    assert real.read_text() == "newer" and (tmp_path / "b").is_symlink()
+    assert check_target(tmp_path / "b") == real
+
+
+def test_dangling_symlink_creates_its_target(tmp_path):
+    link = tmp_path / "link.txt"
+    os.symlink("made.txt", link)
+    write_text_atomic(link, "made\n")
+    assert link.is_symlink() and (tmp_path / "made.txt").read_text() == "made\n"
+    os.symlink(tmp_path / "missing" / "x.txt", tmp_path / "nowhere")
+    with pytest.raises(FileNotFoundError):                      # its folder does not exist
+        write_text_atomic(tmp_path / "nowhere", "x")
+    assert listing(tmp_path) == ["link.txt", "made.txt", "nowhere"]
+
+
+def test_symlink_loop_is_an_error(tmp_path):
+    os.symlink("loop2", tmp_path / "loop1")
+    os.symlink("loop1", tmp_path / "loop2")
+    with pytest.raises(OSError):
+        write_text_atomic(tmp_path / "loop1", "x")
+    assert listing(tmp_path) == ["loop1", "loop2"]
+
+
+def test_fifo_is_refused_without_blocking(tmp_path, small_map):
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)                              # no reader: opening it to write would block
+    with pytest.raises(NotRegularFileError, match=re.escape(f"{fifo} is a pipe (FIFO), not a "
+                                                            "regular file")):
+        small_map.to_csv(fifo)
+    with pytest.raises(NotRegularFileError):
+        write_text_atomic(fifo, "x")
+    with pytest.raises(NotRegularFileError):
+        AtomicBatch().path(fifo)
+    os.symlink(fifo, tmp_path / "to_pipe")
+    with pytest.raises(NotRegularFileError, match="to_pipe is a pipe"):
+        small_map.to_csv(tmp_path / "to_pipe")
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert listing(tmp_path) == ["pipe.csv", "to_pipe"]
+
+
+def test_devices_are_refused(tmp_path, small_map):
+    # a link to /dev/null: refused (nothing is written to /dev/null, and it is not replaced)
+    os.symlink(os.devnull, tmp_path / "null.csv")
+    with pytest.raises(NotRegularFileError, match=r"null\.csv is a character device"):
+        small_map.to_csv(tmp_path / "null.csv")
+    assert os.path.islink(tmp_path / "null.csv")
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    assert listing(tmp_path) == ["null.csv"]
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0,
+                    reason="making a device node needs root")
+def test_device_node_is_refused_not_replaced(tmp_path, small_map):
+    node = tmp_path / "full"                     # a private copy of /dev/full (1, 7)
+    os.mknod(node, stat.S_IFCHR | 0o600, os.makedev(1, 7))
+    with pytest.raises(NotRegularFileError, match="full is a character device"):
+        small_map.to_csv(node)
+    with AtomicBatch() as batch:
+        with pytest.raises(NotRegularFileError):
+            batch.path(node)
+    assert stat.S_ISCHR(os.lstat(node).st_mode) and listing(tmp_path) == ["full"]
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc")
+def test_proc_fd_links(tmp_path, small_map):
+    r, w = os.pipe()
+    try:
+        with pytest.raises(NotRegularFileError, match=f"/proc/self/fd/{w} is a pipe"):
+            small_map.to_csv(f"/proc/self/fd/{w}")
+    finally:
+        os.close(r)
+        os.close(w)
+    # an open regular file: written through to it, by its real name
+    target = tmp_path / "open.csv"
+    target.write_text("old")
+    with open(target) as fh:
+        small_map.to_csv(f"/proc/self/fd/{fh.fileno()}")
+    assert ResponseMap.from_csv(target).shape == small_map.shape
+    # an open file that was deleted: its name says nothing, so nothing is written
+    gone = tmp_path / "gone.csv"
+    gone.write_text("old")
+    with open(gone) as fh:
+        os.remove(gone)
+        with pytest.raises(NotRegularFileError, match="cannot tell which file it names"):
+            small_map.to_csv(f"/proc/self/fd/{fh.fileno()}")
+    assert listing(tmp_path) == ["open.csv"]
+
+
+def test_target_that_becomes_a_fifo_before_the_rename_is_kept(tmp_path):
+    target = tmp_path / "t.txt"
+    with pytest.raises(NotRegularFileError, match="it changed while the new file was written"):
+        with atomic_path(target) as tmp:
+            tmp.write_text("new")
+            os.mkfifo(target)
+    assert stat.S_ISFIFO(os.lstat(target).st_mode) and listing(tmp_path) == ["t.txt"]
+    other = tmp_path / "o.txt"
+    batch = AtomicBatch()
+    batch.path(other).write_text("new")
+    os.mkfifo(other)
+    with pytest.raises(NotRegularFileError):
+        batch.commit()
+    assert stat.S_ISFIFO(os.lstat(other).st_mode) and listing(tmp_path) == ["o.txt", "t.txt"]
+
+
+def test_check_target_names(tmp_path):
+    with pytest.raises(ValueError, match="contains a NUL character"):
+        check_target(str(tmp_path / "a\0b"))
+    with pytest.raises(IsADirectoryError):
+        check_target(tmp_path)
+    assert check_target(tmp_path / "new.txt") == tmp_path / "new.txt"
+
+
+def test_read_regular_refuses_pipes_devices_and_large_files(tmp_path):
+    f = tmp_path / "f.txt"
+    f.write_bytes(b"12345")
+    assert read_regular(f, 5) == b"12345"
+    with pytest.raises(FileTooLargeError, match="5 bytes; a file is at most 4 bytes"):
+        read_regular(f, 4)
+    os.mkfifo(tmp_path / "p")
+    with pytest.raises(NotRegularFileError, match="is a pipe"):
+        read_regular(tmp_path / "p", 10)
+    for dev in ("/dev/zero", "/dev/urandom"):
+        if os.path.exists(dev):
+            with pytest.raises(NotRegularFileError, match="is a character device"):
+                read_regular(dev, 10)
+    with pytest.raises(IsADirectoryError):
+        read_regular(tmp_path, 10)
+    with pytest.raises(FileNotFoundError):
+        read_regular(tmp_path / "missing", 10)
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs /proc")
+def test_read_regular_caps_files_that_report_no_size():
+    assert os.stat("/proc/self/status").st_size == 0            # a pseudo-file
+    assert b"Name:" in read_regular("/proc/self/status", 1 << 20)
+    with pytest.raises(FileTooLargeError, match="more than 10 bytes"):
+        read_regular("/proc/self/status", 10)
+
+
 # -- ResponseMap CSV -------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def small_map():
@@ -218,6 +387,28 @@ def edit_line(path, lineno, new):
     path.write_text("\n".join(lines))
 
 
+def digest(meta, data):
+    """The format's SHA-256, computed here from its description (not the package's code):
+    canonical JSON of the metadata without ``sha256``, a line end, the data lines."""
+    head = {k: v for k, v in meta.items() if k != "sha256"}
+    text = json.dumps(head, sort_keys=True, separators=(",", ":")) + "\n" + data
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def forge(path, rows=None, **changes):
+    """Edit the metadata (and data ``rows``: {row index: [4 strings]}) and give the file a
+    matching SHA-256: what only a deliberate forger (or another writer) produces."""
+    lines = path.read_text().split("\n")[:-1]
+    tag = "# halfcar_isd response map "
+    meta = json.loads(lines[0][len(tag):])
+    meta.update(changes)
+    for r, fields in (rows or {}).items():
+        lines[2 + r] = ",".join(fields)
+    meta["sha256"] = digest(meta, "".join(line + "\n" for line in lines[2:]))
+    lines[0] = tag + json.dumps(meta)
+    path.write_text("\n".join(lines) + "\n")
+
+
 def rejects(path, line, pattern):
     where = f"{path} line {line}: " if line else f"{path}: "
     with pytest.raises(ValueError, match=re.escape(where) + pattern):
@@ -228,7 +419,7 @@ def test_round_trip_is_exact(tmp_path):
     rng = np.random.default_rng(1)
     peak = rng.lognormal(size=(3, 4))
     peak[0, 0], peak[0, 1], peak[1, 2], peak[2, 3] = np.inf, 0.1 + 0.2, 5e-324, -0.0
-    omega = rng.uniform(0, 50, size=(3, 4))
+    omega = rng.uniform(0.5, 60, size=(3, 4))
     omega[1, 1] = np.nan
     fixed = {"c": 1100, "kt": np.float64(2e5), "name": "isd", "flag": True, "none": None,
              "np_flag": np.bool_(False), "vec": np.array([1.0, 2.5]), "list": [1, 2, 3],
@@ -264,9 +455,10 @@ def test_round_trip_of_a_computed_map(tmp_path, small_map):
     assert back.fixed == {"c": 1100.0}
     text = path.read_text()
     assert text.splitlines()[1] == "# k1,b,peak,omega_peak"
-    assert '"version": 2' in text and '"rows": 6' in text
+    assert '"version": 3' in text and '"rows": 6' in text
+    meta = json.loads(text.splitlines()[0][len("# halfcar_isd response map "):])
     body = "".join(line + "\n" for line in text.splitlines()[2:])
-    assert f'"sha256": "{hashlib.sha256(body.encode()).hexdigest()}"' in text
+    assert meta["sha256"] == digest(meta, body)          # metadata and data lines
     # written again from what was read: the same bytes
     assert write(back, tmp_path, "again.csv").read_bytes() == path.read_bytes()
 
@@ -387,7 +579,7 @@ def test_edited_peak_fails_the_checksum(tmp_path, small_map):
     row = path.read_text().split("\n")[4].split(",")
     row[2] = repr(float(row[2]) * 1.01)
     edit_line(path, 5, ",".join(row))
-    rejects(path, 1, "the data lines 3-8 do not have the SHA-256 of the metadata")
+    rejects(path, 1, r"the metadata \(line 1\) and the data lines 3-8 do not have the SHA-256")
 
 
 @pytest.mark.parametrize("cut", [1, 2, 3, 5])
@@ -407,7 +599,7 @@ def test_cut_at_the_final_newline_or_after_an_edit(tmp_path, small_map):
     path.write_text(text[:-1])                     # the data are complete: accepted
     assert ResponseMap.from_csv(path).peak.tobytes() == small_map.peak.tobytes()
     path.write_text(text[:-2] + "\n")              # the last digit is gone, newline kept
-    rejects(path, 1, "the data lines 3-8 do not have the SHA-256 of the metadata")
+    rejects(path, 1, r"the metadata \(line 1\) and the data lines 3-8 do not have the SHA-256")
     path.write_text(text[:-2])
     rejects(path, 8, "the file ends inside this line .*: it was cut short")
 
@@ -464,7 +656,7 @@ def test_missing_key(tmp_path, small_map, key):
 def test_wrong_key_types(tmp_path, small_map, key, value, what):
     path = write(small_map, tmp_path)
     edit_meta(path, **{key: value})
-    rejects(path, 1, f"{key} must be {what}; got {re.escape(repr(value))}")
+    rejects(path, 1, f"{key} must be {what}; got {re.escape(repr(value))}$")
 
 
 def test_inconsistent_metadata(tmp_path, small_map):
@@ -477,10 +669,10 @@ def test_inconsistent_metadata(tmp_path, small_map):
     path = write(small_map, tmp_path)
     edit_meta(path, x_name="k2")
     rejects(path, 2, "expected the column line '# k2,b,peak,omega_peak'; got '# k1,b,peak,omega")
-    for version in (3, "2", None):
+    for version in (4, "3", None, 3.0):
         path = write(small_map, tmp_path)
         edit_meta(path, version=version)
-        rejects(path, 1, f"unsupported response-map CSV version {re.escape(repr(version))}")
+        rejects(path, 1, f"unsupported response-map CSV version {re.escape(repr(str(version)))}")
     path = write(small_map, tmp_path)
     edit_meta(path, fixed={"c": [1.0, 2.0]})
     rejects(path, 1, r"fixed\['c'\] = \[1.0, 2.0\] is not a stored value")
@@ -502,7 +694,7 @@ def test_not_a_map(tmp_path):
     rejects(path, 1, "the metadata must be a JSON object")
 
 
-# version 1 (before checksums): still read, with the structural checks
+# older versions cannot be verified: refused with the reason (issue 16, section 3 item 6)
 def write_v1(m, path, fixed):
     meta = {"version": 1, "x_name": m.x_name, "y_name": m.y_name, "nx": len(m.x),
             "ny": len(m.y), "input": m.input, "output": m.output, "omega_min": m.omega_min,
@@ -514,21 +706,147 @@ def write_v1(m, path, fixed):
     np.savetxt(path, data, delimiter=",", fmt="%.17g", header=header, comments="# ")
 
 
-def test_version_1_files(tmp_path, small_map):
+def write_v2(m, path):
+    """A file as the version-2 writer made it: the SHA-256 of the data lines only."""
+    m.to_csv(path)
+    lines = path.read_text().split("\n")
+    tag = "# halfcar_isd response map "
+    meta = json.loads(lines[0][len(tag):])
+    body = "".join(line + "\n" for line in lines[2:-1])
+    meta.update(version=2, sha256=hashlib.sha256(body.encode()).hexdigest())
+    lines[0] = tag + json.dumps(meta)
+    path.write_text("\n".join(lines))
+
+
+def test_version_1_and_2_files_are_refused_with_the_reason(tmp_path, small_map):
     path = tmp_path / "v1.csv"
-    write_v1(small_map, path, {"c": 1100, "name": "isd", "arr": "array([1., 2.])"})
-    back = ResponseMap.from_csv(path)
-    assert back.peak.tobytes() == small_map.peak.tobytes()
-    assert back.fixed == {"c": 1100.0, "name": "isd", "arr": "array([1., 2.])"}
-    assert type(back.fixed["c"]) is float
-    text = path.read_text()
-    path.write_text(text[:-3] + "e\n")                    # "...1.2e"-like: refused
-    rejects(path, 8, "omega_peak = '.*e' is not a number")
-    write_v1(small_map, path, {})
-    edit_meta(path, nx=2, ny=3)
-    rejects(path, 5, r"x \(k1\) = 60000 does not match the grid")
-    write_v1(small_map, path, {"c": {"type": "array", "shape": [1], "data": [1.0]}})
-    rejects(path, 1, r"fixed\['c'\] = .* is not a stored value")
+    write_v1(small_map, path, {"c": 1100})
+    rejects(path, 1, "a version-1 file has no checksum, so its contents cannot be verified; "
+                     "recompute the map")
+    write_v2(small_map, path)
+    rejects(path, 1, "a version-2 file has a checksum of the data lines only, not of the "
+                     r"metadata \(names, channel, interval, fixed values\), so its contents "
+                     "cannot be verified")
+
+
+def test_a_file_edited_to_an_older_version_is_refused(tmp_path, small_map):
+    # the reproducer: '"version": 1' used to skip the checksum, so edited data loaded
+    path = write(small_map, tmp_path)
+    row = path.read_text().split("\n")[4].split(",")
+    row[2] = repr(float(row[2]) * 2)
+    edit_line(path, 5, ",".join(row))
+    for version in (1, 2):
+        edit_meta(path, version=version)
+        rejects(path, 1, f"a version-{version} file .* cannot be verified")
+
+
+# the checksum covers the metadata (reproducers of issue 16, section 3 item 6)
+@pytest.mark.parametrize("change", [dict(fixed={"c": 900.0}), dict(fixed={}),
+                                    dict(input="zr_f"), dict(output="tire_f"),
+                                    dict(omega_max=60.0), dict(omega_min=1e-9)])
+def test_edited_metadata_fails_the_checksum(tmp_path, small_map, change):
+    path = write(small_map, tmp_path)
+    edit_meta(path, **change)
+    rejects(path, 1, r"the metadata \(line 1\) and the data lines 3-8 do not have the SHA-256 "
+                     "of the metadata: the file was changed or cut after writing")
+
+
+def test_edited_key_order_and_spacing_are_the_same_metadata(tmp_path, small_map):
+    # the checksum covers what the metadata says, not how the JSON is spaced
+    path = write(small_map, tmp_path)
+    lines = path.read_text().split("\n")
+    tag = "# halfcar_isd response map "
+    meta = json.loads(lines[0][len(tag):])
+    lines[0] = tag + json.dumps(dict(reversed(list(meta.items()))), indent=None,
+                                separators=(" ,  ", " :  "))
+    path.write_text("\n".join(lines))
+    assert ResponseMap.from_csv(path).peak.tobytes() == small_map.peak.tobytes()
+
+
+@pytest.mark.parametrize("change, line, pattern", [
+    (dict(omega_min=60.0), 1, r"omega_max = 50.0 must be > omega_min = 60.0 rad/s"),
+    (dict(omega_min=50.0), 1, r"omega_max = 50.0 must be > omega_min = 50.0 rad/s"),
+    (dict(omega_min=-1.0), 1, r"omega_min = -1.0 must be finite and >= 0 rad/s"),
+    (dict(omega_min=-2.0, omega_max=-1.0), 1, r"omega_min = -2.0 must be finite"),
+])
+def test_impossible_interval_is_refused_even_with_a_matching_checksum(tmp_path, small_map,
+                                                                      change, line, pattern):
+    path = write(small_map, tmp_path)
+    forge(path, **change)
+    rejects(path, line, pattern)
+
+
+def test_impossible_contents_are_refused_even_with_a_matching_checksum(tmp_path, small_map):
+    path = write(small_map, tmp_path)
+    good = path.read_text().split("\n")
+    row = good[4].split(",")                              # line 5: data row 2
+    cases = [
+        ([row[0], row[1], "-1e-05", row[3]], r"peak = -1e-05 is negative"),
+        ([row[0], row[1], "nan", row[3]], r"peak = nan with omega_peak = .* rad/s"),
+        ([row[0], row[1], row[2], "-3"], r"omega_peak = -3.0 is not a frequency"),
+        ([row[0], row[1], row[2], "inf"], r"omega_peak = inf is not a frequency"),
+        ([row[0], row[1], row[2], "50.5"],
+         r"omega_peak = 50.5 rad/s lies outside \[omega_min, omega_max\] = \[0.0, 50.0\]"),
+        ([row[0], row[1], "inf", "51"], r"omega_peak = 51.0 rad/s lies above omega_max"),
+    ]
+    for fields, pattern in cases:
+        path.write_text("\n".join(good))
+        forge(path, rows={2: fields})
+        rejects(path, 5, pattern + ".*: no response map holds this")
+    # what a map may hold: inf (undamped) at its mode, nan without a frequency (RMS maps)
+    for fields in ([row[0], row[1], "inf", "0"], [row[0], row[1], "nan", "nan"],
+                   [row[0], row[1], "0", "nan"]):
+        path.write_text("\n".join(good))
+        forge(path, rows={2: fields})
+        assert ResponseMap.from_csv(path).shape == (2, 3)
+
+
+@pytest.mark.parametrize("change, pattern", [
+    (dict(peak=np.full((2, 3), -1.0)), r"peak = -1.0 is negative .*\(at k1=20000, b=20\)"),
+    (dict(omega_peak=np.full((2, 3), 60.0)), r"omega_peak = 60.0 rad/s lies outside"),
+    (dict(omega_min=-1.0), r"omega_min = -1.0 must be finite and >= 0"),
+    (dict(omega_min=50.0), r"omega_max = 50.0 must be > omega_min"),
+])
+def test_to_csv_refuses_contents_from_csv_would_refuse(tmp_path, small_map, change, pattern):
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="to_csv: the map holds what no map can: " + pattern):
+        replace(small_map, **change).to_csv(tmp_path / "m.csv")
+    assert listing(tmp_path) == []
+
+
+def test_rms_maps_round_trip(tmp_path):
+    # rms_map's maps: the whole frequency axis (omega_max = inf), no frequencies, and nan
+    # where the RMS could not be computed
+    m = ResponseMap("c", np.array([1e3, 2e3]), "b", np.array([5.0]),
+                    np.array([[1.5, np.nan]]), np.full((1, 2), np.nan), input="road",
+                    output="body_acc", omega_min=0.0, omega_max=np.inf)
+    back = ResponseMap.from_csv(write(m, tmp_path))
+    assert back.omega_max == np.inf and back.peak[0, 0] == 1.5 and np.isnan(back.peak[0, 1])
+
+
+def test_deeply_nested_metadata_is_a_named_error(tmp_path):
+    path = tmp_path / "deep.csv"
+    path.write_text("# halfcar_isd response map " + "[" * 100_000 + "]" * 100_000 + "\n")
+    rejects(path, 1, "the metadata is nested too deeply")
+    path.write_text('# halfcar_isd response map {"fixed": ' + '{"a": ' * 100_000 + "1"
+                    + "}" * 100_001 + "\n")
+    rejects(path, 1, "the metadata is nested too deeply")
+
+
+def test_from_csv_reads_regular_files_only(tmp_path, small_map):
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)                             # no writer: open() would wait for ever
+    with pytest.raises(ValueError, match=re.escape(f"{fifo} is a pipe (FIFO), not a regular "
+                                                   "file")):
+        ResponseMap.from_csv(fifo)
+    with pytest.raises(ValueError, match="is a character device, not a regular file"):
+        ResponseMap.from_csv(os.devnull)
+    with pytest.raises(ValueError, match="contains a NUL character"):
+        ResponseMap.from_csv(str(tmp_path / "a\0b.csv"))
+    link = tmp_path / "link.csv"
+    os.symlink(write(small_map, tmp_path), link)          # a link to a map: read through
+    assert ResponseMap.from_csv(link).peak.tobytes() == small_map.peak.tobytes()
 
 
 # -- ComparisonTable CSV ---------------------------------------------------------------------

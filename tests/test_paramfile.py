@@ -105,3 +105,150 @@ def test_unreadable_file(tmp_path):
     (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00")
     with pytest.raises(ParamFileError, match="not valid TOML"):
         load_params(tmp_path / "bin.toml")
+
+
+# -- issue 16: repeated keywords, huge numbers, odd types, unreadable files ---------------------
+def test_repeated_keyword_is_refused_as_python_does():
+    with pytest.raises(SyntaxError):        # what Python itself says of the same call
+        compile("paper_isd(k1=22e3, k1=1e3)", "<strut>", "eval")
+    with pytest.raises(ParamFileError, match=r"strut: keyword argument 'k1' repeated "
+                                             r"\(column 23: paper_isd\(\.\.\.\)\)"):
+        parse_strut("paper_isd(k1=22e3, k1=1e3)")
+    with pytest.raises(ParamFileError, match="keyword argument 'c' repeated"):
+        parse_strut("Spring(1) | Tire(2e5, c=1, c=2)")
+    with pytest.raises(ParamFileError, match="multiple values for argument 'k1'"):
+        parse_strut("paper_isd(22e3, k1=1e3)")
+
+
+def test_repeated_keyword_in_a_file(tmp_path):
+    p = _write(tmp_path, '[front]\nstrut = "paper_isd(k1=22e3, k1=1e3)"\n')
+    with pytest.raises(ParamFileError, match=str(p).replace(".", r"\.") + r" \[front\] strut: "
+                                             "keyword argument 'k1' repeated"):
+        load_params(p)
+
+
+@pytest.mark.parametrize("digits", [310, 400, 4300])
+def test_huge_integers_in_expressions(digits):
+    with pytest.raises(ParamFileError, match=f"strut \\(column 8\\): an integer of {digits} "
+                                             "digits is beyond double precision"):
+        parse_strut("Spring(" + "1" * digits + ")")
+    with pytest.raises(ParamFileError, match=f"an integer of {digits} digits"):
+        parse_strut("Spring(k=-" + "1" * digits + ")")
+
+
+def test_integers_beyond_pythons_conversion_limit():
+    with pytest.raises(ParamFileError, match="strut \\(column 8\\): an integer of 4400 digits"):
+        parse_strut("Spring(" + "1" * 4400 + ")")
+
+
+def test_deeply_nested_expressions_are_named_errors():
+    assert parse_strut("Spring(" + "-" * 10 + "1)") == hc.Spring(1)
+    for n in (3000, 9000):                  # a bare MemoryError from ast.parse before
+        with pytest.raises(ParamFileError, match="strut: expression nested too deeply"):
+            parse_strut("Spring(" + "-" * n + "1)")
+    with pytest.raises(ParamFileError, match=r"too many nested parentheses"):
+        parse_strut("(" * 300 + "Spring(1)" + ")" * 300)
+
+
+def test_static_stiffness_that_overflows_is_refused():
+    with pytest.raises(ParamFileError, match=r"the static stiffness of 'Spring\(1e308\) \| "
+                                             r"Spring\(1e308\)' overflows double precision"):
+        parse_strut("Spring(1e308) | Spring(1e308)")
+
+
+@pytest.mark.parametrize("table, key, digits", [("vehicle", "ms", 400), ("front", "k1", 400),
+                                                ("front", "k1", 4300)])
+def test_huge_integers_in_files(tmp_path, table, key, digits):
+    body = f"{key} = {'1' * digits}\n"
+    text = (f"[vehicle]\n{body}[front]\nlayout = 'isd'\n" if table == "vehicle"
+            else f"[front]\nlayout = 'isd'\n{body}")
+    p = _write(tmp_path, text)
+    with pytest.raises(ParamFileError, match=f"{p} \\[{table}\\] {key}: an integer of {digits} "
+                                             "digits is beyond double precision"):
+        load_params(p)
+
+
+def test_toml_integer_beyond_the_conversion_limit(tmp_path):
+    # tomllib lets a raw ValueError out: the file, line and key are named instead
+    p = _write(tmp_path, "[front]\nlayout = 'isd'\nk1 = " + "1" * 4400 + "\n")
+    with pytest.raises(ParamFileError, match=f"{p} line 3 k1: an integer of 4400 digits"):
+        load_params(p)
+
+
+@pytest.mark.parametrize("value", ['["isd"]', "{a = 1}", "1", "true"])
+def test_layout_that_is_not_a_string(tmp_path, value):
+    p = _write(tmp_path, f"[front]\nlayout = {value}\n")
+    with pytest.raises(ParamFileError, match=f"{p} \\[front\\] layout must be a string, one of "
+                                             "isd, conventional, conventional_rigid; got"):
+        load_params(p)
+
+
+@pytest.mark.parametrize("value", ["5", '"ab"', "[1, 2]"])
+def test_meta_that_is_not_a_table(tmp_path, value):
+    p = _write(tmp_path, f"meta = {value}\n[front]\nlayout = 'isd'\n")
+    with pytest.raises(ParamFileError, match=f"{p}: meta must be a table"):
+        load_params(p)
+    p = _write(tmp_path, "[meta]\nnote = 'ok'\n[front]\nlayout = 'isd'\n")
+    assert load_params(p).extra == {"note": "ok"}
+
+
+def test_deeply_nested_toml(tmp_path):
+    p = _write(tmp_path, "a = " + "[" * 100_000 + "]" * 100_000 + "\n")
+    with pytest.raises(ParamFileError, match="not valid TOML: arrays or tables nested too deeply"):
+        load_params(p)
+
+
+@pytest.mark.parametrize("text, named", [
+    ("[front]\nlayout = 'isd'\nk1 = 1e308\n", r"\[front\] k1 = 1e\+308 N/m: "),
+    ("[front]\nstrut = 'paper_isd(1e308, 1e308, 1e308, 1e308)'\n",
+     r"\[front\] strut = 'paper_isd\(1e308, 1e308, 1e308, 1e308\)': "),
+    ("[front]\nlayout = 'isd'\n[rear]\nlayout = 'conventional'\nk1 = 1.7e308\nc = 900\n",
+     r"\[rear\] k1 = 1\.7e\+308 N/m: "),              # k1 lr^2 overflows in K
+])
+def test_values_that_overflow_the_car_name_file_and_key(tmp_path, text, named):
+    # each value passes its own checks; the assembled car does not (LinAlgError before)
+    p = _write(tmp_path, text)
+    with pytest.raises(ParamFileError, match=str(p).replace(".", r"\.") + " " + named
+                       + "the car cannot be computed in double precision with this value"):
+        load_params(p)
+
+
+def test_several_values_that_overflow_together(tmp_path):
+    p = _write(tmp_path, "[front]\nlayout = 'isd'\nk1 = 1e308\nk2 = 1e308\nc = 1e308\n"
+                         "b = 1e308\n")
+    with pytest.raises(ParamFileError, match=r"\[front\] k1 = 1e\+308 N/m, \[front\] k2 = .* "
+                                             "with these values"):
+        load_params(p)
+
+
+def test_large_but_computable_values_load(tmp_path):
+    s = load_params(_write(tmp_path, "[front]\nlayout = 'isd'\nk1 = 1e200\n"))
+    assert s.front == hc.paper_isd(k1=1e200)
+
+
+def test_path_with_a_nul(tmp_path):
+    with pytest.raises(ParamFileError, match=r"the parameter file name '.*a\\x00b\.toml' "
+                                             "contains a NUL character"):
+        load_params(str(tmp_path / "a\0b.toml"))
+
+
+def test_only_regular_files_of_bounded_size_are_read(tmp_path):
+    import os
+
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)                          # no writer: open() would wait for ever
+    with pytest.raises(ParamFileError, match=r"pipe\.toml is a pipe \(FIFO\), not a regular "
+                                             r"file: only a regular file is read"):
+        load_params(fifo)
+    for dev in ("/dev/zero", "/dev/urandom"):   # never end
+        if os.path.exists(dev):
+            with pytest.raises(ParamFileError, match=f"{dev} is a character device"):
+                load_params(dev)
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as fh:              # sparse: 2 MiB without writing them
+        fh.truncate(2 << 20)
+    with pytest.raises(ParamFileError, match=r"big\.toml: 2097152 bytes; a parameter file is at "
+                                             r"most 1048576 bytes"):
+        load_params(big)
+    with pytest.raises(ParamFileError, match="is a folder"):
+        load_params(tmp_path)

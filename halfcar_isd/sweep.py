@@ -458,10 +458,7 @@ class _MapFile:
         from .atomic import read_regular
 
         self.where = os.fspath(path)
-        try:
-            data = read_regular(path, _CSV_MAX_BYTES, "response-map CSV")
-        except ValueError as err:               # a pipe, a device, too large, a NUL
-            raise ValueError(str(err)) from None
+        data = read_regular(path, _CSV_MAX_BYTES, "response-map CSV")   # regular files only
         try:
             self.text = data.decode("utf-8")
         except UnicodeDecodeError as err:

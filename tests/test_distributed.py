@@ -217,8 +217,12 @@ def test_issue_api_block_on_the_cluster(client):
 
 
 def test_rms_map_refused_points_warn_the_same_on_the_cluster(client):
-    """NaN points (refused by every method) give the in-process warning, first point first."""
-    kw = dict(x=("c", np.geomspace(1e2, 1e4, 7)), y=("b", np.geomspace(1, 1e3, 6)),
+    """NaN points (refused by every method) give the in-process warning, first point first.
+
+    The refused points are the undamped struts (c = 0: a pole on the imaginary axis, no
+    stationary RMS), a refusal that is a fact of the model, not of the numerics."""
+    c = np.concatenate([[0.0], np.geomspace(1e2, 1e4, 6)])
+    kw = dict(x=("c", c), y=("b", np.geomspace(1, 1e3, 6)),
               road=ROAD, speed=25.0, outputs=("body_acc", "defl"), chunk=4)
     with warnings.catch_warnings(record=True) as here:
         warnings.simplefilter("always")
@@ -227,6 +231,7 @@ def test_rms_map_refused_points_warn_the_same_on_the_cluster(client):
         warnings.simplefilter("always")
         rm = hc.rms_map(qcar_series_inerter, scheduler=client, progress=False, **kw)
     assert np.isnan(ref["body_acc"].peak).sum() >= 2          # the case needs several
+    assert np.array_equal(np.isnan(ref["body_acc"].peak), np.broadcast_to(c == 0, (6, 7)))
     for name in ref:
         np.testing.assert_array_equal(rm[name].peak, ref[name].peak)
     assert messages(there) == messages(here) and len(here) == 1

@@ -1406,8 +1406,8 @@ def _channel_models(model, road, wheelbase):
     L = xs[-1] - xs[0] if len(xs) == 2 else None
     road_names = ["zr_f", "zr_r"] if len(xs) == 2 else ["zr"]
     out = []
-    if _road_sides(model) == "bare":
-        inputs = list(model.input_labels)
+    if _road_sides(model) == "bare" or isinstance(model, ct.StateSpace):
+        inputs = list(model.input_labels)      # (a closed loop carries its road_layout)
         pairs = [(inputs.index(a), inputs.index(b)) for a, b in pairs_names]
         rest = [i for i, n in enumerate(inputs) if n not in names]
         A, C = np.asarray(model.A, float), np.asarray(model.C, float)

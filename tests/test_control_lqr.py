@@ -170,7 +170,7 @@ def test_argument_errors(quarter):
         _ = hcc.lqr(quarter, QW).rms
     with pytest.raises(ValueError, match="tire damping"):
         hcc.lqr(hc.QuarterCar(hc.QuarterCarParams(ct=100.0), hc.conventional()), QW)
-    with pytest.raises(TypeError, match="HalfCar or QuarterCar"):
+    with pytest.raises(TypeError, match="QuarterCar, HalfCar, FullCar"):
         hcc.lqr(quarter.system(), QW)
 
 

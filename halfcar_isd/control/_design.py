@@ -3,6 +3,7 @@ r"""Common parts of the linear designs: weights, exact evaluation, equivalent ad
 from __future__ import annotations
 
 import numbers
+import warnings
 
 import control as ct
 import numpy as np
@@ -108,9 +109,39 @@ class LinearDesign:
 
     @property
     def cost(self):
-        r"""Exact cost :math:`J = \sum_i w_i E[y_i^2]` of the weights on the road."""
-        rms = self.rms
+        r"""Exact cost :math:`J = \sum_i w_i E[y_i^2]` of the weights on the road.
+
+        Only the weighted signals are evaluated (outputs, actuator forces and relative
+        states, the latter as extra zero-DC outputs :math:`x_{rel,i} = x_i - T_i z_r` of
+        the closed loop)."""
+        rms = self._weighted_rms()
         return float(sum(w * rms[k] ** 2 for k, w in self.weights.items()))
+
+    def _weighted_rms(self):
+        from .relative import closed_loop_rms
+
+        if self.road is None:
+            raise ValueError("no road given: design with road=..., speed=... or call "
+                             "hc.stochastic_rms(design.closed_loop, road, speed)")
+        cl = self.closed_loop
+        states = [k for k in self.weights if k not in cl.output_labels]
+        if not states:
+            return closed_loop_rms(cl, self.road, self.speed, outputs=list(self.weights))
+        plant = self.plant
+        n, nk = plant.A.shape[0], cl.nstates - plant.A.shape[0]
+        idx = [plant.states.index(k) for k in states]
+        Cx = np.zeros((len(idx), n + nk))
+        Cx[np.arange(len(idx)), idx] = 1.0
+        Dx = np.zeros((len(idx), cl.ninputs))
+        for j, r in enumerate(plant.road):                    # x_rel = x - T zr
+            Dx[:, cl.input_labels.index(plant.inputs[r])] = -plant.T[idx, j]
+        aug = ct.ss(cl.A, cl.B, np.vstack([cl.C, Cx]), np.vstack([cl.D, Dx]),
+                    inputs=cl.input_labels, outputs=list(cl.output_labels) + states)
+        for attr in ("wheelbase", "road_velocity_input", "road_layout", "track_widths"):
+            if hasattr(cl, attr):
+                setattr(aug, attr, getattr(cl, attr))
+        aug.zero_dc_outputs = tuple(cl.zero_dc_outputs) + tuple(states)
+        return closed_loop_rms(aug, self.road, self.speed, outputs=list(self.weights))
 
     def equivalent_admittance(self, axle="front", excitation=None):
         r"""Force per relative velocity that the closed loop puts across a strut.
@@ -129,10 +160,12 @@ class LinearDesign:
 
         Parameters
         ----------
-        axle : {'front', 'rear'}
-            Half car only (a quarter car has one strut).
+        axle : str
+            Which strut: ``'front'`` or ``'rear'`` on a half car (also ``'f'``, ``'r'``),
+            the axle name on a full car or built vehicle (``'fl'``, ``'f'``, a wheel
+            name); ignored on a quarter car (one strut).
         excitation : str, optional
-            Road input name (default the axle's own: ``zr``, ``zr_f`` or ``zr_r``).
+            Road input name (default the axle's own: ``zr``, ``zr_f``, ``zr_<axle>``).
 
         Returns
         -------
@@ -140,14 +173,19 @@ class LinearDesign:
             Input ``v`` (m/s), output ``F`` (N); common factors cancelled
             (:func:`control.minreal`, tolerance 1e-9 relative).
         """
-        quarter = len(self.plant.road) == 1
+        acts = list(self.plant.actuator_names)
+        quarter = acts == ["Fa"]
         if quarter:
-            suffix, strut = "", self.plant.model.strut
+            suffix = ""
         else:
-            if axle not in ("front", "rear"):
-                raise ValueError(f"axle must be 'front' or 'rear'; got {axle!r}")
-            suffix = "_" + axle[0]
-            strut = getattr(self.plant.model, axle)
+            names = [a[3:] for a in acts]
+            key = {"front": "f", "rear": "r"}.get(axle, axle)
+            if key not in names:
+                raise ValueError(f"axle must be one of {names}"
+                                 + (" (or 'front', 'rear')" if {"f", "r"} <= set(names) else "")
+                                 + f"; got {axle!r}")
+            suffix = "_" + key
+        strut = self.plant.axle_of("Fa" + suffix).strut
         defl, fa = "defl" + suffix, "Fa" + suffix
         road = excitation if excitation is not None else "zr" + suffix
         cl = self.closed_loop
@@ -212,3 +250,66 @@ def _cancel(G, rtol=1e-7):
     den = np.real_if_close(kp * np.poly(p)) if p else np.array([kp])
     s = den[0]
     return ct.tf(np.real(num) / s, np.real(den) / s)
+
+
+# ------------------------------------------------------------- stability certificates ---
+
+
+def eigen_radii(A):
+    r"""Eigenvalues of ``A`` and the radius within which rounding may have moved each.
+
+    ``A`` is balanced by an exact (power-of-two) diagonal similarity; a backward-stable
+    eigensolver returns the exact eigenvalues of :math:`A_b + E` with
+    :math:`\|E\|_F \lesssim n\,\epsilon\,\|A_b\|_F`, which moves a simple eigenvalue by at
+    most :math:`\kappa_i \|E\|` to first order (:math:`\kappa_i = \|x_i\|\|y_i\|/|y_i^H x_i|`,
+    right and left eigenvectors). Returns ``(lam, radius)``; the radius is
+    :math:`10\,n\,\epsilon\,\|A_b\|_F\,\kappa_i` (infinite for a defective eigenvalue).
+    """
+    import scipy.linalg
+
+    A = np.asarray(A, float)
+    n = A.shape[0]
+    if n == 0:
+        return np.zeros(0, complex), np.zeros(0)
+    if not np.all(np.isfinite(A)):
+        raise ValueError("the closed loop's state matrix has non-finite entries (the gains "
+                         "overflow floating point)")
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)     # balancing of huge entries
+        Ab = scipy.linalg.matrix_balance(A, permute=False)[0]
+        if not np.all(np.isfinite(Ab)):                   # pragma: no cover - defensive
+            Ab = A
+        lam, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
+        kappa = (np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+                 / np.abs(np.sum(vl.conj() * vr, axis=0)))
+        kappa = np.where(np.isfinite(kappa), kappa, np.inf)
+        top = float(np.max(np.abs(Ab)))
+        size = top * np.linalg.norm(Ab / top, "fro") if top > 0 else 0.0
+        radius = 10 * n * np.finfo(float).eps * size * kappa
+        radius = np.where(np.isnan(radius), np.inf, radius)
+    return lam, radius
+
+
+def certify_stable(A, what, advice=""):
+    r"""Refuse unless every eigenvalue of ``A`` lies in the open left half plane by more
+    than its rounding radius (:func:`eigen_radii`): :math:`\mathrm{Re}\,\lambda_i + r_i < 0`.
+
+    Returns ``(lam, radius)``. The message names the unstable poles (``Re > r``) or those
+    within rounding of the imaginary axis.
+    """
+    lam, radius = eigen_radii(A)
+    bad = lam.real + radius >= 0
+    if not np.any(bad):
+        return lam, radius
+    unstable = bad & (lam.real > radius)
+    shown = lam[unstable] if np.any(unstable) else lam[bad]
+    shown = shown[np.argsort(-shown.real)][:4]
+    poles = ", ".join(f"{complex(p):.4g}" for p in shown)
+    if np.any(unstable):
+        why = f"{what} is unstable: closed-loop pole(s) {poles} in the right half plane"
+    else:
+        r = float(np.max(radius[bad]))
+        bound = f"{r:.2g} rad/s" if np.isfinite(r) else "defective: no finite bound"
+        why = (f"{what} cannot be certified stable: closed-loop pole(s) {poles} lie within "
+               f"rounding ({bound}) of the imaginary axis")
+    raise ValueError(why + (f"; {advice}" if advice else ""))

@@ -44,8 +44,8 @@ import numbers
 import numpy as np
 import scipy.linalg
 
-from ._design import LinearDesign, check_road
-from .lqr import lqr_gain
+from ._design import LinearDesign, certify_stable, check_road
+from .lqr import _axis_text, lqr_gain, riccati_obstruction
 from .relative import close_loop, relative_plant
 
 __all__ = ["H2Design", "h2"]
@@ -114,7 +114,16 @@ class H2Design(LinearDesign):
             P = scipy.linalg.solve_continuous_lyapunov(A, -B @ self.V @ B.T)
             var = np.maximum(np.einsum("ij,jk,ik->i", C, P, C), 0.0)
             self._noise_rms = dict(zip(cl.output_labels, np.sqrt(var).tolist(), strict=True))
-        return dict(self._noise_rms)
+            n = self.plant.A.shape[0]            # relative states: x_rel = x off the road
+            self._noise_rms.update(zip(self.plant.states,
+                                       np.sqrt(np.maximum(np.diag(P)[:n], 0.0)).tolist(),
+                                       strict=True))
+        return {k: self._noise_rms[k] for k in self.closed_loop.output_labels}
+
+    def _weighted_rms(self):
+        road = LinearDesign._weighted_rms(self)
+        self.rms_noise                                    # noqa: B018 - fills the cache
+        return {k: float(np.hypot(v, self._noise_rms[k])) for k, v in road.items()}
 
     @property
     def rms_road(self):
@@ -136,7 +145,7 @@ def h2(model, weights, measurements, noise, road, speed, name="H2"):
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
     weights : dict
         As for :func:`~halfcar_isd.control.lqr`.
     measurements : sequence of str
@@ -144,8 +153,11 @@ def h2(model, weights, measurements, noise, road, speed, name="H2"):
     noise : float or dict
         Two-sided intensity of the white measurement noise (unit^2 s; e.g. m^2 s for a
         deflection), one value for all or a dict per measurement (> 0).
-    road : ISORoad
-        Design and evaluation road; the design needs white road velocity (waviness 2).
+    road : ISORoad or TwoTrackRoad
+        Design and evaluation road; the design needs white road velocity (waviness 2)
+        and takes the road inputs as independent (the evaluation keeps the wheelbase
+        delay and, for a :class:`~halfcar_isd.TwoTrackRoad` on a full car, the coherence
+        of the tracks).
     speed : float
         m/s.
     name : str
@@ -165,28 +177,80 @@ def h2(model, weights, measurements, noise, road, speed, name="H2"):
     (['defl', 'body_acc'], 4)
     """
     from ..road import ISORoad
+    from ..twotrack import TwoTrackRoad
 
     road, speed = check_road(road, speed)
-    if not isinstance(road, ISORoad) or road.waviness != 2.0:
+    iso = road.road if isinstance(road, TwoTrackRoad) else road
+    if not isinstance(iso, ISORoad) or iso.waviness != 2.0:
         raise ValueError("the H2 design needs an ISORoad with waviness 2 (white road "
-                         f"velocity); got {road!r}")
+                         f"velocity), or a TwoTrackRoad of one; got {road!r}")
     if isinstance(measurements, str) or not measurements:
         raise TypeError("measurements must be a non-empty sequence of signal names")
     measurements = list(measurements)
+    if any(not isinstance(m, str) for m in measurements):
+        raise TypeError(f"measurements must be signal names (str); got {measurements!r}")
+    dup = sorted({m for m in measurements if measurements.count(m) > 1})
+    if dup:
+        raise ValueError(f"measurements must be distinct signals; repeated: {dup} (two "
+                         "sensors of one signal with independent noise equal one sensor with "
+                         "the combined intensity v1 v2 / (v1 + v2))")
     plant = relative_plant(model)
     K, X, QRN = lqr_gain(plant, weights)
     Cm, Dmu, _ = plant.signal_rows(measurements)
-    V = np.diag(_noise(measurements, noise))
-    q = road.velocity_intensity(speed)
+    v = _noise(measurements, noise)
+    V = np.diag(v)
+    q = iso.velocity_intensity(speed)
     W = q * np.eye(len(plant.road))
     Bw, A, Bu = plant.Bw, plant.A, plant.Bu
-    S = scipy.linalg.solve_continuous_are(A.T, Cm.T, Bw @ W @ Bw.T, V)
-    S = (S + S.T) / 2
-    L = S @ Cm.T @ np.linalg.inv(V)
+    # the Kalman gain is invariant to a common factor of W and V: a power of two near
+    # the largest intensity keeps the filter equation in range and S exact to scale
+    sc = float(2.0 ** -np.round(np.log2(max(q, float(v.max())))))
+    smallest = measurements[int(np.argmin(v))]
+
+    def refuse(cause):
+        return ValueError(
+            f"H2: the filter Riccati equation cannot be solved in floating point ({cause}): "
+            f"the noise intensity of {smallest!r} ({v.min():g}, unit^2 s) is "
+            f"{v.min() / q:.3g} times the road-velocity intensity q = {q:.4g} m^2/s"
+            + (f" and the noise intensities span {v.max() / v.min():.3g}" if v.max() > v.min()
+               else "") + "; use noise intensities closer to q (a noise that small makes "
+            "the estimator gain overflow; the loop tends to its noise-free limit)")
+
+    Wf, Vf = Bw @ (W * sc) @ Bw.T, V * sc
+    why = riccati_obstruction(A.T, Cm.T, Wf, Vf, np.zeros((A.shape[0], len(measurements))))
+    if why is not None:
+        kind, detail = why
+        if kind == "unreachable":
+            raise ValueError(
+                f"H2: no stabilising estimator: the vehicle's mode at s = "
+                f"{complex(detail[0]):.6g} rad/s is not asymptotically stable and the "
+                f"measurements {measurements} do not see it (PBH test of (Cm, A))")
+        lam, rad, _ = detail
+        raise ValueError(
+            f"H2: no stabilising filter Riccati solution: its Hamiltonian has eigenvalues "
+            f"on the imaginary axis (to rounding) at s = {_axis_text(lam, rad)} rad/s: the "
+            "measurements have transmission zeros from the road there, which an estimator "
+            f"with noise intensities this small ({smallest!r}: {v.min():g} unit^2 s, "
+            f"{v.min() / q:.3g} times the road-velocity intensity q = {q:.4g} m^2/s) "
+            "cannot damp; use larger noise intensities")
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+            S = scipy.linalg.solve_continuous_are(A.T, Cm.T, Wf, Vf)
+            S = (S + S.T) / 2
+            L = S @ Cm.T @ np.linalg.inv(Vf)
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as err:
+        raise refuse(err) from None
+    if not (np.all(np.isfinite(S)) and np.all(np.isfinite(L))):
+        raise refuse("non-finite solution")
+    with np.errstate(over="ignore"):
+        S = S / sc
     Ak = A - Bu @ K - L @ Cm + L @ Dmu @ K
     import control as ct
 
     ctrl = ct.ss(Ak, L, -K, np.zeros((K.shape[0], len(measurements))),
                  inputs=measurements, outputs=list(plant.actuator_names),
                  states=[f"{s}_hat" for s in plant.states], name="h2_controller")
-    return H2Design(plant, K, X, QRN, L, S, W, V, ctrl, weights, road, speed, name)
+    design = H2Design(plant, K, X, QRN, L, S, W, V, ctrl, weights, road, speed, name)
+    certify_stable(design.closed_loop.A, "the H2 loop",
+                   "the Riccati solutions do not stabilise it to rounding")
+    return design

@@ -32,31 +32,178 @@ Measured signals
 
 from __future__ import annotations
 
-import control as ct
 import numpy as np
 
-from ._design import LinearDesign, check_road, parse_weights
+from ._design import LinearDesign, certify_stable, check_road, parse_weights
 from .relative import _static_controller, close_loop, relative_plant
 
 __all__ = ["LQRDesign", "lqr", "lqr_gain"]
 
 
-def lqr_gain(plant, weights):
+def _weight_scale(w, r):
+    """Power of two near the largest weight: the gain is invariant to a common factor of
+    all weights, and a power of two scales the Riccati solution without rounding."""
+    top = max(float(np.max(w, initial=0.0)), float(np.max(r, initial=0.0)))
+    if top <= 0.0:
+        return 1.0
+    return float(2.0 ** -np.round(np.log2(top)))
+
+
+def _span(weights):
+    """``(ratio, largest key, smallest key)`` over the positive weights, or None."""
+    pos = {k: float(v) for k, v in weights.items() if v > 0}
+    if len(pos) < 2:
+        return None
+    hi, lo = max(pos, key=pos.get), min(pos, key=pos.get)
+    return pos[hi] / pos[lo], hi, lo
+
+
+def _span_text(weights):
+    ratio, hi, lo = _span(weights)
+    return (f"the weights span {ratio:.3g} ({hi!r}: {weights[hi]:g} against {lo!r}: "
+            f"{weights[lo]:g}), more than floating point resolves in one Riccati equation "
+            "(1/eps = 4.5e15)")
+
+
+def _axis_text(lam, rad):
+    """``'0, ±j63.25'``-style list of imaginary-axis eigenvalues (rad/s)."""
+    ws = sorted({0.0 if abs(x.imag) <= r else float(f"{abs(x.imag):.4g}")
+                 for x, r in zip(lam, rad, strict=True)})
+    return ", ".join("0" if x == 0 else f"±j{x:.4g}" for x in ws)
+
+
+def riccati_obstruction(A, B, Q, R, N):
+    r"""Why no stabilising solution of the Riccati equation of ``(A, B, Q, R, N)``
+    exists (to rounding), or ``None``.
+
+    With cross term :math:`N` it exists if and only if :math:`(A, B)` is stabilisable
+    and the Hamiltonian
+
+    .. math::
+
+        H = \begin{bmatrix} \bar A & -B R^{-1} B^T \\ -\bar Q & -\bar A^T \end{bmatrix},
+        \quad \bar A = A - B R^{-1} N^T,\ \bar Q = Q - N R^{-1} N^T
+
+    has no eigenvalue on the imaginary axis (equivalently, no mode of :math:`\bar A` on
+    the axis is unobservable through :math:`\bar Q`: the weighted signals can then be
+    held small while that mode stays undamped). "On the axis" is decided to rounding:
+    an eigenvalue whose real part is within its rounding radius
+    (:func:`~halfcar_isd.control._design.eigen_radii`) counts, since no stabilising
+    solution can be certified there.
+
+    Returns ``None`` or ``(kind, detail)``: ``kind`` is ``'unreachable'`` (a mode of
+    :math:`A` not certified stable that :math:`B` does not reach, detail: the mode) or
+    ``'axis'`` (detail: ``(eigenvalues, radii, Qbar_vanishes)``).
+    """
+    from ._design import eigen_radii
+
+    n = A.shape[0]
+    eps = np.finfo(float).eps
+    lam, rad = eigen_radii(A)
+    size = np.linalg.norm(np.hstack([A, B]), "fro")
+    for mu, r in zip(lam, rad, strict=True):
+        if mu.real + r < 0:
+            continue
+        smin = np.linalg.svd(np.hstack([A - mu * np.eye(n), B]), compute_uv=False)[-1]
+        if smin <= 1e3 * n * eps * size:
+            return "unreachable", (mu, smin, size * eps)
+    Ri = np.linalg.inv(R)
+    Abar = A - B @ Ri @ N.T
+    Qbar = Q - N @ Ri @ N.T
+    Qbar = (Qbar + Qbar.T) / 2
+    H = np.block([[Abar, -B @ Ri @ B.T], [-Qbar, -Abar.T]])
+    lam, rad = eigen_radii(H)
+    on = np.abs(lam.real) <= rad
+    if not np.any(on):
+        return None
+    zero_q = np.linalg.norm(Qbar, 2) <= 1e3 * n * eps * max(
+        np.linalg.norm(Q, 2), np.linalg.norm(N @ Ri @ N.T, 2), 1e-300)
+    return "axis", (lam[on], rad[on], bool(zero_q))
+
+
+def check_riccati_conditions(plant, Q, R, N, what="LQR"):
+    """Refuse (ValueError, with the cause) unless the LQR Riccati equation of ``plant``
+    with state-form weights ``Q, R, N`` has a stabilising solution
+    (:func:`riccati_obstruction`)."""
+    acts = list(plant.actuator_names)
+    why = riccati_obstruction(plant.A, plant.Bu, Q, R, N)
+    if why is None:
+        return
+    kind, detail = why
+    if kind == "unreachable":
+        mu, smin, level = detail
+        raise ValueError(
+            f"{what}: no stabilising design exists: the vehicle's mode at s = "
+            f"{complex(mu):.6g} rad/s is not asymptotically stable and the actuators "
+            f"{acts} cannot reach it (PBH: smallest singular value of [A - sI, B] is "
+            f"{smin:.2g}, rounding level {level:.2g})")
+    lam, rad, zero_q = detail
+    cause = ("Q - N R^-1 N' vanishes: the actuators can hold every weighted signal at zero"
+             if zero_q else "the modes of A - B R^-1 N' there are not seen by Q - N R^-1 N'")
+    raise ValueError(
+        f"{what}: no stabilising Riccati solution: the Hamiltonian has eigenvalues on "
+        f"the imaginary axis (to rounding) at s = {_axis_text(lam, rad)} rad/s; {cause}, "
+        "so the weighted signals have transmission zeros from the actuators on the axis "
+        "and the optimal loop leaves those modes undamped. Weight the actuator forces "
+        f"({', '.join(repr(a) + ': 1e-8' for a in acts)}) or signals that see those modes "
+        "(deflections, tire loads)")
+
+
+def lqr_gain(plant, weights, what="LQR"):
     r"""The LQR gain and Riccati solution for ``weights`` on a :class:`RelativePlant`.
 
+    The weights are scaled by a common power of two near the largest (the gain does not
+    change; the solution is scaled back exactly), the existence conditions are checked
+    (:func:`check_riccati_conditions`) and the Riccati equation is solved by
+    :func:`scipy.linalg.solve_continuous_are`.
+
     Returns ``(K, X, (Q, R~, N))``.
+
+    Raises
+    ------
+    ValueError
+        Singular :math:`	ilde R`, no stabilising solution (with its cause), or a
+        Riccati equation that floating point cannot solve.
     """
+    import scipy.linalg
+
     _, w, Cz, Dz, r = parse_weights(plant, weights)
-    Wz = np.diag(w)
+    sc = _weight_scale(w, r)
+    Wz = np.diag(w * sc)
     Q = Cz.T @ Wz @ Cz
     N = Cz.T @ Wz @ Dz
-    Rt = np.diag(r) + Dz.T @ Wz @ Dz
+    Rt = np.diag(r * sc) + Dz.T @ Wz @ Dz
     if np.linalg.eigvalsh(Rt)[0] <= 1e-14 * max(np.abs(Rt).max(), 1e-300):
-        raise ValueError(f"the actuator weights make R + Dz'W Dz singular: weight every "
-                         f"actuator {list(plant.actuator_names)} (> 0)")
+        acts = list(plant.actuator_names)
+        bare = [a for j, a in enumerate(acts) if r[j] == 0 and not np.any(Dz[:, j])]
+        if bare or (not np.any(r) and np.linalg.matrix_rank(Dz) < len(acts)):
+            raise ValueError(f"the actuator weights make R + Dz'W Dz singular: weight every "
+                             f"actuator {acts} (> 0)")
+        raise ValueError(f"{what}: R + Dz'W Dz is singular to rounding: {_span_text(weights)}"
+                         "; the actuator weights count as zero there")
     Q = (Q + Q.T) / 2
-    K, X, _ = ct.lqr(plant.A, plant.Bu, Q, Rt, N)
-    return np.asarray(K, float), np.asarray(X, float), (Q, Rt, N)
+    try:
+        check_riccati_conditions(plant, Q, Rt, N, what)
+    except ValueError as err:
+        span = _span(weights)
+        if span is not None and span[0] > 1 / np.finfo(float).eps:
+            raise ValueError(f"{err}. Note: {_span_text(weights)}, so the smaller weights "
+                             "count as zero") from None
+        raise
+    A, B = plant.A, plant.Bu
+    try:
+        X = scipy.linalg.solve_continuous_are(A, B, Q, Rt, s=N)
+    except (np.linalg.LinAlgError, ValueError) as err:
+        raise ValueError(f"{what}: the Riccati equation cannot be solved in floating point "
+                         f"for weights {dict(weights)} ({err}); bring the weights closer "
+                         "together") from None
+    X = (X + X.T) / 2
+    K = np.linalg.solve(Rt, B.T @ X + N.T)
+    if not np.all(np.isfinite(K)):
+        raise ValueError(f"{what}: the gain overflows floating point for weights "
+                         f"{dict(weights)}")
+    with np.errstate(over="ignore"):
+        return K, X / sc, (Q / sc, Rt / sc, N / sc)
 
 
 class LQRDesign(LinearDesign):
@@ -90,11 +237,13 @@ class LQRDesign(LinearDesign):
         r"""Optimal cost :math:`q\,\mathrm{tr}(B_w^T X B_w)` on independent white road
         velocities of the road's intensity :math:`q` (ISO, waviness 2)."""
         from ..road import ISORoad
+        from ..twotrack import TwoTrackRoad
 
-        if not isinstance(self.road, ISORoad) or self.road.waviness != 2.0:
+        iso = self.road.road if isinstance(self.road, TwoTrackRoad) else self.road
+        if not isinstance(iso, ISORoad) or iso.waviness != 2.0:
             raise ValueError("riccati_cost needs an ISORoad with waviness 2 (white road "
-                             "velocity)")
-        q = self.road.velocity_intensity(self.speed)
+                             "velocity), or a TwoTrackRoad of one")
+        q = iso.velocity_intensity(self.speed)
         Bw = self.plant.Bw
         return float(q * np.trace(Bw.T @ self.X @ Bw))
 
@@ -108,8 +257,9 @@ def lqr(model, weights, road=None, speed=None, name="LQR"):
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
-        The passive vehicle; the actuators ``Fa...`` act in parallel with its struts.
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
+        The passive vehicle; the actuators ``Fa...`` act in parallel with its struts
+        (one per axle: ``Fa``; ``Fa_f``, ``Fa_r``; ``Fa_fl`` ...; ``Fa_<wheel>``).
     weights : dict
         Signal -> weight (1/unit^2): zero-DC outputs (``body_acc``, ``pitch_acc``,
         ``defl_f``, ``tire_f``, ``body_vel`` ...), relative states, and every actuator
@@ -141,4 +291,7 @@ def lqr(model, weights, road=None, speed=None, name="LQR"):
     road, speed = check_road(road, speed)
     plant = relative_plant(model)
     K, X, QRN = lqr_gain(plant, weights)
-    return LQRDesign(plant, K, X, QRN, weights, road, speed, name)
+    design = LQRDesign(plant, K, X, QRN, weights, road, speed, name)
+    certify_stable(design.closed_loop.A, f"the LQR loop for weights {dict(weights)}",
+                   "the Riccati solution does not stabilise it to rounding")
+    return design

@@ -73,7 +73,13 @@ class RelativePlant:
     dc : ndarray (p, n_road)
         DC gain of every output from the road displacements.
     wheelbase : float
-        m (0 for a quarter car).
+        m (0 for a quarter car): the distance between the front and rear road inputs
+        (for a model with a ``road_layout()``, between its first and last wheel).
+    road_layout : tuple
+        The model's ``road_layout()`` (``(name, x, side)`` per road input) for
+        :class:`~halfcar_isd.FullCar` and built vehicles, else ``()``.
+    track_widths : tuple
+        The full car's ``track_widths()``, else ``()``.
     """
 
     model: object
@@ -91,6 +97,8 @@ class RelativePlant:
     T: np.ndarray
     dc: np.ndarray
     wheelbase: float
+    road_layout: tuple = ()
+    track_widths: tuple = ()
 
     @property
     def Bu(self):
@@ -101,6 +109,20 @@ class RelativePlant:
     def Bw(self):
         r"""Road-velocity input matrix :math:`B_w = A^{-1} B_r` of the relative state."""
         return -self.T
+
+    def axle_of(self, actuator):
+        """The :class:`~halfcar_isd.plant.Axle` (strut, body point, wheel) that the
+        actuator ``actuator`` (``Fa``, ``Fa_f``, ``Fa_fl``, ``Fa_<wheel>``) acts across."""
+        for a in self.model.plant().axles:
+            if f"Fa{a.sfx}" == actuator:
+                return a
+        raise ValueError(f"unknown actuator {actuator!r}; actuators: "
+                         f"{list(self.actuator_names)}")
+
+    @property
+    def dofs(self):
+        """The model's coordinates (rigid ones first, then inner strut nodes)."""
+        return tuple(self.model.plant().dofs)
 
     @property
     def actuator_names(self):
@@ -190,9 +212,10 @@ def relative_plant(model):
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
         Scalar parameters, statically supported (a spring path on each strut), no tire
-        damping (its road-velocity feedthrough has no proper closed-loop form).
+        damping (its road-velocity feedthrough has no proper closed-loop form). Every
+        axle (a wheel with a tire) has an actuator ``Fa...`` across its strut.
 
     Returns
     -------
@@ -210,8 +233,10 @@ def relative_plant(model):
     """
     from ..firstorder import first_order
 
-    if not (callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")):
-        raise TypeError(f"model must be a HalfCar or QuarterCar; got {type(model).__name__}")
+    if not (callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")
+            and callable(getattr(model, "plant", None))):
+        raise TypeError(f"model must be a vehicle model (QuarterCar, HalfCar, FullCar or a "
+                        f"built Vehicle); got {type(model).__name__}")
     if not model.is_scalar:
         raise ValueError("the model holds arrays (a grid); control design needs one model")
     mck = model.matrices()
@@ -244,10 +269,38 @@ def relative_plant(model):
     # would give a velocity feedback a spurious road-displacement feedthrough
     T[np.abs(T) <= 1e-12 * np.abs(T).max()] = 0.0
     dc = C @ T + D[:, list(road)]
-    params = model.params
-    L = float(params.lf) + float(params.lr) if hasattr(params, "lf") else 0.0
+    layout, tracks = (), ()
+    if callable(getattr(model, "road_layout", None)):
+        layout = tuple((str(n), float(x), side) for n, x, side in model.road_layout())
+        xs = [x for _, x, _ in layout]
+        L = float(max(xs) - min(xs)) if xs else 0.0
+        if callable(getattr(model, "track_widths", None)):
+            tracks = tuple(float(t) for t in model.track_widths())
+    else:
+        params = getattr(model, "params", None)
+        L = float(params.lf) + float(params.lr) if hasattr(params, "lf") else 0.0
     return RelativePlant(model, A, B, C, D, inputs, tuple(mck.outputs), rel, ab, road, loads,
-                         acts, T, dc, L)
+                         acts, T, dc, L, layout, tracks)
+
+
+class _Constant:
+    """A picklable callable returning a fixed value (``road_layout()`` of a loop)."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __call__(self):
+        return self.value
+
+
+def _road_attributes(sys, plant):
+    """Give a closed loop its vehicle's road geometry: ``wheelbase`` (m) and, for
+    full cars and built vehicles, ``road_layout()`` and ``track_widths()``."""
+    sys.wheelbase = plant.wheelbase
+    if plant.road_layout:
+        sys.road_layout = _Constant(plant.road_layout)
+    if plant.track_widths:
+        sys.track_widths = _Constant(plant.track_widths)
 
 
 def _static_controller(D, inputs, outputs, name):
@@ -274,7 +327,10 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     control.StateSpace
         Inputs: road displacements, loads (and noise); outputs: the plant's outputs, then
         the actuator forces; states: the plant's absolute states, then the controller's
-        (``<controller>_x<i>``). Attribute ``wheelbase`` (m).
+        (``<controller>_x<i>``). Attribute ``wheelbase`` (m); for full cars and built
+        vehicles also ``road_layout()`` (and ``track_widths()``), so that
+        :func:`halfcar_isd.stochastic_rms` and :func:`halfcar_isd.road_response` place
+        the road inputs as for the model.
 
     Raises
     ------
@@ -336,7 +392,7 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     states = list(plant.abs_states) + [f"{controller.name}_x{i}" for i in range(nk)]
     sys = ct.ss(Acl, Bcl, np.vstack([Cy, Cu]), Dcl, states=states, inputs=inputs,
                 outputs=list(plant.outputs) + acts, name=name)
-    sys.wheelbase = plant.wheelbase
+    _road_attributes(sys, plant)
     if n + nk != sys.nstates:  # pragma: no cover - ct.ss never reduces
         raise RuntimeError("state count changed")
     # road-velocity form (module docstring): the same A and outputs, B_v = [-T; 0]
@@ -345,7 +401,43 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     return sys
 
 
-def closed_loop_rms(sys, road, speed, weighting=None):
+def _axle_columns(Bv, layout, names):
+    """Road-velocity columns grouped per axle position: ``[(x, [(col, side), ...]), ...]``
+    sorted front to back."""
+    xs = {}
+    roads = [nm for nm in names if nm in {n for n, _, _ in layout}]
+    pos = {n: (x, side) for n, x, side in layout}
+    for col, nm in enumerate(roads):
+        x, side = pos[nm]
+        xs.setdefault(x, []).append((col, side))
+    return sorted(xs.items())
+
+
+def _velocity_variances(A, Cz, channels, tau):
+    r"""Variances :math:`C P C^T` for white road velocities: ``channels`` is a list of
+    ``(q, b_front, b_rear)`` (intensity and the columns of the front and the delayed
+    rear road velocity; ``b_rear`` None for one axle)."""
+    import scipy.linalg
+
+    lyap = scipy.linalg.solve_continuous_lyapunov
+    var = np.zeros(Cz.shape[0])
+    E = None
+    for q, bf, br in channels:
+        if q == 0.0:
+            continue
+        for b in (bf, br):
+            if b is not None:
+                P = lyap(A, -q * np.outer(b, b))
+                var += np.einsum("ij,jk,ik->i", Cz, P, Cz)
+        if br is not None:
+            if E is None:
+                E = scipy.linalg.expm(A * tau)
+            Pfr = lyap(A, -q * np.outer(bf, br))
+            var += 2 * np.einsum("ij,jk,ik->i", Cz, E @ Pfr, Cz)
+    return var
+
+
+def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
     r"""Exact RMS of every output of a closed loop on a road.
 
     On an ISO road with waviness 2 the outputs with zero DC gain are computed in the
@@ -358,44 +450,80 @@ def closed_loop_rms(sys, road, speed, weighting=None):
         E[y^2] = C (P_{ff} + P_{rr} + e^{A\tau} P_{fr} + P_{fr}^T e^{A^T\tau}) C^T,
         \quad A P_{ab} + P_{ab} A^T + q\, b_a b_b^T = 0,
 
-    (:math:`\tau = L/v`, the rear road the front one delayed); every other output and
-    road, and any system without that form, go to :func:`halfcar_isd.stochastic_rms`.
+    (:math:`\tau = L/v`, the rear road the front one delayed). On a
+    :class:`~halfcar_isd.TwoTrackRoad` with a constant coherence :math:`\gamma` (full
+    cars), the same in the sum and difference channels (columns left :math:`\pm` right,
+    intensities :math:`q(1\pm\gamma)/2`, uncorrelated). Every other output and road,
+    and any system without that form, go to :func:`halfcar_isd.stochastic_rms`.
+    ``outputs`` (names) limits the computation to those.
     """
-    import scipy.linalg
-
     from ..road import ISORoad
     from ..stochastic import stochastic_rms
+    from ..twotrack import TwoTrackRoad
 
+    names = list(sys.output_labels)
+    if outputs is not None:
+        outputs = [outputs] if isinstance(outputs, str) else list(outputs)
+        unknown = [o for o in outputs if o not in names]
+        if unknown:
+            raise ValueError(f"unknown outputs {unknown}; the closed loop has {names}")
+    wanted = names if outputs is None else [n for n in names if n in outputs]
     Bv = getattr(sys, "road_velocity_input", None)
-    if Bv is None or weighting is not None or not isinstance(road, ISORoad) \
-            or road.waviness != 2.0:
-        return stochastic_rms(sys, road, speed, weighting=weighting)
+    layout = getattr(sys, "road_layout", None)
+    layout = tuple(layout()) if callable(layout) else ()
+    two_track = any(side is not None for _, _, side in layout)
+    iso = road.road if isinstance(road, TwoTrackRoad) else road
+    exact = (Bv is not None and weighting is None and isinstance(iso, ISORoad)
+             and iso.waviness == 2.0
+             and ((isinstance(road, TwoTrackRoad) and two_track and road.constant is not None)
+                  or (not isinstance(road, TwoTrackRoad) and not two_track
+                      and Bv.shape[1] <= 2)))
+    if not exact:
+        return stochastic_rms(sys, road, speed, weighting=weighting,
+                              outputs=None if outputs is None else wanted)
     from ..response import _check_scalar
 
     speed = _check_scalar("speed", speed, "m/s", positive=True)
-    names = list(sys.output_labels)
-    zero = [i for i, nm in enumerate(names) if nm in sys.zero_dc_outputs]
-    rest = [i for i in range(len(names)) if i not in zero]
+    zero = [i for i, nm in enumerate(names) if nm in sys.zero_dc_outputs and nm in wanted]
+    rest = [i for i, nm in enumerate(names) if i not in zero and nm in wanted]
     A, C = np.asarray(sys.A, float), np.asarray(sys.C, float)
-    q = road.velocity_intensity(speed)
+    q = iso.velocity_intensity(speed)
     out = {}
     if rest:
         sub = ct.ss(A, sys.B, C[rest], np.asarray(sys.D)[rest], inputs=sys.input_labels,
                     outputs=[names[i] for i in rest])
-        two = Bv.shape[1] == 2
+        two = Bv.shape[1] == 2 and not two_track
+        if layout:
+            sub.road_layout = _Constant(layout)
+        if callable(getattr(sys, "track_widths", None)):
+            sub.track_widths = sys.track_widths
         out.update(stochastic_rms(sub, road, speed,
-                                  wheelbase=sys.wheelbase if two else None))
+                                  wheelbase=sys.wheelbase if two and not layout else None))
     if zero:
-        Cz = C[zero]
-        lyap = scipy.linalg.solve_continuous_lyapunov
-        var = np.zeros(len(zero))
-        for a in range(Bv.shape[1]):
-            P = lyap(A, -q * np.outer(Bv[:, a], Bv[:, a]))
-            var += np.einsum("ij,jk,ik->i", Cz, P, Cz)
-        if Bv.shape[1] == 2:
-            Pfr = lyap(A, -q * np.outer(Bv[:, 0], Bv[:, 1]))
-            X = scipy.linalg.expm(A * sys.wheelbase / speed) @ Pfr
-            var += 2 * np.einsum("ij,jk,ik->i", Cz, X, Cz)
+        if two_track:
+            axles = _axle_columns(Bv, layout, list(sys.input_labels))
+            if len(axles) > 2 or any(len(c) != 2 for _, c in axles):
+                return stochastic_rms(sys, road, speed, outputs=wanted)
+            g = road.constant
+            chans = []
+            for sign, qc in ((1.0, q * (1 + g) / 2), (-1.0, q * (1 - g) / 2)):
+                cols = []
+                for _, pair in axles:
+                    (lc, _), (rc, _) = sorted(pair, key=lambda t: t[1] != "left")
+                    cols.append(Bv[:, lc] + sign * Bv[:, rc])
+                chans.append((qc, cols[0], cols[1] if len(cols) == 2 else None))
+            tau = (axles[-1][0] - axles[0][0]) / speed
+        else:
+            order = [0]
+            if Bv.shape[1] == 2:
+                order = [0, 1]
+                if layout:          # a built vehicle: the front road goes first
+                    xs = {n: x for n, x, _ in layout}
+                    roads = [nm for nm in sys.input_labels if nm in xs]
+                    order = sorted(range(2), key=lambda i: xs[roads[i]])
+            chans = [(q, Bv[:, order[0]], Bv[:, order[1]] if len(order) == 2 else None)]
+            tau = sys.wheelbase / speed
+        var = _velocity_variances(A, C[zero], chans, tau)
         for i, v in zip(zero, var, strict=True):
             out[names[i]] = float(np.sqrt(max(v, 0.0)))
-    return {nm: out[nm] for nm in names}
+    return {nm: out[nm] for nm in wanted}

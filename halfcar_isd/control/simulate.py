@@ -74,8 +74,11 @@ def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks
     sys : control.NonlinearIOSystem
         Road inputs ``zr`` or ``zr_f``, ``zr_r`` (other inputs held at zero), e.g.
         :func:`~halfcar_isd.control.semi_active_skyhook`; attribute ``wheelbase`` (m) for
-        two road inputs.
+        two road inputs, or ``road_layout()`` (full cars, built vehicles: the road
+        positions and tracks of every road input).
     road : Road or Profile
+        A :class:`~halfcar_isd.TwoTrackRoad` (or its profile) for a system with left
+        and right road inputs.
     speed, duration : float
         m/s, s.
     seed : int, optional
@@ -110,14 +113,21 @@ def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks
         _road_samples,
         _RoadPlant,
         _time_grid,
+        _two_track_layout,
         default_dt,
     )
 
     if not isinstance(sys, ct.NonlinearIOSystem):
         raise TypeError(f"sys must be a python-control system; got {type(sys).__name__}")
     args = _check_run_arguments(road, speed, duration, seed, dt, False, None)
-    front, rear, L = _road_inputs(sys.input_labels, sys, None)
-    plant = _RoadPlant(sys, front, rear, L, np.zeros((sys.noutputs, sys.ninputs)))
+    E = np.zeros((sys.noutputs, sys.ninputs))
+    two = _two_track_layout(sys, list(sys.input_labels), None)
+    if two:                       # a full car: left and right tracks (road_layout())
+        span = max(x for _, x, _ in two) - min(x for _, x, _ in two)
+        plant = _RoadPlant(sys, two[0][0], None, span, E, two)
+    else:
+        front, rear, L = _road_inputs(sys.input_labels, sys, None)
+        plant = _RoadPlant(sys, front, rear, L, E)
     bounds = getattr(sys, "linear_bounds", None)
     ref = bounds[-1] if bounds else None
     if args.dt is None:

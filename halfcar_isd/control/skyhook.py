@@ -40,7 +40,7 @@ import numbers
 import control as ct
 import numpy as np
 
-from .relative import _static_controller, close_loop, relative_plant
+from .relative import _road_attributes, _static_controller, close_loop, relative_plant
 
 __all__ = ["groundhook", "semi_active_skyhook", "skyhook"]
 
@@ -53,20 +53,48 @@ def _coef(label, value):
 
 
 def _axles(plant):
-    """Per actuator: (suffix, signed lever arm of the pitch velocity)."""
-    acts = plant.actuator_names
-    if acts == ("Fa",):
-        return [("", None)]
-    p = plant.model.params
-    return [("_f", float(p.lf)), ("_r", -float(p.lr))]
+    """Per actuator, in the plant's actuator order: ``(suffix, axle)``."""
+    return [(name[2:], plant.axle_of(name)) for name in plant.actuator_names]
+
+
+def _velocity_signal(plant, i):
+    """Measured signal of the absolute velocity of coordinate ``i``: the model's velocity
+    output (``body_vel``, ``pitch_vel``, ``roll_vel``, ``<coord>_vel``) where it has one,
+    else the rate ``<coord>_dot`` of the coordinate's displacement output."""
+    for name, j in plant.model.plant().vel_outputs:
+        if j == i:
+            return name
+    return f"{plant.dofs[i]}_dot"
 
 
 def _body_rows(plant):
-    """Measured signals and the matrix giving the body-point velocities from them."""
-    axles = _axles(plant)
-    if axles[0][1] is None:
-        return ["body_vel"], np.array([[1.0]])
-    return ["body_vel", "pitch_vel"], np.array([[1.0, arm] for _, arm in axles])
+    r"""Measured signals and the matrix giving the body-point velocities from them.
+
+    The body point of each strut moves :math:`g^T q` over the rigid coordinates
+    (:attr:`~halfcar_isd.plant.Axle.g_body`: 1 for a quarter car, :math:`(1, l_f)` and
+    :math:`(1, -l_r)` on ``zs``, ``theta`` for a half car, with the roll lever arms on a
+    full car), so its velocity is :math:`g^T \dot q`.
+    """
+    rows = [np.asarray(axle.g_body, float).ravel() for _, axle in _axles(plant)]
+    used = sorted({int(i) for g in rows for i in np.flatnonzero(g)})
+    meas = [_velocity_signal(plant, i) for i in used]
+    return meas, np.array([[g[i] for i in used] for g in rows])
+
+
+def _certify(cl, what, advice):
+    from ._design import certify_stable
+
+    certify_stable(cl.A, what, advice)
+    return cl
+
+
+_SKY_ADVICE = ("skyhook damping is dissipative, so a loop that is not certified stable "
+               "either has a mode that no damper reaches (not asymptotically stable in "
+               "exact arithmetic) or a gain so large that floating point cannot resolve "
+               "its slowest pole (about -k/c_sky) against its fastest (about -c_sky/m): "
+               "use a smaller c_sky")
+_GND_ADVICE = ("groundhook feeds the wheel velocity to the body: the loop is not passive "
+               "and a large c_gnd destabilises it; use a smaller c_gnd")
 
 
 def skyhook(model, c_sky, name="skyhook"):
@@ -74,7 +102,7 @@ def skyhook(model, c_sky, name="skyhook"):
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
     c_sky : float
         Skyhook damping per strut, N s/m (>= 0).
     name : str
@@ -83,7 +111,18 @@ def skyhook(model, c_sky, name="skyhook"):
     -------
     control.StateSpace
         The closed loop (road inputs; the vehicle's outputs and ``Fa...``), attribute
-        ``wheelbase``; the controller is ``closed_loop.controller``.
+        ``wheelbase``; the controller is ``closed_loop.controller``. The body-point
+        velocity of each strut is measured as the combination of the body's velocity
+        outputs (``body_vel``, ``pitch_vel``, ``roll_vel``) at its point.
+
+    Raises
+    ------
+    ValueError
+        The loop is not certified asymptotically stable: every closed-loop pole must lie
+        left of the imaginary axis by more than its rounding radius
+        (:func:`~halfcar_isd.control._design.certify_stable`). Skyhook damping is
+        dissipative, so this happens only for a mode no damper reaches or a ``c_sky``
+        too large for floating point (``1e300``).
 
     Examples
     --------
@@ -98,7 +137,7 @@ def skyhook(model, c_sky, name="skyhook"):
     ctrl = _static_controller(-c * G, meas, plant.actuator_names, "skyhook")
     cl = close_loop(plant, ctrl, name=name)
     cl.controller = ctrl
-    return cl
+    return _certify(cl, f"the skyhook loop with c_sky = {c:g} N s/m", _SKY_ADVICE)
 
 
 def groundhook(model, c_gnd, name="groundhook"):
@@ -106,7 +145,7 @@ def groundhook(model, c_gnd, name="groundhook"):
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
     c_gnd : float
         Groundhook damping per wheel, N s/m (>= 0).
     name : str
@@ -115,7 +154,14 @@ def groundhook(model, c_gnd, name="groundhook"):
     -------
     control.StateSpace
         As :func:`skyhook`; the controller measures ``zu_dot`` (``zu_f_dot``,
-        ``zu_r_dot``), the wheels' absolute velocities.
+        ``zu_r_dot``, ``zu_<wheel>_dot``), the wheels' absolute velocities.
+
+    Raises
+    ------
+    ValueError
+        The loop is not certified asymptotically stable (as for :func:`skyhook`).
+        Groundhook is not passive (the body feels :math:`+c_{gnd} v_w`): large gains
+        destabilise the car (``c_gnd = 1e9`` on the quarter car: a pole at +0.116).
 
     Examples
     --------
@@ -126,11 +172,11 @@ def groundhook(model, c_gnd, name="groundhook"):
     """
     c = _coef("c_gnd", c_gnd)
     plant = relative_plant(model)
-    meas = [f"zu{sfx}_dot" for sfx, _ in _axles(plant)]
+    meas = [f"{plant.dofs[axle.wheel]}_dot" for _, axle in _axles(plant)]
     ctrl = _static_controller(c * np.eye(len(meas)), meas, plant.actuator_names, "groundhook")
     cl = close_loop(plant, ctrl, name=name)
     cl.controller = ctrl
-    return cl
+    return _certify(cl, f"the groundhook loop with c_gnd = {c:g} N s/m", _GND_ADVICE)
 
 
 def semi_active_skyhook(model, c_min, c_max, c_sky=None, name="semi_active_skyhook"):
@@ -138,7 +184,7 @@ def semi_active_skyhook(model, c_min, c_max, c_sky=None, name="semi_active_skyho
 
     Parameters
     ----------
-    model : HalfCar or QuarterCar
+    model : QuarterCar, HalfCar, FullCar or VehicleModel
     c_min, c_max : float
         Damping range of the controllable damper, N s/m (``0 <= c_min <= c_max``).
     c_sky : float, optional
@@ -202,12 +248,17 @@ def semi_active_skyhook(model, c_min, c_max, c_sky=None, name="semi_active_skyho
                    inputs=[plant.inputs[i] for i in r + lo],
                    outputs=list(plant.outputs) + acts + [f"c{sfx}" for sfx, _ in axles],
                    name=name)
-    if nr == 2:
-        sys.wheelbase = plant.wheelbase
+    if nr == 2 or plant.road_layout:
+        _road_attributes(sys, plant)
     sys.plant = plant
     sys.parameters = {"c_min": cmin, "c_max": cmax, "c_sky": csky}
     sys.linear_bounds = tuple(
         close_loop(plant, _static_controller(
             -c * np.eye(len(axles)), [f"defl{sfx}_dot" for sfx, _ in axles], acts, "damper"),
             name=f"{name}_c={c:g}") for c in (cmin, cmax))
+    for c, bound in zip((cmin, cmax), sys.linear_bounds, strict=True):
+        _certify(bound, f"the semi-active loop with the damper fixed at c = {c:g} N s/m",
+                 "a passive damper in parallel with the struts cannot destabilise the car, "
+                 "so either a mode is undamped in exact arithmetic or c is too large for "
+                 "floating point")
     return sys

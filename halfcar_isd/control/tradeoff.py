@@ -211,6 +211,13 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
     from .lqr import lqr
 
     road, speed = check_road(road, speed)
+    if not isinstance(model, (QuarterCar, HalfCar)):
+        raise TypeError(
+            f"tradeoff takes a QuarterCar or HalfCar (it rebuilds the car with each "
+            f"catalogue layout and sweeps the weights of its strut deflections or tire "
+            f"loads); got {type(model).__name__}. For a full car (whose deflections and "
+            "tire loads follow a warped road and cannot be weighted) or a built vehicle, "
+            "use design_sweep with your own build function")
     if sweep not in ("defl", "tire"):
         raise ValueError(f"sweep must be 'defl' or 'tire'; got {sweep!r}")
     quarter = isinstance(model, QuarterCar)

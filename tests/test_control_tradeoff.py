@@ -62,5 +62,5 @@ def test_half_car_tradeoff_and_errors():
     # a full car is refused with what is unsupported and why (it was "unknown signal
     # 'tire_f'" from the half-car default weights); design_sweep takes it
     full = hc.FullCar(hc.FullCarParams(), struts=hc.conventional())
-    with pytest.raises(TypeError, match="QuarterCar or HalfCar.*design_sweep"):
+    with pytest.raises(TypeError, match=r"QuarterCar or HalfCar.*design_sweep"):
         hcc.tradeoff(full, ROAD, V, n=2)

@@ -123,14 +123,18 @@ def test_lqr_body_acceleration_alone_is_refused_and_the_cause_is_real(quarter):
     p = hc.QuarterCarParams()
     z = _zero_polynomial(quarter, ["zs"], ["Fa"])
     assert len(z) == 3 and z[1] == 0 and z[0] / z[2] == Fraction(p.kt) / Fraction(p.mu)
-    # the old path: python-control's solver returns a loop with a pole at +5.09
+    # the old path: python-control's solver gives no stable loop (a pole at +5.09 with
+    # one OpenBLAS kernel, a LinAlgError with others)
     plant = hcc.relative_plant(quarter)
     Cz, Dz, _ = plant.signal_rows(["body_acc"])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        K, _, _ = ct.lqr(plant.A, plant.Bu, Cz.T @ Cz, Dz.T @ Dz, Cz.T @ Dz)
-    worst = max(np.linalg.eigvals(plant.A - plant.Bu @ K).real)
-    assert worst > 1.0
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            K, _, _ = ct.lqr(plant.A, plant.Bu, Cz.T @ Cz, Dz.T @ Dz, Cz.T @ Dz)
+    except np.linalg.LinAlgError:
+        pass
+    else:
+        assert max(np.linalg.eigvals(plant.A - plant.Bu @ K).real) > 1.0
 
 
 def test_lqr_half_car_accelerations_alone_is_refused_and_the_cause_is_real(half):
@@ -147,16 +151,20 @@ def test_lqr_half_car_accelerations_alone_is_refused_and_the_cause_is_real(half)
 
 def test_accepted_lqr_designs_are_stable_at_50_digits(quarter, half):
     cases = [(quarter, QW), (half, HW),
-             # a vanishing but nonzero force weight: accepted, barely damped wheel hop
-             (quarter, {"body_acc": 1.0, "Fa": 1e-20})]
+             # a tiny but nonzero force weight: accepted, a barely damped wheel hop
+             (quarter, {"body_acc": 1.0, "Fa": 1e-14})]
     for model, w in cases:
         d = hcc.lqr(model, w)
         poles, _ = _eig50(d.closed_loop.A)
         assert max(p.real for p in poles) < 0, w
-    d = hcc.lqr(quarter, {"body_acc": 1.0, "Fa": 1e-20})
-    slow = max(p.real for p in _eig50(d.closed_loop.A)[0])
+    # the wheel-hop damping goes like the square root of the force weight (1e-10: the
+    # slowest pole at -0.0404), so the Hamiltonian's eigenvalues leave the axis
+    slow = [max(p.real for p in _eig50(hcc.lqr(quarter, {"body_acc": 1.0, "Fa": r})
+                                       .closed_loop.A)[0]) for r in (1e-10, 1e-14)]
+    assert slow[1] / slow[0] == pytest.approx(1e-2, rel=1e-3)
+    d = hcc.lqr(quarter, {"body_acc": 1.0, "Fa": 1e-14})
     lam, rad = eigen_radii(d.closed_loop.A)
-    assert slow < -1e-8 and np.all(lam.real + rad < 0)       # certified, with margin
+    assert np.all(lam.real + rad < 0)                          # certified, with margin
 
 
 def test_weights_are_scaled_and_extreme_spans_refused_by_name(half):

@@ -3,6 +3,8 @@
 import mpmath
 import numpy as np
 import pytest
+import scipy.integrate
+import scipy.special
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
@@ -118,13 +120,56 @@ def test_lqr_and_h2_on_the_full_car(full):
     A, B = d.plant.A, d.plant.Bu
     res = A.T @ d.X + d.X @ A - (d.X @ B + d.N) @ np.linalg.solve(d.R, B.T @ d.X + d.N.T) + d.Q
     assert np.abs(res).max() < 1e-8 * np.abs(d.Q).max()
-    # exact two-track cost (sum and difference channels, Lyapunov) against the
-    # quadrature of stochastic_rms on the weighted outputs it resolves
-    names = ["pitch_acc", "Fa_fl", "Fa_rr"]
+    # exact two-track RMS (sum and difference channels, Lyapunov) against an independent
+    # quadrature of the spectral density: left/right road velocities white, of intensity
+    # q and coherence 0.3, the rear ones delayed by L/v
+    names = ["body_acc", "roll_acc", "Fa_fl", "Fa_rr"]
     mine = hcc.relative.closed_loop_rms(d.closed_loop, road, V, outputs=names)
-    ref = hc.stochastic_rms(d.closed_loop, road, V, outputs=names)
-    for k in names:
-        assert mine[k] == pytest.approx(ref[k], rel=1e-8), k
+    cl = d.closed_loop
+    q = ROAD.velocity_intensity(V)
+    tau = 2.5 / V
+    cols = [cl.input_labels.index(n) for n in ("zr_fl", "zr_fr", "zr_rl", "zr_rr")]
+    A, C = np.asarray(cl.A), np.asarray(cl.C)[[cl.output_labels.index(n) for n in names]]
+    Bv = cl.road_velocity_input                      # columns zr_fl, zr_fr, zr_rl, zr_rr
+    assert [cl.input_labels[c] for c in cols] == ["zr_fl", "zr_fr", "zr_rl", "zr_rr"]
+    S = q * np.array([[1.0, 0.3], [0.3, 1.0]])      # left/right spectral matrix
+    lam, X = np.linalg.eig(A)                        # G(jw) = C X diag(1/(jw - lam)) X^-1 Bv
+    CX, XB = C @ X, np.linalg.solve(X, Bv)
+
+    def density(w):                                  # w: 1-D array; returns (len(w), p)
+        G = np.einsum("pn,wn,nr->wpr", CX, 1.0 / (1j * w[:, None] - lam[None, :]), XB)
+        e = np.exp(-1j * w * tau)[:, None]
+        H = np.stack([G[..., 0] + G[..., 2] * e, G[..., 1] + G[..., 3] * e], -1)
+        return np.real(np.einsum("wia,ab,wib->wi", H, S, H.conj())) / np.pi
+
+    def integral(nodes, edges):
+        x, wt = np.polynomial.legendre.leggauss(nodes)
+        total = np.zeros(len(names))
+        for lo, hi in zip(edges[:-1:2000], list(edges[2000::2000]) + [edges[-1]],
+                          strict=True):
+            sub = edges[(edges >= lo) & (edges <= hi)]
+            mid, half_w = (sub[1:] + sub[:-1]) / 2, (sub[1:] - sub[:-1]) / 2
+            pts = (mid[:, None] + half_w[:, None] * x[None, :]).ravel()
+            f = density(pts).reshape(len(mid), nodes, -1)
+            total += np.einsum("mk,k,mki->i", half_w[:, None] * np.ones(nodes), wt, f)
+        return total
+
+    # past W the density is (s + o cos(w tau)) / (pi w^2) + O(w^-4) (same-axle terms s,
+    # front/rear cross terms o; the O(w^-3) products are imaginary), integrated exactly:
+    # int_W^inf cos(a w)/w^2 dw = cos(aW)/W - a (pi/2 - Si(aW)); the rest is O(W^-3)
+    cb = C @ Bv
+    fl, fr, rl, rr = (cb[:, i] for i in range(4))
+    same = S[0, 0] * (fl**2 + rl**2) + S[1, 1] * (fr**2 + rr**2) + 2 * S[0, 1] * (fl * fr
+                                                                                + rl * rr)
+    osc = 2 * S[0, 0] * fl * rl + 2 * S[1, 1] * fr * rr + 2 * S[0, 1] * (fl * rr + rl * fr)
+    top = 2e5
+    si = scipy.special.sici(tau * top)[0]
+    tail = (same / top + osc * (np.cos(tau * top) / top - tau * (np.pi / 2 - si))) / np.pi
+    edges = np.concatenate([np.linspace(0.0, 1e3, 2001), np.arange(1e3 + 10, top + 1, 10.0)])
+    v16, v8 = integral(16, edges) + tail, integral(8, edges) + tail
+    assert np.all(np.abs(v16 - v8) < 1e-11 * v16)               # the quadrature converged
+    for k, name in enumerate(names):
+        assert mine[name] == pytest.approx(np.sqrt(v16[k]), rel=1e-8), name
     assert np.isfinite(d.cost) and d.cost > 0
     h = hcc.h2(full, w, ["body_acc", "pitch_acc", "roll_acc", "point_vel_fl",
                          "point_vel_fr", "point_vel_rl", "point_vel_rr"], 1e-8, road, V)

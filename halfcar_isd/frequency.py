@@ -467,7 +467,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     delta = 10 * ns * _EPS * Anorm[:, None] * kap
     r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
     rnoise = 10 * ns * _EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
-    r, rnoise = _merge_repeated(p, r, rnoise, delta, kap)
+    r, rnoise, absorbed = _merge_repeated(p, r, rnoise, delta, kap)
     visible = np.abs(r) > 10 * rnoise
     zero = np.abs(p) <= delta
     osc = (np.abs(p.real) <= delta) & ~zero
@@ -477,9 +477,11 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     undamped = (osc & (np.abs(r) > rnoise) & (np.abs(p.imag) >= wmin)
                 & (np.abs(p.imag) <= wmax))
     static = zero & visible & (wmin == 0.0)
-    # what a dropped residue can still do: up to (|r| + its noise)/|Re p| near w = |Im p|
+    # what a dropped residue can still do: up to (|r| + its noise)/|Re p| near w = |Im p|;
+    # the partners of a merged repeated pole drop nothing: their residues (and rounding
+    # levels) are carried by the cluster's first pole, whose own test covers them
     with np.errstate(divide="ignore", invalid="ignore"):
-        lost = np.where(visible | zero | osc, 0.0,
+        lost = np.where(visible | zero | osc | absorbed, 0.0,
                         (np.abs(r) + rnoise) / np.maximum(np.abs(p.real), _TINY))
     r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
     width = np.maximum(np.abs(p.real), delta)
@@ -497,7 +499,8 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     kept apart, their rounding-level separation leaves a term
     :math:`r\,(p_1 - p_2)/(i\omega - p)^2` that grows without bound towards an undamped
     pole. The first pole of each cluster carries the sum (and the summed rounding level
-    of its terms), the others get a zero residue.
+    of its terms), the others get a zero residue and are returned as ``absorbed`` (a
+    boolean mask): nothing of theirs is dropped.
 
     Only eigenvalues with well-conditioned eigenvectors (condition number ``kap`` below
     1e5) are merged: a *defective* eigenvalue (a Jordan block, e.g. the rigid-body drift
@@ -506,13 +509,14 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     apart, their large residues still tell that the channel sees the drift.
     """
     N, ns = p.shape
+    none = np.zeros(p.shape, bool)
     if ns < 2:
-        return r, rnoise
+        return r, rnoise, none
     good = kap < 1e5
     close = ((np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :])
              & good[:, :, None] & good[:, None, :]) | np.eye(ns, dtype=bool)
     if np.count_nonzero(close) == N * ns:          # no pole is close to another one
-        return r, rnoise
+        return r, rnoise, none
     rep = np.argmax(close, axis=2)                 # first close pole (itself at the latest)
     for _ in range(3):                             # chains of close poles: one cluster
         rep = np.take_along_axis(rep, rep, axis=1)
@@ -520,7 +524,7 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     rsum = np.einsum("kij,ki->kj", member, r)
     nsum = np.einsum("kij,ki->kj", member, rnoise + _EPS * np.abs(r))
     lead = rep == np.arange(ns)
-    return np.where(lead, rsum, 0.0), np.where(lead, nsum, rnoise)
+    return np.where(lead, rsum, 0.0), np.where(lead, nsum, rnoise), ~lead
 
 
 def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):

@@ -17,8 +17,9 @@ frequencies at which the direct evaluators (refined solves of the model) were ca
    series Kelvin cells ``Spring(1e5) | Damper(1e3)`` in parallel with ``Spring(2e4)``.
    From N of about 260 the eigenvector matrix of its ``N - 1``-fold pole at -100 1/s is
    ill-conditioned (above 1e8) and the point is searched by direct solves; their cost
-   must grow smoothly with N. Model assembly is not timed. Sizes of 300 and more took
-   minutes each before the fix: use ``--sizes`` to choose.
+   must grow smoothly with N. Timed: ``frf_peak`` of the assembled M, C, K
+   (``model.matrices()``, whose time is printed apart; ``frf_peak(model)`` adds it).
+   Sizes of 300 and more took minutes each before the fix: use ``--sizes`` to choose.
 3. ``response_map`` of road-input channels of the paper car on an 11 x 11 grid
    (``k1`` 20e3..100e3 N/m x ``b`` 20..220 kg, ``c = 1100``): ms per grid point.
 
@@ -144,10 +145,12 @@ def main(argv=None):
     if "chain" not in skip:
         for n in (int(s) for s in args.sizes.split(",") if s):
             model = kelvin_chain(n)
-            model.matrices()                              # assembly: not timed
+            t0 = time.perf_counter()
+            mck = model.matrices()
+            t_asm = time.perf_counter() - t0
 
-            def call(model=model):
-                return fr.frf_peak(model, "F_s", "zs")
+            def call(mck=mck):
+                return fr.frf_peak(mck, "F_s", "zs")
 
             rep = args.repeat_large if n >= 300 else args.repeat
             c, (peak, w) = counted(call)
@@ -157,7 +160,8 @@ def main(argv=None):
                 call()
                 t = time.perf_counter() - t0
             print(f"Kelvin chain N={n:4d} (F_s -> zs): {t:9.3f} s  peak {peak:.12g} at "
-                  f"{w:.6g} rad/s; direct points {c.direct}, direct frequencies {c.freqs}")
+                  f"{w:.6g} rad/s; direct points {c.direct}, direct frequencies {c.freqs} "
+                  f"(assembly, not timed: {t_asm:.3f} s)")
 
     if "map" not in skip:
         ks, bs = np.linspace(20e3, 100e3, 11), np.linspace(20.0, 220.0, 11)

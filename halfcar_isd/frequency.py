@@ -36,8 +36,9 @@ whose residue is not zero gives an infinite peak and a warning naming the mode.
 Points whose eigenvector matrix is ill-conditioned (near-defective, repeated
 eigenvalues) or whose mass matrix is singular (a massless internal strut node)
 are handled one by one: poles from the generalized eigenproblem of the
-linearisation, :math:`|H|` from direct solves of :math:`Z(\omega)`, and bounded
-Brent refinement.
+linearisation, :math:`|H|` from refined direct solves of :math:`Z(\omega)` (band or
+sparse LU for large sparse models), each distinct frequency once, and a derivative-free
+zoom that stops where the maximum is flat to rounding.
 """
 
 from __future__ import annotations
@@ -701,6 +702,24 @@ def _solve_each(Mw, rhs):
         return out
 
 
+def _solve_rows(Z, rhs, singular=None):
+    """Batched ``Z x = rhs``; rows whose ``Z`` is exactly singular (or flagged in
+    ``singular``) get ``x = 0`` and are returned flagged (a frequency exactly on a pole)."""
+    hit = np.zeros(len(Z), bool) if singular is None else singular.copy()
+    if not hit.any():
+        try:
+            return np.linalg.solve(Z, rhs[..., None])[..., 0], hit
+        except np.linalg.LinAlgError:
+            pass
+    x = np.zeros(rhs.shape, complex)
+    for k in np.flatnonzero(~hit):
+        try:
+            x[k] = np.linalg.solve(Z[k], rhs[k])
+        except np.linalg.LinAlgError:
+            hit[k] = True
+    return x, hit
+
+
 def _direct_h(A, B, C, d, e, rounds=2):
     r"""``h(w) = C (i w I - A)^{-1} B + d + i w e`` by solves refined in extended precision.
 
@@ -877,8 +896,10 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
 
     level = np.where(np.abs(p) <= zero_level, zero_level, delta)
     S = _samples(p[None], wmin, wmax, width[None], level[None])[0]
+    # repeated poles give repeated samples (merged by _samples): each frequency solved once
+    Su, at = np.unique(S, return_inverse=True)
     with np.errstate(all="ignore"):
-        G = np.abs(h(S)) ** 2
+        G = (np.abs(h(Su)) ** 2)[at]
     if wmin == 0.0 and not np.isfinite(G[0]):
         out.peak[flat], out.omega[flat] = np.inf, 0.0
         out.undamped.append((flat, 0.0, "static"))
@@ -904,7 +925,7 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     for k, klo, khi in zip(idx, ilo, ihi, strict=True):
         if k < 0:
             continue
-        gv, wv = _zoom(h, S[klo], S[khi], G[k], S[k])
+        gv, wv = _zoom_peak(h, S[klo], S[khi], G[k], S[k])
         if np.isfinite(gv) and noise(gv, wv):
             gv, wv = (G[k], S[k]) if not noise(G[k], S[k]) else (0.0, wv)
         if gv > best_g:
@@ -937,6 +958,171 @@ def _zoom(h, lo, hi, g0, w0, n=41, rounds=14):
     return best_g, best_w
 
 
+#: dynamic stiffness matrices of at least this order whose pattern is sparse are solved
+#: as band matrices (a strut of hundreds of series cells is one, after reordering) or by
+#: sparse LU; smaller ones as batches of dense matrices
+_SPARSE_MIN = 48
+#: complex entries per batch of frequencies (bounded memory)
+_BATCH = 1 << 18
+
+
+class _ZSolver:
+    r"""Solves :math:`Z(\omega) x = b_k + i\omega b_c`, :math:`Z = K - \omega^2 M + i\omega C`,
+    at many frequencies ``w > 0``, each refined twice with extended-precision residuals.
+
+    Returns ``(x, hit)``: ``x`` in ``clongdouble`` (one row per frequency) and ``hit``,
+    true where ``Z`` is exactly singular (a frequency exactly on a pole; ``x`` is 0
+    there). Small or dense models are solved as batches of dense matrices. Large ones
+    with a sparse pattern are reordered (reverse Cuthill-McKee) and, when that gives a
+    narrow band (a chain of series elements: bandwidth 2), solved by banded LU with
+    partial pivoting, otherwise by sparse LU; the factorization of each frequency is
+    reused by its refinement, so the cost per frequency grows with the number of
+    non-zeros, not as ``n**3``.
+    """
+
+    def __init__(self, M, C, K, bk, bc):
+        n = K.shape[0]
+        self.n = n
+        pattern = (K != 0) | (M != 0) | (C != 0)
+        self.mode = "dense"
+        if (n >= _SPARSE_MIN and np.count_nonzero(pattern) <= n * n // 8
+                and np.all(pattern.any(axis=1))):
+            import scipy.sparse as sp
+            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            sym = sp.csr_matrix((pattern | pattern.T).astype(np.int8))
+            perm = np.asarray(reverse_cuthill_mckee(sym, symmetric_mode=True), np.intp)
+            M, C, K = (X[np.ix_(perm, perm)] for X in (M, C, K))
+            bk, bc, pattern = bk[perm], bc[perm], pattern[np.ix_(perm, perm)]
+            self.unperm = np.argsort(perm)
+            r, c = np.nonzero(pattern)                        # row-major: CSR order
+            self.cols, self.starts = c, np.searchsorted(r, np.arange(n))
+            self.data = [X[r, c] for X in (K, M, C)]
+            self.datal = [d.astype(np.longdouble) for d in self.data]
+            self.kl, self.ku = int(np.max(r - c)), int(np.max(c - r))
+            if max(self.kl, self.ku) <= n // 8:
+                self.mode = "band"
+                self.band_at = (self.kl + self.ku + r - c, c)     # LAPACK gbtrf layout
+            else:
+                self.mode = "sparse"
+                order = np.lexsort((r, c))                    # column-major: CSC order
+                self.csc_order, self.csc_rows = order, r[order]
+                self.csc_ptr = np.concatenate([[0], np.cumsum(np.bincount(c, minlength=n))])
+        else:
+            self.M, self.C, self.K = M, C, K
+            self.Ml, self.Cl, self.Kl = (X.astype(np.longdouble) for X in (M, C, K))
+        self.bk, self.bc = bk, bc
+        self.bkl, self.bcl = bk.astype(np.longdouble), bc.astype(np.longdouble)
+
+    def __call__(self, w, rounds=2):
+        per = self.n * self.n if self.mode == "dense" else 4 * self.data[0].size + self.n
+        step = max(1, _BATCH // max(per, 1))
+        parts = [self._batch(w[i:i + step], rounds) for i in range(0, w.size, step)]
+        x = np.concatenate([p[0] for p in parts])
+        hit = np.concatenate([p[1] for p in parts])
+        if self.mode != "dense":
+            x = x[:, self.unperm]
+        return x, hit
+
+    def _batch(self, w, rounds):
+        wl = w.astype(np.longdouble)[:, None]
+        rhs = self.bk + 1j * w[:, None] * self.bc
+        rl = self.bkl + 1j * wl * self.bcl
+        with np.errstate(all="ignore"):
+            if self.mode == "dense":
+                wc = w[:, None, None]
+                Z = self.K - wc**2 * self.M + 1j * wc * self.C
+                x, hit = _solve_rows(Z, rhs)
+                x = x.astype(np.clongdouble)
+                for _ in range(rounds):
+                    Zx = x @ self.Kl.T - wl**2 * (x @ self.Ml.T) + 1j * wl * (x @ self.Cl.T)
+                    x = x + _solve_rows(Z, (rl - Zx).astype(complex), hit)[0]
+                return x, hit
+            Kd, Md, Cd = self.data
+            Kl, Ml, Cl = self.datal
+            zd = Kd - w[:, None] ** 2 * Md + 1j * w[:, None] * Cd
+            zl = Kl - wl**2 * Ml + 1j * wl * Cl
+            solve, hit = self._factors(w, zd)
+            x = np.zeros(rhs.shape, np.clongdouble)
+            for k in np.flatnonzero(~hit):
+                x[k] = solve[k](rhs[k])
+            for _ in range(rounds):
+                resid = (rl - np.add.reduceat(zl * x[:, self.cols], self.starts, axis=1))
+                resid = resid.astype(complex)
+                for k in np.flatnonzero(~hit):
+                    x[k] = x[k] + solve[k](resid[k])
+        return x, hit
+
+    def _factors(self, w, zd):
+        """One solver per frequency (None where Z is exactly singular) and the hit mask."""
+        n = self.n
+        hit = np.zeros(w.size, bool)
+        solve = [None] * w.size
+        if self.mode == "band":
+            from scipy.linalg.lapack import zgbtrf, zgbtrs
+
+            kl, ku = self.kl, self.ku
+            ab = np.zeros((w.size, 2 * kl + ku + 1, n), complex)
+            ab[:, self.band_at[0], self.band_at[1]] = zd
+            for k in range(w.size):
+                lu, piv, info = zgbtrf(ab[k], kl, ku)
+                if info != 0:                      # info > 0: U exactly singular
+                    hit[k] = True
+                    continue
+
+                def one(b, lu=lu, piv=piv):
+                    return zgbtrs(lu, kl, ku, b, piv)[0]
+
+                solve[k] = one
+            return solve, hit
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+
+        for k in range(w.size):
+            Z = sp.csc_matrix((zd[k, self.csc_order], self.csc_rows, self.csc_ptr),
+                              shape=(n, n))
+            try:
+                solve[k] = splu(Z).solve
+            except RuntimeError:                   # exactly singular
+                hit[k] = True
+        return solve, hit
+
+
+def _zoom_peak(h, lo, hi, g0, w0, n=41, m=9, rounds=30):
+    """Maximum of |h|^2 in [lo, hi] (a bracketed local maximum), derivative-free.
+
+    A first round of ``n`` uniform samples, as :func:`_zoom`; then rounds of ``m``
+    samples (``m - 2`` new ones) across the two spacings around the best sample,
+    shrinking the bracket by ``(m - 1)/2`` per round, until it is ``4 eps`` of the
+    frequency wide or *flat*: when the best sample exceeds its neighbours by at most
+    ``16 eps`` of its value, the parabola through the three exceeds it by at most
+    ``4 eps`` (relative, in ``|h|^2``), and further rounds only follow the rounding.
+    """
+    best_g, best_w = g0, w0
+    if not hi > lo:
+        return best_g, best_w
+    w = np.linspace(lo, hi, n)
+    with np.errstate(all="ignore"):
+        g = np.abs(h(w)) ** 2
+    g = np.where(np.isnan(g), -np.inf, g)          # inf: a sample exactly on a pole
+    for _ in range(rounds + 1):
+        k = int(np.argmax(g))
+        if g[k] > best_g:
+            best_g, best_w = g[k], w[k]
+        klo, khi = max(k - 1, 0), min(k + 1, w.size - 1)
+        lo, hi, glo, ghi = w[klo], w[khi], g[klo], g[khi]
+        with np.errstate(invalid="ignore"):
+            flat = g[k] - min(glo, ghi) <= 16 * _EPS * g[k]
+        if flat or hi - lo <= 4 * _EPS * abs(w[k]) + _TINY:
+            break
+        wi = np.linspace(lo, hi, m)[1:-1]
+        with np.errstate(all="ignore"):
+            gi = np.abs(h(wi)) ** 2
+        w = np.concatenate([[lo], wi, [hi]])
+        g = np.concatenate([[glo], np.where(np.isnan(gi), -np.inf, gi), [ghi]])
+    return best_g, best_w
+
+
 def _mck_exact(m, i):
     r"""Factory of accurate ``h(w)`` for point ``i`` of a single-channel MCK batch.
 
@@ -960,7 +1146,6 @@ def _mck_exact(m, i):
         M, C, K = (X[np.ix_(keep, keep)] for X in (M, C, K))
         bk, bc, cd, cv, ca = (v[keep] for v in (bk, bc, cd, cv, ca))
     dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]
-    Ml, Cl, Kl = (x.astype(np.longdouble) for x in (M, C, K))
     limit = []
 
     def static(h_first_order):
@@ -970,6 +1155,8 @@ def _mck_exact(m, i):
             limit.append(h_first_order(np.zeros(1))[0] if v is None else v)
         return limit[0]
 
+    solve = _ZSolver(M, C, K, bk, bc)
+
     def factory(j, h_first_order):
         def h(w):
             w = np.asarray(w, float).reshape(-1)
@@ -977,24 +1164,17 @@ def _mck_exact(m, i):
             zero = w == 0.0
             if zero.any():
                 res[zero] = static(h_first_order)
-            for k in np.flatnonzero(~zero):
-                wk = w[k]
-                Z = K - wk**2 * M + 1j * wk * C
-                rhs = bk + 1j * wk * bc
-                try:
-                    x = np.linalg.solve(Z, rhs).astype(np.clongdouble)
-                    wl = np.longdouble(wk)
-                    Zl = Kl - wl**2 * Ml + 1j * wl * Cl
-                    rl = bk.astype(np.longdouble) + 1j * wl * bc.astype(np.longdouble)
-                    for _ in range(2):
-                        x = x + np.linalg.solve(Z, (rl - Zl @ x).astype(complex))
-                except np.linalg.LinAlgError:
-                    res[k] = np.inf
-                    continue
-                row = (cd + 1j * wk * cv - wk**2 * ca).astype(np.clongdouble)
-                res[k] = complex(row @ x) + dd + 1j * wk * dv
-                last[0] = float(np.linalg.norm(row.astype(complex))
-                                * np.linalg.norm(x.astype(complex)))
+            nz = np.flatnonzero(~zero)
+            if nz.size:
+                wn = w[nz]
+                x, hit = solve(wn)
+                rows = (cd + 1j * wn[:, None] * cv - wn[:, None] ** 2 * ca).astype(np.clongdouble)
+                with np.errstate(all="ignore"):
+                    val = np.einsum("ki,ki->k", rows, x).astype(complex) + dd + 1j * wn * dv
+                res[nz] = np.where(hit, np.inf, val)
+                if not hit[-1]:
+                    last[0] = float(np.linalg.norm(rows[-1].astype(complex))
+                                    * np.linalg.norm(x[-1].astype(complex)))
             return res
 
         last = [np.inf]

@@ -116,3 +116,114 @@ def test_road_input_map_of_the_paper_car_takes_the_modal_path(monkeypatch):
             ref, _ = fq.frf_peak(hc.paper_model(k1=k, b=b, c=1100.0), "zr_f", "body_acc")
             assert abs(m.peak[i, j] - ref) <= 1e-9 * ref
     assert c.direct == bs.size * ks.size
+
+
+# ------------------------------------------------------ a long chain of series cells ---
+def kelvin_chain(n, k=1e5, c=1e3, kp=2e4):
+    cell = hc.Spring(k) | hc.Damper(c)
+    s = cell
+    for _ in range(n - 1):
+        s = s + cell
+    return hc.QuarterCar(hc.QuarterCarParams(), s | hc.Spring(kp))
+
+
+def equivalent_cell(n, k=1e5, c=1e3, kp=2e4):
+    """n equal Kelvin cells in series carry one force: exactly one cell k/n | c/n."""
+    return hc.QuarterCar(hc.QuarterCarParams(), (hc.Spring(k / n) | hc.Damper(c / n))
+                         | hc.Spring(kp))
+
+
+def test_long_series_chain_direct_search_is_bounded_and_exact(monkeypatch):
+    """300 cells: the 299-fold pole at -100 1/s (the cells' relative motions, which the
+    strut's end forces do not excite) makes the eigenvector matrix ill-conditioned
+    (~1e10 > 1e8), so the point is searched by direct solves. That search solved
+    3378 frequencies (each sample of the 299 coincident pole clusters again, and 41
+    per zoom round down to the last bit) with dense refined solves of the 301 x 301
+    Z(w) (minutes); now each distinct frequency once, zoom rounds stop where the
+    maximum is flat to rounding, and the tridiagonal Z(w) is solved as a band."""
+    n = 300
+    model = kelvin_chain(n)
+    mck = model.matrices()
+    c = Count(monkeypatch)
+    peak, w = fq.frf_peak(mck, "F_s", "zs")
+    assert c.direct == 1                       # the path: ill-conditioned, searched directly
+    assert c.freqs <= 600                      # was 3378
+    ref, wref = fq.frf_peak(equivalent_cell(n), "F_s", "zs")
+    assert abs(peak - ref) <= 1e-9 * ref
+    assert abs(w - wref) <= 1e-5 * wref
+    # the value at its frequency by dense solves of the full 301-DOF model
+    h = abs(mck.frf([w], "F_s", "zs")[0, 0, 0])
+    assert abs(h - peak) <= 1e-10 * peak
+
+
+def test_chain_direct_search_equals_modal_path(monkeypatch):
+    """A 60-cell chain (61 DOFs: banded solves) searched directly on purpose equals its
+    modal result and the exactly equivalent single cell."""
+    model = kelvin_chain(60)
+    fast, wf = fq.frf_peak(model, "F_s", "zs")
+    ref, _ = fq.frf_peak(equivalent_cell(60), "F_s", "zs")
+    assert abs(fast - ref) <= 1e-9 * ref
+    c = Count(monkeypatch)
+    monkeypatch.setattr(fq, "_COND_MAX", 0.0)
+    slow, ws = fq.frf_peak(model, "F_s", "zs")
+    assert c.direct == 1 and c.freqs <= 400
+    assert abs(slow - fast) <= 1e-9 * fast
+    assert abs(ws - wf) <= 1e-5 * wf
+
+
+# ------------------------------------------------- the solver of the direct evaluator ---
+def _pattern_model(n, kind, rng):
+    """M, C, K with a chain (band after reordering), star (sparse, wide) or dense pattern."""
+    A = np.zeros((n, n))
+    perm = rng.permutation(n)
+    if kind == "chain":
+        edges = [(perm[i], perm[i + 1]) for i in range(n - 1)]
+    elif kind == "star":
+        edges = [(0, i) for i in range(1, n)] + [(i, i + 1) for i in range(1, n - 1, 7)]
+    else:
+        edges = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    K, C = A.copy(), A.copy()
+    for i, j in edges:
+        for X, v in ((K, rng.uniform(1e3, 1e5)), (C, rng.uniform(1.0, 1e3))):
+            X[i, i] += v
+            X[j, j] += v
+            X[i, j] -= v
+            X[j, i] -= v
+    K[np.diag_indices(n)] += rng.uniform(1e2, 1e4, n)
+    M = np.diag(rng.uniform(1.0, 100.0, n))
+    bk, bc = rng.standard_normal(n), rng.standard_normal(n)
+    return M, C, K, bk, bc
+
+
+@pytest.mark.parametrize("kind, mode", [("chain", "band"), ("star", "sparse"),
+                                        ("dense", "dense")])
+def test_z_solver_modes_equal_dense_solves(kind, mode):
+    rng = np.random.default_rng(16)
+    M, C, K, bk, bc = _pattern_model(60, kind, rng)
+    s = fq._ZSolver(M, C, K, bk, bc)
+    assert s.mode == mode
+    w = np.geomspace(0.1, 300.0, 37)
+    x, hit = s(w)
+    assert not hit.any()
+    Z = K - w[:, None, None] ** 2 * M + 1j * w[:, None, None] * C
+    ref = np.linalg.solve(Z, (bk + 1j * w[:, None] * bc)[..., None])[..., 0]
+    err = np.abs(x.astype(complex) - ref).max(axis=1) / np.abs(ref).max(axis=1)
+    cond = np.linalg.cond(Z)
+    assert np.all(err <= 100 * np.finfo(float).eps * cond)
+
+
+@pytest.mark.parametrize("kind", ["chain", "star", "dense"])
+def test_z_solver_flags_an_exactly_singular_frequency(kind):
+    """On a pole exactly (Z(w) singular in floating point) every mode flags the frequency,
+    which the evaluator turns into an infinite |h| (never an error, never a silent 0)."""
+    rng = np.random.default_rng(3)
+    M, C, K, bk, bc = _pattern_model(60, kind, rng)
+    # one undamped, uncoupled DOF with k/m = 4: Z = 0 there at w = 2 exactly
+    for X in (M, C, K):
+        X[5, :] = 0.0
+        X[:, 5] = 0.0
+    M[5, 5], K[5, 5] = 1.0, 4.0
+    s = fq._ZSolver(M, C, K, bk, bc)
+    x, hit = s(np.array([1.0, 2.0, 3.0]))
+    assert hit.tolist() == [False, True, False]
+    assert np.all(np.isfinite(x.astype(complex)))

@@ -12,7 +12,9 @@ same: ``fn`` is a picklable top-level function, each chunk a picklable descripti
 
 from __future__ import annotations
 
-__all__ = ["add_note", "map_chunks"]
+import contextlib
+
+__all__ = ["add_note", "map_chunks", "session"]
 
 
 def add_note(err, text):
@@ -101,6 +103,26 @@ def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_resu
         else:
             on_result(i, r)
     return results
+
+
+def session(scheduler):
+    """Context in which every :func:`map_chunks` call with ``scheduler`` shares one pool.
+
+    For callers that map many times in a row (an optimiser: one population per
+    generation). ``None`` needs nothing; Dask schedulers: see
+    :func:`halfcar_isd.distributed.session` (Dask is imported only then).
+
+    Examples
+    --------
+    >>> with session(None):
+    ...     map_chunks(abs, [-1, 2])
+    [1, 2]
+    """
+    if scheduler is None:
+        return contextlib.nullcontext()
+    from .distributed import session as dask_session
+
+    return dask_session(scheduler)
 
 
 def map_tasks(fn, tasks, scheduler=None, *, label, describe=None, progress=None):

@@ -213,9 +213,11 @@ def interconnect_plant(plant, name=None):
                + [f"tire{a.sfx}.Ft" for a in plant.axles]
                + [f"masses.{n}" for n, _ in plant.vel_outputs]
                + [f"masses.{n}" for n, _, _ in plant.point_outputs])
-    sys = ct.interconnect([masses, *blocks, *tires], connections=conns, inplist=inplist,
-                          outlist=outlist, inputs=inputs, outputs=list(plant.outputs),
-                          name=name)
+    # an empty list would be read as one empty connection (a vehicle of free bodies
+    # without struts or tires has nothing to connect): False means "none"
+    sys = ct.interconnect([masses, *blocks, *tires], connections=conns or False,
+                          inplist=inplist, outlist=outlist, inputs=inputs,
+                          outputs=list(plant.outputs), name=name)
     states = list(masses.state_labels)
     for blk in blocks:
         states += [f"{blk.name}_{x}" for x in blk.state_labels]

@@ -45,7 +45,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._frozen import Frozen
-from ._validate import check_value
+from ._validate import _fmt, check_value
 from .network import OnePort
 from .plant import Axle, Link, Plant
 from .vehicle import _check_name, _static_support_warning, _Vehicle
@@ -271,7 +271,7 @@ class Vehicle:
         it ``x / v`` later). Default: from the pitch lever arms ``a`` of the struts' body
         points (their ``theta`` coefficients), ``x = max(a) - a``; 0 without pitch.
         ``side`` is ``None`` (single-track road), ``'left'`` or ``'right'`` (two-track
-        roads).
+        roads). A wheel has one tire: a second call for it raises ``ValueError``.
         """
         if wheel not in self.wheels:
             raise ValueError(f"tire: unknown wheel {wheel!r}; wheels: {', '.join(self.wheels)}")
@@ -282,10 +282,14 @@ class Vehicle:
             if np.ndim(x) != 0:
                 raise TypeError(f"road position x of wheel {wheel!r} must be a number in m")
             x = float(x)
-        self.tires[wheel] = (check_value(f"tire stiffness kt of wheel {wheel!r}", kt, "N/m",
-                                         positive=True),
-                             check_value(f"tire damping ct of wheel {wheel!r}", ct, "N s/m"),
-                             x, side)
+        tire = (check_value(f"tire stiffness kt of wheel {wheel!r}", kt, "N/m", positive=True),
+                check_value(f"tire damping ct of wheel {wheel!r}", ct, "N s/m"), x, side)
+        if wheel in self.tires:           # as connect() and add_point() refuse duplicates
+            kt0, ct0 = self.tires[wheel][:2]
+            raise ValueError(f"tire: wheel {wheel!r} has a tire already (kt = {_fmt(kt0)} N/m, "
+                             f"ct = {_fmt(ct0)} N s/m); a wheel has one tire: give its "
+                             "stiffness and damping in one call")
+        self.tires[wheel] = tire
         return self
 
     def load(self, name, point):

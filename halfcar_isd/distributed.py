@@ -10,12 +10,14 @@ Dask is never imported. Any other ``scheduler`` comes here:
 ``scheduler``                      where the chunks run
 =================================  =====================================================
 ``'threads'``                      Dask's local thread pool (``dask.compute``)
-``'processes'``                    Dask's local process pool (one pool for the sweep)
+``'processes'``                    Dask's local process pool (one pool for the sweep;
+                                   one for a whole optimisation, :func:`session`)
 ``'synchronous'``                  Dask's single-threaded scheduler (for debugging)
 ``distributed.Client``             that client's cluster
 a cluster object                   ``LocalCluster``, ``dask_jobqueue.SLURMCluster``,
                                    ``dask_kubernetes`` clusters...: a client is
-                                   connected for the sweep and closed after it
+                                   connected for the sweep (or the optimisation) and
+                                   closed after it
 ``'tcp://host:8786'`` (address)    a client is connected to that scheduler on first
                                    use and reused by later sweeps (closed at exit;
                                    any ``scheme://``, or ``host:port``)
@@ -56,17 +58,21 @@ removed the difference.
 from __future__ import annotations
 
 import atexit
+import contextlib
+import contextvars
 import importlib
 import os
 import re
 import sys
 import time
+import traceback
 import warnings
 from itertools import islice
 
 from ._dispatch import chunk_failed
 
-__all__ = ["LOCAL_SCHEDULERS", "map_chunks", "resolve_scheduler"]
+__all__ = ["LOCAL_SCHEDULERS", "SchedulerUnreachable", "map_chunks", "resolve_scheduler",
+           "session"]
 
 LOCAL_SCHEDULERS = ("threads", "processes", "synchronous")
 _ADDRESS = re.compile(r"^(?:[a-z][a-z0-9+.-]*://\S+|[\w.-]+:\d+)$", re.IGNORECASE)
@@ -130,6 +136,136 @@ def resolve_scheduler(scheduler):
                     f"'tcp://host:8786'; got {type(scheduler).__name__} {scheduler!r}")
 
 
+class SchedulerUnreachable(ConnectionError, ValueError):
+    """No Dask scheduler answers at the address (or the cluster) given as ``scheduler``.
+
+    A ``ConnectionError`` (an ``OSError``, what Dask raises) and a ``ValueError`` (a
+    bad ``scheduler`` value). The failed ``distributed.Client`` is released before this
+    is raised: nothing of it is left to wait at interpreter exit.
+    """
+
+
+def _connect(distributed, target, scheduler):
+    """``distributed.Client(target)``, or :class:`SchedulerUnreachable` naming it.
+
+    A ``Client`` whose connection fails stays referenced by the frames of Dask's
+    exception (its ``__init__`` is one of them) for as long as that exception lives,
+    and is finalised only then (at exit, if the caller keeps the error). The frames are
+    cleared and the error is raised anew, without Dask's exception attached: the
+    failed client is released here.
+    """
+    try:
+        return distributed.Client(target, set_as_default=False)
+    except OSError as err:                  # refused, timed out, unknown host
+        cause = f"{type(err).__name__}: {err}"
+        chain, seen = err, set()
+        while chain is not None and id(chain) not in seen:
+            seen.add(id(chain))
+            if chain.__traceback__ is not None:
+                traceback.clear_frames(chain.__traceback__)
+            chain = chain.__cause__ or chain.__context__
+        del err, chain
+    what = (f"the scheduler address {scheduler!r}" if isinstance(scheduler, str)
+            else f"the cluster {type(scheduler).__name__} {_short(scheduler)}")
+    timeout = _dask_connect_timeout()
+    raise SchedulerUnreachable(
+        f"scheduler={_short(scheduler)}: cannot connect to a Dask scheduler at {what} "
+        f"({cause}); start the scheduler (dask scheduler), check the host and port, or "
+        f"use scheduler=None to compute in this process (Dask's connect timeout is "
+        f"{timeout}: distributed.comm.timeouts.connect)")
+
+
+def _short(obj):
+    text = repr(obj)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _dask_connect_timeout():
+    try:
+        import dask
+
+        return dask.config.get("distributed.comm.timeouts.connect")
+    except (ImportError, KeyError):           # pragma: no cover - no dask config
+        return "unknown"
+
+
+# ------------------------------------------------------------------ sessions
+
+_SESSION = contextvars.ContextVar("halfcar_isd_dask_session", default=None)
+
+
+def _same(a, b):
+    return a is b or (isinstance(a, str) and isinstance(b, str) and a == b)
+
+
+@contextlib.contextmanager
+def session(scheduler):
+    """Keep one pool (or client) for every :func:`map_chunks` call inside the block.
+
+    An optimiser maps one population per generation; started per call, Dask's local
+    process pool (or the client of a cluster object) would be started and shut down
+    every generation. Inside ``with session(scheduler):`` the calls with this
+    ``scheduler`` share one: ``'processes'`` gets one process pool, a cluster object one
+    client, closed when the block ends. Other schedulers need nothing (the threaded
+    scheduler's pool is Dask's own, a client is the caller's, an address is connected
+    once and reused anyway). Nested sessions use the outer one. Results are those of
+    separate calls, bit for bit: the same function computes the same chunks.
+
+    Examples
+    --------
+    >>> with session('threads'):
+    ...     map_chunks(abs, [-1, 2], 'threads', progress=False)
+    [1, 2]
+    """
+    outer = _SESSION.get()
+    if scheduler is None or (outer is not None and _same(outer["scheduler"], scheduler)):
+        yield
+        return
+    kind, target = resolve_scheduler(scheduler)
+    state = {"scheduler": scheduler}
+    if kind == "local" and target == "processes":
+        dask = _need("dask", target)
+        state["pool"] = _process_pool(dask)
+    elif kind == "cluster":
+        state["client"] = _connect(_need("distributed", scheduler), target, scheduler)
+    token = _SESSION.set(state)
+    try:
+        yield
+    finally:
+        _SESSION.reset(token)
+        if "pool" in state:
+            state["pool"].shutdown(cancel_futures=True)
+        if "client" in state:
+            state["client"].close()
+
+
+def _shared(scheduler, what):
+    """The ``what`` ('pool' or 'client') of the enclosing :func:`session`, or None.
+
+    A process pool broken by a worker's death is replaced (a separate call would have
+    started a new one as well).
+    """
+    state = _SESSION.get()
+    if state is None or not _same(state["scheduler"], scheduler):
+        return None
+    if what == "pool" and getattr(state.get("pool"), "_broken", False):
+        state["pool"].shutdown(cancel_futures=True)
+        state["pool"] = _process_pool(_need("dask", scheduler))
+    return state.get(what)
+
+
+def _workers(dask):
+    return dask.config.get("num_workers", None) or os.cpu_count() or 1
+
+
+def _process_pool(dask):
+    from concurrent.futures import ProcessPoolExecutor
+
+    from dask.multiprocessing import get_context
+
+    return ProcessPoolExecutor(_workers(dask), mp_context=get_context())
+
+
 def _run(fn, chunk, index, record):
     """Worker side: ``(fn(chunk), warnings)``; an exception is tagged with its chunk."""
     try:
@@ -185,16 +321,20 @@ def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=No
             results[i] = value
 
     if kind == "local":
-        _map_local(fn, chunks, target, deliver, label, describe, total, window)
+        _map_local(fn, chunks, target, deliver, label, describe, total, window,
+                   _shared(scheduler, "pool"))
     elif kind == "client":
         _map_client(target, fn, chunks, deliver, label, describe, total, progress, window,
                     retries)
     elif kind == "address":
         _map_client(_connected(target), fn, chunks, deliver, label, describe, total,
                     progress, window, retries)
+    elif (client := _shared(scheduler, "client")) is not None:
+        _map_client(client, fn, chunks, deliver, label, describe, total, progress, window,
+                    retries)
     else:
         distributed = _need("distributed", scheduler)
-        with distributed.Client(target, set_as_default=False) as client:
+        with _connect(distributed, target, scheduler) as client:
             _map_client(client, fn, chunks, deliver, label, describe, total, progress,
                         window, retries)
     return None if results is None else [results[i] for i in range(len(results))]
@@ -218,7 +358,7 @@ def _connected(address):
         client.close(timeout=1)
     if not _CLIENTS:
         atexit.register(_close_clients)
-    client = _CLIENTS[address] = distributed.Client(address, set_as_default=False)
+    client = _CLIENTS[address] = _connect(distributed, address, address)
     return client
 
 
@@ -229,18 +369,14 @@ def _close_clients():
         client.close(timeout=1)
 
 
-def _map_local(fn, chunks, name, deliver, label, describe, total, window):
-    """Batches of ``window`` chunks through ``dask.compute`` (one pool for the sweep)."""
+def _map_local(fn, chunks, name, deliver, label, describe, total, window, shared=None):
+    """Batches of ``window`` chunks through ``dask.compute`` (one pool for the sweep, or
+    the ``shared`` pool of the enclosing :func:`session`)."""
     dask = _need("dask", name)
-    n = dask.config.get("num_workers", None) or os.cpu_count() or 1
-    window = window or max(2, 2 * n)
-    pool = None
-    if name == "processes":
-        from concurrent.futures import ProcessPoolExecutor
-
-        from dask.multiprocessing import get_context
-
-        pool = ProcessPoolExecutor(n, mp_context=get_context())
+    window = window or max(2, 2 * _workers(dask))
+    pool = shared
+    if name == "processes" and shared is None:
+        pool = _process_pool(dask)
     record = name == "processes"
     it = enumerate(chunks)
     try:
@@ -259,7 +395,7 @@ def _map_local(fn, chunks, name, deliver, label, describe, total, window):
             for (i, _), (value, caught) in zip(batch, values, strict=True):
                 deliver(i, value, caught)
     finally:
-        if pool is not None:
+        if pool is not None and shared is None:
             pool.shutdown(cancel_futures=True)
 
 

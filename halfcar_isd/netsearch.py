@@ -45,6 +45,7 @@ from . import layouts as _layouts
 from ._dispatch import map_tasks
 from .elements import Damper, Inerter, Spring
 from .params import HalfCarParams, QuarterCarParams
+from .response import _check_scalar
 
 __all__ = ["NetworkBuild", "SearchResult", "count_networks", "enumerate_networks",
            "network_expression", "search_layouts"]
@@ -222,7 +223,9 @@ class NetworkBuild:
         if not isinstance(vehicle, (QuarterCarParams, HalfCarParams)):
             raise TypeError(f"vehicle must be QuarterCarParams or HalfCarParams; got "
                             f"{vehicle!r}")
-        self.net, self.vehicle, self.target = net, vehicle, float(static_stiffness)
+        self.net, self.vehicle = net, vehicle
+        self.target = _check_scalar("static_stiffness", static_stiffness, "N/m",
+                                    positive=True)
         leaves = _leaves(net)
         dep = _static_springs(net)
         if not dep:
@@ -427,6 +430,14 @@ def search_layouts(max_elements=4, kinds=("spring", "damper", "inerter"), vehicl
     kk = _check_kinds(kinds)
     if vehicle is None or road is None or speed is None:
         raise TypeError("search_layouts needs vehicle, road and speed")
+    if not isinstance(vehicle, (QuarterCarParams, HalfCarParams)):
+        raise TypeError(f"vehicle must be QuarterCarParams or HalfCarParams; got "
+                        f"{vehicle!r}")
+    from .optimize import _check_settings
+
+    speed = _check_settings(road, speed, **options)
+    static_stiffness = _check_scalar("static_stiffness", static_stiffness, "N/m",
+                                     positive=True)
     counts, todo = {}, []
     for n in range(1, int(max_elements) + 1):
         nets = _nets(n, kk, "all")

@@ -48,6 +48,7 @@ import numpy as np
 import scipy.optimize
 
 from . import layouts as _layouts
+from ._dispatch import session
 from .params import HalfCarParams, QuarterCarParams
 from .rmsmap import MODAL_RTOL, rms_points
 
@@ -234,6 +235,32 @@ def _parse_weights(objective):
                     f"{objective!r}")
 
 
+def _check_count(name, value, what):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1 ({what}); got {value!r}")
+    return int(value)
+
+
+def _check_settings(road, speed, popsize=15, maxiter=200, tol=1e-6, **_):
+    """Check the road, the speed and the differential-evolution settings up front.
+
+    Shared by :func:`optimize_layout`, :func:`~halfcar_isd.study.layout_study` and
+    :func:`~halfcar_isd.netsearch.search_layouts` (which check before starting any
+    task). Returns the speed as a float (m/s).
+    """
+    from .stochastic import _check_arguments
+
+    speed = _check_arguments(road, speed, None, None, "auto").speed
+    _check_count("popsize", popsize, "population members per free parameter")
+    _check_count("maxiter", maxiter, "generations of the differential evolution")
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.number)) \
+            or not (np.isfinite(tol) and tol >= 0):
+        raise ValueError(f"tol must be a finite number >= 0 (relative convergence "
+                         f"tolerance of the population, dimensionless); got {tol!r}")
+    return speed
+
+
 def _problem(build, road, speed, objective, fixed, bounds, constraints, scheduler,
              weighting=None):
     fixed = {} if fixed is None else dict(fixed)
@@ -270,6 +297,37 @@ def _problem(build, road, speed, objective, fixed, bounds, constraints, schedule
     return _Problem(build, names, np.log10([lo for lo, _ in lims]),
                     np.log10([hi for _, hi in lims]), fixed, road, float(speed), weights,
                     constraints, metrics, metric_outputs, outputs, weighting, scheduler)
+
+
+def _check_finite(prob):
+    """Refuse an objective or constraint whose RMS is infinite on this road.
+
+    Whether an RMS is infinite is structural (module ``stochastic``: an output with a
+    non-zero DC gain, such as a displacement on an ISO road, or a feedthrough the road's
+    spectrum does not integrate): it holds over the whole parameter box but at special
+    points. One strict evaluation at the centre of the box (in log space; in this
+    process, not counted in ``nfev``) decides it; a point that is refused there (NaN)
+    is left to the optimisation, which treats refused members as infinitely bad.
+    """
+    z = 0.5 * (prob.lo + prob.hi)
+    params = {nm: np.array([10.0 ** z[i]]) for i, nm in enumerate(prob.names)}
+    used = list(prob.objective) + list(prob.constraints)
+    outs = tuple(dict.fromkeys(o for m in used for o in prob.metric_outputs[m]))
+    vals, _ = rms_points(prob.build, params, prob.road, prob.speed, outs, fixed=prob.fixed,
+                         weighting=prob.weighting, progress=False, warn=False)
+    for m in used:
+        bad = [o for o in prob.metric_outputs[m] if np.isposinf(vals[o][0])]
+        if bad:
+            role = "objective" if m in prob.objective else "constraint"
+            where = ", ".join([f"{nm}={float(v[0]):g}" for nm, v in params.items()]
+                              + [f"{nm}={v!r}" for nm, v in prob.fixed.items()])
+            raise ValueError(
+                f"{role} {m!r}: the RMS of {' and '.join(map(repr, bad))} is infinite on "
+                f"{prob.road!r} (at {where}: the centre of the bounds; infinite RMS is a "
+                "property of the output and the road spectrum, e.g. a displacement with a "
+                "non-zero static gain on an ISO road), so there is nothing to minimise; "
+                "use an output with a finite RMS (body_acc, body_acc_wk, defl, tire, "
+                "a velocity)")
 
 
 # --------------------------------------------------------------------- result
@@ -485,6 +543,34 @@ def _compass(prob, z, f, steps=(1e-2, 1e-3, 1e-4), max_rounds=50):
     return z, f, False
 
 
+class _EvaluationFailed(Exception):
+    """Carries an error of the objective through scipy, which would replace a
+    ``TypeError``/``ValueError`` by its "map-like callable" ``RuntimeError``."""
+
+    def __init__(self, error):
+        super().__init__(str(error))
+        self.error = error
+
+
+def _evolve(prob, **options):
+    """:func:`scipy.optimize.differential_evolution` of the penalised objective; an
+    error raised while evaluating a population is re-raised as itself."""
+    def energies(Z):
+        try:
+            return prob.penalized(np.asarray(Z).T)
+        except (TypeError, ValueError) as err:
+            raise _EvaluationFailed(err) from err
+
+    failed = None
+    try:
+        return scipy.optimize.differential_evolution(
+            energies, list(zip(prob.lo, prob.hi, strict=True)), vectorized=True,
+            updating="deferred", polish=False, **options)
+    except _EvaluationFailed as wrapped:
+        failed = wrapped.error
+    raise failed                    # outside the handler: no scipy context attached
+
+
 def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=None,
                     bounds=None, constraints=None, seed=None, popsize=15, maxiter=200,
                     tol=1e-6, polish=True, scheduler=None, init="sobol"):
@@ -550,41 +636,41 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
     else:
         build = LayoutBuild(vehicle, layout)
         name = build.front.name
+    speed = _check_settings(road, speed, popsize, maxiter, tol)
     prob = _problem(build, road, speed, objective, fixed, bounds, constraints, scheduler)
-    de = scipy.optimize.differential_evolution(
-        lambda Z: prob.penalized(np.asarray(Z).T), list(zip(prob.lo, prob.hi, strict=True)),
-        vectorized=True, updating="deferred", seed=seed, popsize=popsize, maxiter=maxiter,
-        tol=tol, polish=False, init=init)
-    pop = np.asarray(de.population)
-    order = np.argsort(prob.penalized(pop))[:3]      # re-check the best few strictly
-    pop = pop[order]
-    pop_met = prob.evaluate(pop, strict=True)
-    best = _best_feasible(prob, pop, pop_met)
-    de_value = np.inf if best is None else best[1]
-    candidates = [] if best is None else [best]
-    polish_value = np.inf
-    if polish:
-        start = de.x if best is None else best[0]
-        zp = _polish(prob, np.asarray(start, float))
-        met = prob.evaluate(zp[None], strict=True)
-        if prob.violation(met)[0] > 0 and best is not None:
-            zp = _restore_feasibility(prob, zp, best[0])
+    _check_finite(prob)
+    with session(scheduler):        # one pool/client for every generation
+        de = _evolve(prob, seed=seed, popsize=popsize, maxiter=maxiter, tol=tol, init=init)
+        pop = np.asarray(de.population)
+        order = np.argsort(prob.penalized(pop))[:3]      # re-check the best few strictly
+        pop = pop[order]
+        pop_met = prob.evaluate(pop, strict=True)
+        best = _best_feasible(prob, pop, pop_met)
+        de_value = np.inf if best is None else best[1]
+        candidates = [] if best is None else [best]
+        polish_value = np.inf
+        if polish:
+            start = de.x if best is None else best[0]
+            zp = _polish(prob, np.asarray(start, float))
             met = prob.evaluate(zp[None], strict=True)
-        fp = float(prob.objective_value(met)[0])
-        if prob.violation(met)[0] <= 0 and np.isfinite(fp):
-            polish_value = fp
-            candidates.append((zp, fp))
-    if not candidates:
-        z = np.asarray(de.x, float)
-        met = prob.evaluate(z[None], strict=True)
-        f = float(prob.objective_value(met)[0])
-        feasible, verified = False, False
-    else:
-        z, f = min(candidates, key=lambda c: c[1])
-        z, f, verified = _compass(prob, np.asarray(z, float), f)
-        met = prob.evaluate(z[None], strict=True)
-        f = float(prob.objective_value(met)[0])
-        feasible = bool(prob.violation(met)[0] <= 0)
+            if prob.violation(met)[0] > 0 and best is not None:
+                zp = _restore_feasibility(prob, zp, best[0])
+                met = prob.evaluate(zp[None], strict=True)
+            fp = float(prob.objective_value(met)[0])
+            if prob.violation(met)[0] <= 0 and np.isfinite(fp):
+                polish_value = fp
+                candidates.append((zp, fp))
+        if not candidates:
+            z = np.asarray(de.x, float)
+            met = prob.evaluate(z[None], strict=True)
+            f = float(prob.objective_value(met)[0])
+            feasible, verified = False, False
+        else:
+            z, f = min(candidates, key=lambda c: c[1])
+            z, f, verified = _compass(prob, np.asarray(z, float), f)
+            met = prob.evaluate(z[None], strict=True)
+            f = float(prob.objective_value(met)[0])
+            feasible = bool(prob.violation(met)[0] <= 0)
     params = dict(prob.fixed)
     params.update({nm: float(10.0 ** z[i]) for i, nm in enumerate(prob.names)})
     params = {p: float(params[p]) for p in build.parameters}

@@ -419,6 +419,13 @@ def _check_outputs(outputs, weighting):
         raise ValueError(f"weighting must be None or 'Wk'; got {weighting!r}")
     if "body_acc_wk" in outputs and weighting != "Wk":
         raise ValueError("output 'body_acc_wk' needs weighting='Wk'")
+    if weighting == "Wk" and "body_acc_wk" not in outputs:
+        # the weighting only adds that output: without it the call would return the
+        # unweighted values as if weighted
+        raise ValueError(f"weighting='Wk' adds the output 'body_acc_wk' (ISO 2631-1 "
+                         f"weighted body acceleration, m/s^2), but outputs={outputs!r} "
+                         "does not ask for it: the weighting would change nothing; add "
+                         "'body_acc_wk' to outputs or leave weighting=None")
     return outputs
 
 

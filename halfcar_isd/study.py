@@ -20,7 +20,7 @@ import numpy as np
 
 from . import layouts as _layouts
 from ._dispatch import map_tasks
-from .optimize import optimize_layout
+from .optimize import _check_settings, optimize_layout
 
 __all__ = ["LayoutStudy", "layout_study"]
 
@@ -154,8 +154,8 @@ def layout_study(layouts, static_stiffness, vehicle, road, speed, objective="bod
 
     Parameters
     ----------
-    layouts : sequence of str
-        Layout names (:func:`halfcar_isd.layouts.catalogue`).
+    layouts : str or sequence of str
+        Layout names (:func:`halfcar_isd.layouts.catalogue`), at least one.
     static_stiffness : array_like
         Static stiffness values, N/m: each layout's static parameter
         (:attr:`LayoutInfo.static`) is fixed to each.
@@ -192,6 +192,18 @@ def layout_study(layouts, static_stiffness, vehicle, road, speed, objective="bod
     import time
 
     t0 = time.perf_counter()
+    if isinstance(layouts, (str, _layouts.LayoutInfo)):
+        layouts = [layouts]                             # one layout
+    try:
+        layouts = list(layouts)
+    except TypeError:
+        raise TypeError(f"layouts must be a sequence of layout names; got {layouts!r}") \
+            from None
+    if not layouts:
+        raise ValueError("layouts must name at least one layout to compare with the "
+                         f"baseline {baseline!r}; got an empty sequence (layouts: "
+                         f"{', '.join(x.name for x in _layouts.catalogue())})")
+    speed = _check_settings(road, speed, **options)
     names = [_layouts.get(n).name for n in layouts]
     base = _layouts.get(baseline).name
     todo = names + ([base] if base not in names else [])

@@ -229,3 +229,51 @@ def test_built_vehicles_broadcast_over_grids():
             ref, _ = hc.frf_peak(build(float(k[j]), float(m[i])), input="zr_w",
                                  output="z_driver_acc", omega_max=100.0)
             assert rmap.peak[i, j] == pytest.approx(ref, rel=1e-8)
+
+
+def test_a_second_tire_on_a_wheel_is_refused_and_the_first_kept():
+    """Issue 16: ``tire()`` twice on one wheel replaced the first tire without a word (the
+    F_s -> zs peak moved); it is refused like a duplicate connection name or point."""
+    def quarter():
+        veh = hc.Vehicle(bodies={"body": hc.RigidBody(350.0)}, wheels={"w": 45.0})
+        return veh.connect("body", "wheel_w", hc.conventional(2e4, 1e3)).tire("w", 2e5)
+
+    veh = quarter()
+    with pytest.raises(ValueError, match=r"wheel 'w' has a tire already \(kt = 200000 N/m, "
+                                         r"ct = 0 N s/m\)"):
+        veh.tire("w", 1e5, ct=10.0)
+    with pytest.raises(ValueError, match="has a tire already"):
+        veh.tire("w", 2e5)                      # the same tire again is a duplicate too
+    model = veh.build()
+    assert model == quarter().build()           # the first tire is the one kept
+    assert dict(model.tires)["w"][:2] == (2e5, 0.0)
+    # the peak is the one tire's: the same as a quarter car with those values
+    ref = hc.QuarterCar(hc.QuarterCarParams(ms=350.0, mu=45.0, kt=2e5),
+                        hc.conventional(2e4, 1e3))
+    peak, _ = hc.frf_peak(model, "F_s", "zs", omega_max=100.0)
+    peak_ref, _ = hc.frf_peak(ref, "F_s", "zs", omega_max=100.0)
+    np.testing.assert_allclose(peak, peak_ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("wheels", [None, {"w": 40.0}])
+def test_free_bodies_without_connections_have_a_system(wheels):
+    """Issue 16: a vehicle of one body and no wheels (or a wheel without strut or tire)
+    raised IndexError in system(). Its model is meaningful (a free mass: the same
+    physics as bodies joined only by links, which already built with the "not
+    statically supported" warning): zs/F_s = -1/(m w^2), the M, C, K path's answer."""
+    from fractions import Fraction
+
+    with pytest.warns(RuntimeWarning, match="not statically supported"):
+        model = hc.Vehicle(bodies={"body": hc.RigidBody(700.0)}, wheels=wheels).build()
+    sys = model.system()
+    assert sys.input_labels == ["F_s"]
+    assert sys.output_labels[:1] == ["zs"] and "body_acc" in sys.output_labels
+    w = np.array([0.5, 2.0, 30.0])
+    g = frf_ss(sys, w)
+    zs, acc = sys.output_labels.index("zs"), sys.output_labels.index("body_acc")
+    exact = np.array([float(Fraction(-1, 700) / Fraction(x) ** 2) for x in w])
+    # one product and one division of exact binary values per entry: a few ulps
+    np.testing.assert_allclose(g[:, zs, 0], exact, rtol=8 * np.finfo(float).eps, atol=0)
+    np.testing.assert_allclose(g[:, acc, 0], 1 / 700, rtol=8 * np.finfo(float).eps, atol=0)
+    # the wheel's row is exactly zero on both paths (a diagonal mass matrix)
+    np.testing.assert_allclose(g, model.matrices().frf(w), rtol=1e-12, atol=0)

@@ -373,3 +373,105 @@ def test_a_worker_killed_mid_map_is_recomputed(client, reference, tmp_path):
     np.testing.assert_array_equal(m.peak, reference.peak)
     np.testing.assert_array_equal(m.omega_peak, reference.omega_peak)
     client.wait_for_workers(2, timeout=60)                # the nanny restarted it
+
+
+# ---- issue 16: one pool per optimisation, failed connections leave nothing --------------
+def test_an_optimisation_on_processes_starts_one_pool(monkeypatch):
+    """Each generation of the differential evolution was its own sweep with its own
+    process pool (56.7 s against 0.2 s in process). One pool serves the whole
+    optimisation now; the result is the in-process one bit for bit."""
+    started = []
+    original = hdist._process_pool
+
+    def counted(dask):
+        started.append(1)
+        return original(dask)
+
+    monkeypatch.setattr(hdist, "_process_pool", counted)
+    calls = []
+    original_map = hdist.map_chunks
+    monkeypatch.setattr(hdist, "map_chunks",
+                        lambda *a, **k: calls.append(1) or original_map(*a, **k))
+    kw = dict(layout="conventional", vehicle=QCAR, road=ROAD, speed=25.0, fixed={"k": 60e3},
+              seed=0)
+    res, res0 = hc.optimize_layout(scheduler="processes", **kw), hc.optimize_layout(**kw)
+    assert len(calls) > 10 and len(started) == 1           # many sweeps, one pool
+    assert res.params == res0.params and res.value == res0.value and res.nfev == res0.nfev
+    assert hdist._SESSION.get() is None                    # the session ended with it
+
+
+def test_an_optimisation_on_a_cluster_object_connects_once(client, monkeypatch):
+    connects = []
+    original = hdist._connect
+    monkeypatch.setattr(hdist, "_connect",
+                        lambda *a: connects.append(a[1]) or original(*a))
+    kw = dict(layout="conventional", vehicle=QCAR, road=ROAD, speed=25.0, fixed={"k": 60e3},
+              seed=0)
+    res, res0 = hc.optimize_layout(scheduler=client.cluster, **kw), hc.optimize_layout(**kw)
+    assert connects == [client.cluster]
+    assert res.params == res0.params and res.value == res0.value
+
+
+def test_sessions_nest_and_share_nothing_across_schedulers():
+    with hdist.session("processes"):
+        outer = hdist._SESSION.get()
+        with hdist.session("processes"):                   # nested: the outer one
+            assert hdist._SESSION.get() is outer
+        with hdist.session("threads"):                     # another scheduler
+            assert hdist._shared("processes", "pool") is None
+            assert map_chunks(abs, [-1, 2], "threads") == [1, 2]
+        assert map_chunks(abs, [-3, 4], "processes") == [3, 4]
+        assert not outer["pool"]._shutdown_thread
+    assert outer["pool"]._shutdown_thread                  # closed with the block
+    assert hdist._SESSION.get() is None
+
+
+_UNREACHABLE = r"""
+import gc, socket, sys
+import numpy as np
+import distributed
+import halfcar_isd as hc
+from halfcar_isd.distributed import SchedulerUnreachable
+from halfcar_isd.rmsmap import rms_points
+
+s = socket.socket(); s.bind(("127.0.0.1", 0)); port = s.getsockname()[1]; s.close()
+address = f"tcp://127.0.0.1:{port}"                    # nothing listens there
+veh = hc.QuarterCarParams()
+errors = []                                           # kept, as a notebook keeps them
+for call in (lambda: rms_points(lambda k, c: hc.QuarterCar(veh, hc.conventional(k, c)),
+                                {"k": np.array([6e4]), "c": np.array([2e3])},
+                                hc.ISORoad(Gd0=1e-4), 25.0, scheduler=address),
+             lambda: hc.response_map(hc.paper_model, x=("k1", [2e4, 4e4]),
+                                     y=("b", [20.0, 50.0]), scheduler=address),
+             lambda: hc.optimize_layout("conventional", veh, hc.ISORoad(Gd0=1e-4), 25.0,
+                                        fixed={"k": 6e4}, scheduler=address)):
+    try:
+        call()
+    except SchedulerUnreachable as err:
+        errors.append(err)
+assert len(errors) == 3, errors
+for err in errors:
+    assert isinstance(err, OSError) and isinstance(err, ValueError)
+    assert f"cannot connect to a Dask scheduler at the scheduler address '{address}'" \
+        in str(err), str(err)
+    assert err.__context__ is None and err.__cause__ is None
+gc.collect()
+alive = [o for o in gc.get_objects() if isinstance(o, distributed.Client)]
+assert not alive, alive                               # nothing left to close at exit
+assert not distributed.client._global_clients
+print("unreachable: ok")
+"""
+
+
+def test_a_failed_connection_leaves_no_client_behind():
+    """Issue 16: each failed connection left its Client (referenced by the frames of
+    Dask's error) to be finalised at interpreter exit, where Client.__del__ waited. In a
+    fresh interpreter: three failed sweeps raise SchedulerUnreachable naming the address,
+    and while the errors are still held no Client object exists. (Exit times: see the
+    commit message; the timeout below only guards the test run.)"""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1",
+           "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"}
+    out = subprocess.run([sys.executable, "-c", _UNREACHABLE], env=env, timeout=300,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "unreachable: ok" in out.stdout

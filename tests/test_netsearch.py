@@ -97,3 +97,28 @@ def test_half_car_search_and_picklable_tasks():
     b2 = pickle.loads(pickle.dumps(b))
     assert b2.parameters == b.parameters
     assert b2(b1=10.0, c1=1e3, k1=5e4).front == b(b1=10.0, c1=1e3, k1=5e4).front
+
+
+@pytest.mark.parametrize("k, err, match", [
+    (0.0, ValueError, "static_stiffness must be > 0 N/m; got 0"),
+    (-6e4, ValueError, "static_stiffness must be > 0 N/m; got -60000"),
+    (np.inf, ValueError, r"static_stiffness must be finite \(N/m\)"),
+    ([6e4], TypeError, "static_stiffness must be a single real number in N/m"),
+])
+def test_static_stiffness_and_settings_are_checked_before_any_task(k, err, match):
+    """static_stiffness=0 failed deep inside the first task with "stiffness k must be
+    finite; got nan" (the springs scaled by 0/0)."""
+    with pytest.raises(err, match=match):
+        search_layouts(2, vehicle=VEH, road=ROAD, speed=25.0, static_stiffness=k,
+                       progress=False)
+    with pytest.raises(err, match=match):
+        NetworkBuild(("P", ("c", "k")), VEH, k)
+
+
+def test_search_settings_are_checked_before_any_task():
+    with pytest.raises(ValueError, match="speed must be > 0 m/s; got 0"):
+        search_layouts(2, vehicle=VEH, road=ROAD, speed=0.0, progress=False)
+    with pytest.raises(ValueError, match="popsize must be an integer >= 1"):
+        search_layouts(2, vehicle=VEH, road=ROAD, speed=25.0, popsize=0, progress=False)
+    with pytest.raises(TypeError, match="vehicle must be QuarterCarParams or HalfCarParams"):
+        search_layouts(2, vehicle="car", road=ROAD, speed=25.0, progress=False)

@@ -135,3 +135,80 @@ def test_layout_build_and_study_tasks_pickle():
                 fixed={"k": 60e3}, bounds=None, constraints=None, options={"seed": 0})
     out = _study_task(pickle.loads(pickle.dumps(desc)))
     np.testing.assert_allclose(out["params"]["c"], 60e3 * np.sqrt(285 / 150e3), rtol=1e-5)
+
+
+# ----------------------------------------------------------- issue 16: input checks
+
+
+@pytest.mark.parametrize("speed, match", [(0.0, "speed must be > 0 m/s; got 0"),
+                                          (-3.0, "speed must be > 0 m/s; got -3"),
+                                          (np.nan, "speed must be finite"),
+                                          ("25", "speed must be a single real number")])
+def test_speed_is_checked_first(speed, match):
+    """Speed 0 ended in scipy's "map-like callable" RuntimeError; stochastic_rms, the
+    reference of every objective, refuses the same speeds."""
+    err = TypeError if isinstance(speed, str) else ValueError
+    with pytest.raises(err, match=match):
+        optimize_layout("conventional", VEH, ROAD, speed, fixed={"k": 60e3}, seed=0)
+    with pytest.raises(err, match=match):
+        hc.stochastic_rms(hc.QuarterCar(VEH, hc.conventional()), ROAD, speed)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"popsize": 0}, r"popsize must be an integer >= 1 \(population members per free "
+                     r"parameter\); got 0"),
+    ({"popsize": 2.5}, "popsize must be an integer >= 1"),
+    ({"popsize": True}, "popsize must be an integer >= 1"),
+    ({"maxiter": 0}, r"maxiter must be an integer >= 1 \(generations"),
+    ({"maxiter": -5}, "maxiter must be an integer >= 1"),
+    ({"tol": -1}, r"tol must be a finite number >= 0 \(relative convergence tolerance"),
+    ({"tol": np.inf}, "tol must be a finite number >= 0"),
+])
+def test_differential_evolution_settings_are_checked(kw, match):
+    """popsize=0, maxiter=0 and tol=-1 were accepted (scipy silently used 5 members,
+    no generation, a criterion that never holds)."""
+    with pytest.raises(ValueError, match=match):
+        optimize_layout("conventional", VEH, ROAD, V, fixed={"k": 60e3}, seed=0, **kw)
+
+
+def test_an_objective_with_infinite_rms_is_refused_with_its_cause():
+    """objective='zs' returned value=inf at an arbitrary point. A displacement follows
+    the road statically (DC gain 1) and the ISO road's displacement variance diverges
+    at low frequency: the RMS is infinite everywhere; the refusal says so."""
+    with pytest.raises(ValueError, match=r"objective 'zs': the RMS of 'zs' is infinite on "
+                                         r"ISORoad.*c=1000, k=60000.*nothing to minimise"):
+        optimize_layout("conventional", VEH, ROAD, V, objective="zs", fixed={"k": 60e3},
+                        seed=0)
+    with pytest.raises(ValueError, match=r"constraint 'zu': the RMS of 'zu' is infinite"):
+        optimize_layout("conventional", VEH, ROAD, V, constraints={"zu": 0.1},
+                        fixed={"k": 60e3}, seed=0)
+    # the claim, checked independently: the static gain zs/zr is exactly 1 for every
+    # statically supported car (exact rational solve of K x = F at w = 0), and
+    # stochastic_rms gives inf anywhere in the box, not only at its centre
+    from fractions import Fraction
+
+    for c in (10.0, 1e3, 1e5):
+        model = hc.QuarterCar(VEH, hc.conventional(60e3, c))
+        mck = model.matrices()
+        (a, b), (d, e) = ([Fraction(v) for v in row] for row in mck.K)
+        f, g = (Fraction(v) for v in mck.F_road[:, 0])
+        zs = (f * e - b * g) / (a * e - b * d)             # Cramer's rule, exact
+        assert mck.dofs[0] == "zs" and zs == 1
+        assert hc.stochastic_rms(model, ROAD, V)["zs"] == np.inf
+
+
+def test_layout_study_needs_a_layout():
+    """layout_study(layouts=[]) died of a broadcast error (or returned empty tables)."""
+    with pytest.raises(ValueError, match=r"layouts must name at least one layout .*got an "
+                                         r"empty sequence \(layouts: conventional, "):
+        hc.layout_study([], [40e3, 60e3], VEH, ROAD, V, progress=False)
+    with pytest.raises(ValueError, match="speed must be > 0 m/s"):
+        hc.layout_study(["series_inerter"], [60e3], VEH, ROAD, 0.0, progress=False)
+    with pytest.raises(ValueError, match="maxiter must be an integer >= 1"):
+        hc.layout_study(["series_inerter"], [60e3], VEH, ROAD, V, maxiter=0,
+                        progress=False)
+    # one name is one layout (not its characters)
+    one = hc.layout_study("parallel_inerter", [60e3], VEH, ROAD, V, progress=False)
+    two = hc.layout_study(["parallel_inerter"], [60e3], VEH, ROAD, V, progress=False)
+    assert one.layouts == two.layouts == ("parallel_inerter",)
+    np.testing.assert_array_equal(one.values, two.values)

@@ -218,3 +218,24 @@ def test_unknown_output_is_refused_with_the_model_outputs():
         hc.rms_map(lambda c, b: hc.QuarterCar(veh, hc.layouts.series_inerter(60e3, c, b)),
                    x=("c", np.geomspace(1e2, 1e4, 3)), y=("b", np.geomspace(1, 1e3, 3)),
                    road=hc.ISORoad(Gd0=1e-4), speed=25.0, outputs=("body_acc", "nope"))
+
+
+def test_wk_weighting_without_the_weighted_output_is_refused():
+    """Issue 16: ``rms_map(..., weighting='Wk')`` with the default outputs returned the
+    unweighted body_acc without a word. The weighting only adds ``body_acc_wk``: the
+    claim that it changes nothing else is checked against the run that asks for it."""
+    build = functools.partial(_qc, "series_inerter", k=60e3)
+    axes = dict(x=("c", np.geomspace(3e2, 1e4, 3)), y=("b", np.geomspace(5, 1e3, 2)))
+    with pytest.raises(ValueError, match=r"weighting='Wk' adds the output 'body_acc_wk'.*"
+                                         r"outputs=\('body_acc',\) does not ask for it"):
+        rms_map(build, **axes, road=ROAD, speed=25.0, weighting="Wk")
+    with pytest.raises(ValueError, match="weighting='Wk' adds the output 'body_acc_wk'"):
+        rms_points(build, {"c": [1e3], "b": [10.0]}, ROAD, 25.0, outputs=("defl",),
+                   weighting="Wk")
+    both = rms_map(build, **axes, road=ROAD, speed=25.0, outputs=("body_acc", "body_acc_wk"),
+                   weighting="Wk")
+    plain = rms_map(build, **axes, road=ROAD, speed=25.0)
+    # the same values to the batched route's accuracy (1e-9; not bit for bit: the W_k
+    # states enlarge the eigenproblem the batch solves)
+    np.testing.assert_allclose(both["body_acc"].peak, plain["body_acc"].peak, rtol=1e-9)
+    assert np.all(both["body_acc_wk"].peak < both["body_acc"].peak)   # |Wk| < 1 mostly

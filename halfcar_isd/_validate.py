@@ -10,7 +10,12 @@ import numbers
 
 import numpy as np
 
-__all__ = ["check_value", "reject_unknown"]
+__all__ = ["MAX_MEMORY", "check_memory", "check_value", "memory_budget", "reject_unknown"]
+
+#: Memory budget (bytes) of one computation that allocates its arrays up front
+#: (``road_response``, ``response_map``, ``rms_map``) without an explicit
+#: ``max_memory``: 2 GiB.
+MAX_MEMORY = 2 * 2**30
 
 
 def _fmt(value):
@@ -87,3 +92,42 @@ def reject_unknown(where, kwargs, allowed=(), context=""):
             f"{where}() got an unexpected keyword {names}{context}; "
             f"allowed: {', '.join(sorted(allowed))}"
         )
+
+
+def memory_budget(max_memory):
+    """The memory budget in bytes: :data:`MAX_MEMORY` for ``None``, else ``max_memory``
+    checked (a single positive number of bytes).
+
+    Examples
+    --------
+    >>> memory_budget(None) == MAX_MEMORY, memory_budget(2**20)
+    (True, 1048576.0)
+    """
+    if max_memory is None:
+        return MAX_MEMORY
+    if np.ndim(max_memory) != 0 or isinstance(max_memory, (str, bytes)):
+        raise TypeError(f"max_memory must be a single real number in bytes; got "
+                        f"{max_memory!r}")
+    return check_value("max_memory", max_memory, "bytes", positive=True)
+
+
+def check_memory(what, need, max_memory, detail, advice, budget="max_memory"):
+    """Refuse a computation whose arrays need more than ``max_memory`` bytes.
+
+    Called before anything is allocated. The message names the estimate (``need``
+    bytes, and ``detail``: what it is made of), the budget and ``advice`` (what would
+    fit, and that ``max_memory`` raises the budget); ``budget`` names the limit (a part
+    of ``max_memory`` may be named for what it is).
+
+    Examples
+    --------
+    >>> check_memory("f", 3 * 2**30, MAX_MEMORY, "3e8 points x 8 bytes x 1.34",
+    ...              "use fewer points")
+    Traceback (most recent call last):
+    ...
+    ValueError: f would need about 3 GiB (3e8 points ...), more than max_memory = ... (2 GiB): ...
+    """
+    if need > max_memory:
+        raise ValueError(
+            f"{what} would need about {need / 2**30:.3g} GiB ({detail}), more than "
+            f"{budget} = {max_memory:.6g} bytes ({max_memory / 2**30:.3g} GiB): {advice}")

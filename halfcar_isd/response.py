@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import check_value
+from ._validate import MAX_MEMORY as _BUDGET
+from ._validate import check_memory, check_value, memory_budget
 from .road import Profile, Road, WhiteNoiseRoad
 from .twotrack import TwoTrackProfile, TwoTrackRoad
 
@@ -39,7 +40,7 @@ __all__ = ["MAX_MEMORY", "default_dt", "rms", "road_response"]
 
 #: Largest memory (bytes) of a :func:`road_response` run without an explicit
 #: ``max_memory``: 2 GiB.
-MAX_MEMORY = 2 * 2**30
+MAX_MEMORY = _BUDGET          # one budget for every computation (halfcar_isd._validate)
 
 
 def _show(value):
@@ -271,8 +272,7 @@ def _check_run_arguments(road, speed, duration, seed, dt, warn, max_memory):
     T = _check_scalar("duration", duration, "s", positive=True)
     if dt is not None:
         dt = _check_scalar("time step dt", dt, "s", positive=True)
-    max_memory = MAX_MEMORY if max_memory is None else _check_scalar(
-        "max_memory", max_memory, "bytes", positive=True)
+    max_memory = memory_budget(max_memory)
     return _RunArgs(v, T, dt, _check_seed(seed), _check_bool("warn", warn), max_memory)
 
 
@@ -293,16 +293,14 @@ def _check_memory(sys, n, dt, args):
     r"""Refuse runs whose arrays need more than ``max_memory`` bytes (module docstring)."""
     per_sample = 8 * (1 + sys.ninputs + sys.noutputs + sys.nstates)
     need = n * per_sample
-    if need > args.max_memory:
-        longest = args.max_memory / per_sample * dt
-        raise ValueError(
-            f"road_response would need about {need / 2**30:.3g} GiB ({n} samples of dt = "
-            f"{dt:.3g} s x ({sys.ninputs} inputs + {sys.noutputs} outputs + {sys.nstates} "
-            f"states + time) x 8 bytes), more than max_memory = {args.max_memory:.6g} bytes "
-            f"({args.max_memory / 2**30:.3g} GiB): use a shorter duration (<= {longest:.3g} s "
-            "at this dt), a larger dt, or a model with fewer outputs/states (very stiff tires "
-            "force a small default dt), or raise max_memory"
-        )
+    longest = args.max_memory / per_sample * dt
+    check_memory(
+        "road_response", need, args.max_memory,
+        f"{n} samples of dt = {dt:.3g} s x ({sys.ninputs} inputs + {sys.noutputs} outputs + "
+        f"{sys.nstates} states + time) x 8 bytes",
+        f"use a shorter duration (<= {longest:.3g} s at this dt), a larger dt, or a model "
+        "with fewer outputs/states (very stiff tires force a small default dt), or raise "
+        "max_memory")
 
 
 def _road_samples(sys, plant, road, args, n, dt):

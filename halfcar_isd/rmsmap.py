@@ -98,9 +98,10 @@ import warnings
 import numpy as np
 
 from ._dispatch import map_chunks
+from ._validate import check_memory, memory_budget
 from .firstorder import first_order
 from .road import ISORoad
-from .sweep import ResponseMap, _grid_axes, _Progress
+from .sweep import _RMS_BYTES, ResponseMap, _grid_axes, _map_budget, _Progress, _working
 from .twotrack import TwoTrackRoad
 
 __all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
@@ -312,6 +313,7 @@ def _rms_chunk(desc):
         except (TypeError, ValueError, AttributeError, IndexError):
             mck = None
         if mck is not None and mck.shape == (N,):
+            _chunk_budget(desc, N, mck.ndof)
             _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol)
     bad = np.flatnonzero(~ok.all(axis=1))
     failures = []
@@ -323,6 +325,21 @@ def _rms_chunk(desc):
         if msg is not None:
             failures.append((int(i), msg))
     return out, len(bad), failures
+
+
+def _chunk_budget(desc, N, n):
+    """Refuse a chunk whose working memory exceeds what the results left of the budget
+    (``desc['work_budget']``, bytes; checked before the batch is solved)."""
+    room = desc.get("work_budget")
+    if room is None:
+        return
+    need = _working(N, n, _RMS_BYTES)
+    fit = int(max(room, 0) // _working(1, n, _RMS_BYTES))
+    check_memory(f"{desc.get('label', 'rms')}: a chunk", need, room,
+                 f"{N} points of a model with {n} coordinates, about "
+                 f"{need / N / 1e3:.3g} kB each",
+                 f"use chunk <= {fit} (points per chunk) or raise max_memory",
+                 budget="what max_memory leaves after the results")
 
 
 def _white_velocity(road):
@@ -436,7 +453,7 @@ def _describe_chunk(desc):
 
 def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
                weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms",
-               rtol=MODAL_RTOL, warn=True, fallback=True):
+               rtol=MODAL_RTOL, warn=True, fallback=True, max_memory=None):
     r"""Exact RMS of some outputs for a batch of models given by parameter arrays.
 
     Parameters
@@ -479,6 +496,10 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
     fallback : bool
         Compute the points that the batched route does not accept one by one with
         ``stochastic_rms`` (default). ``False`` leaves them NaN (screening only).
+    max_memory : float, optional
+        Memory budget in bytes (default :data:`halfcar_isd.response.MAX_MEMORY`, 2 GiB):
+        the result arrays are checked before they are allocated, and each chunk's
+        working memory (estimated from its model's size) before the chunk is solved.
 
     Returns
     -------
@@ -518,17 +539,24 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
     N = N.pop()
     if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    budget = memory_budget(max_memory)
+    results = 8 * N * len(outputs)
+    check_memory(label, results, budget,
+                 f"{N:.4g} points x {len(outputs)} outputs x 8 bytes of results",
+                 f"at most {int(budget // (8 * len(outputs)))} points fit; evaluate "
+                 "fewer points per call, or raise max_memory")
     starts = range(0, N, int(chunk))
     chunks = (dict(build=build, params={k: v[s:s + chunk] for k, v in arrs.items()},
                    fixed=fixed, road=road, speed=float(speed), outputs=outputs,
-                   weighting=weighting, rtol=float(rtol), fallback=bool(fallback))
+                   weighting=weighting, rtol=float(rtol), fallback=bool(fallback),
+                   work_budget=budget - results, label=label)
               for s in starts)                  # lazily: only the chunks in flight exist
     bar = _Progress(label, progress) if len(starts) > 1 else None
-    vals = np.empty((N, len(outputs)))
+    vals = np.empty((len(outputs), N))          # one contiguous row per output
     fails, counts = [], [0, 0]                  # counts: chunks done, fallback points
 
     def store(ci, r):                           # results arrive in any order on Dask
-        vals[starts[ci]:starts[ci] + len(r[0])] = r[0]
+        vals[:, starts[ci]:starts[ci] + len(r[0])] = r[0].T
         fails.extend((starts[ci] + i, msg) for i, msg in r[2])
         counts[0] += 1
         counts[1] += r[1]
@@ -543,7 +571,7 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
         where = ", ".join(f"{k}={arrs[k][i]:g}" for k in arrs)
         warnings.warn(f"{label}: {len(fails)} of {N} points could not be computed exactly "
                       f"and are NaN; first at {where}: {msg}", RuntimeWarning, stacklevel=2)
-    return {nm: vals[:, i] for i, nm in enumerate(outputs)}, int(counts[1])
+    return {nm: vals[i] for i, nm in enumerate(outputs)}, int(counts[1])
 
 
 class RMSMap(dict):
@@ -577,8 +605,19 @@ class RMSMap(dict):
                 f"n_fallback={self.n_fallback})")
 
 
+def _probe_ndof(build, xn, xv, yn, yv, fixed):
+    """Coordinates of the model at the grid's first point, for the working-memory
+    estimate; 0 for a build without ``matrices()`` (those points are computed one by
+    one, in little memory)."""
+    model = build(**{xn: float(xv[0]), yn: float(yv[0])}, **fixed)
+    try:
+        return model.matrices().ndof
+    except (AttributeError, TypeError, ValueError):
+        return 0
+
+
 def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighting=None,
-            chunk=CHUNK, scheduler=None, progress=None):
+            chunk=CHUNK, scheduler=None, progress=None, max_memory=None):
     r"""Exact stationary RMS over a grid of two parameters.
 
     Parameters
@@ -588,8 +627,10 @@ def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighti
         called with flattened grid arrays (see :func:`rms_points`).
     x, y : (str, array_like)
         Name and 1-D values (SI) of the two parameters; ``x`` along the columns.
-    road, speed, outputs, fixed, weighting, chunk, scheduler, progress
-        As for :func:`rms_points`.
+    road, speed, outputs, fixed, weighting, chunk, scheduler, progress, max_memory
+        As for :func:`rms_points`; the budget covers the grid, the results and their
+        maps (``8 (3 + 3 n_outputs)`` bytes per grid point), checked before anything
+        is allocated, and each chunk's working memory.
 
     Returns
     -------
@@ -609,11 +650,22 @@ def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighti
     """
     outputs = _check_outputs(outputs, weighting)
     fixed, xn, xv, yn, yv = _grid_axes(x, y, fixed)
+    shape = (len(yv), len(xv))
+    budget = memory_budget(max_memory)
+    if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
+        raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    # the two grid arrays, the values, each output's map (peak and omega_peak, copied
+    # by ResponseMap) and one transient NaN array: 8 (3 + 3 n) bytes per point, plus one
+    # chunk of the model's size (from one scalar build)
+    per_point = 8 * (3 + 3 * len(outputs))
+    _map_budget("rms_map", shape, _probe_ndof(build, xn, xv, yn, yv, fixed),
+                int(chunk), budget, per_point, _RMS_BYTES, rows=False)
     X, Y = np.meshgrid(xv, yv)
     vals, nf = rms_points(build, {xn: X.ravel(), yn: Y.ravel()}, road, speed, outputs,
                           fixed=fixed, weighting=weighting, chunk=chunk, scheduler=scheduler,
-                          progress=progress, label=f"rms map {yn} x {xn}")
-    shape = (len(yv), len(xv))
+                          progress=progress, label=f"rms map {yn} x {xn}",
+                          max_memory=max(budget - 8 * (3 + 2 * len(outputs)) * X.size, 1))
+    del X, Y
     res = RMSMap()
     for nm in outputs:
         res[nm] = ResponseMap(x_name=xn, x=xv, y_name=yn, y=yv, peak=vals[nm].reshape(shape),

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ._dispatch import add_note, map_chunks
+from ._validate import check_memory, memory_budget
 from .frequency import (
     CHUNK,
     _as_mck,
@@ -803,8 +804,66 @@ def _describe_rows(task):
             f"{_fixed_text(g.fixed)}")
 
 
+#: Working memory of the batched peak search, bytes per point of a block of a model with
+#: ``n`` coordinates: ``a + b n^2`` (measured peaks: 14.8 kB at n = 3, 43 kB at n = 6,
+#: 106 kB at n = 11).
+_FRF_BYTES = (8192, 1200)
+#: The same for the batched exact RMS, W_k states included (measured with W_k: 21.7 kB
+#: at n = 3, 43 kB at n = 6, 161 kB for a full car on a two-track road, n = 11).
+_RMS_BYTES = (16384, 1600)
+
+
+def _working(points, n, per):
+    """Estimated working memory (bytes) of a batch of ``points`` models of ``n`` dofs."""
+    return points * (per[0] + per[1] * n * n)
+
+
+def _map_budget(what, shape, n, chunk, max_memory, result_bytes, per, rows=True):
+    r"""Refuse a map whose arrays exceed the budget (before anything is allocated).
+
+    ``result_bytes`` per grid point (result arrays and their copies), plus the working
+    memory of one block of an ``n``-coordinate model: whole rows of about ``chunk``
+    points (``rows=True``, :func:`response_map`) or ``chunk`` points. Over the budget,
+    the message gives the largest square grid that fits with the same ``chunk``
+    (:func:`halfcar_isd._validate.check_memory`).
+    """
+    def block(nx, ny):
+        if rows:
+            return min(max(1, chunk // nx), ny) * nx
+        return min(chunk, nx * ny)
+
+    def need(nx, ny):
+        return nx * ny * result_bytes + _working(block(nx, ny), n, per)
+
+    ny, nx = shape
+    total = need(nx, ny)
+    if total <= max_memory:
+        return
+    work = _working(block(nx, ny), n, per)
+    detail = (f"grid {ny} x {nx} = {nx * ny:.4g} points x {result_bytes} bytes of results "
+              f"= {nx * ny * result_bytes / 2**30:.3g} GiB")
+    if n:
+        size = f"{work / 2**30:.3g} GiB" if work >= 2**30 else f"{work / 2**20:.3g} MiB"
+        detail += (f", plus {size} for one block of {block(nx, ny)} points of a "
+                   f"{n}-coordinate model")
+    lo, hi = 0, int(np.sqrt(max_memory / result_bytes)) + 1   # largest side that fits
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if need(mid, mid) <= max_memory else (lo, mid)
+    while lo > 0 and need(lo, lo) > max_memory:                # need() is not monotone
+        lo -= 1
+    if lo >= 2:
+        advice = (f"at most {lo * lo} grid points fit as a square (e.g. {lo} x {lo}, "
+                  f"chunk={chunk}); use fewer grid values, or raise max_memory")
+    else:
+        advice = (f"one block of {block(nx, ny)} points alone needs {work / 2**30:.3g} GiB: "
+                  f"use a smaller chunk (at most {int(max_memory / 2 // _working(1, n, per))}"
+                  " points), or raise max_memory")
+    check_memory(what, total, max_memory, detail, advice)
+
+
 def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50.0,
-                 omega_min=0.0, progress=None, chunk=CHUNK, scheduler=None):
+                 omega_min=0.0, progress=None, chunk=CHUNK, scheduler=None, max_memory=None):
     r"""Exact FRF-peak response map over a grid of two parameters.
 
     .. math::
@@ -848,6 +907,11 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
         needs ``pip install "halfcar_isd[dask]"``). Each block of rows is one task
         carrying the build function and its rows of the grid; the result is identical
         bit for bit to the in-process one.
+    max_memory : float, optional
+        Memory budget in bytes (default :data:`halfcar_isd.response.MAX_MEMORY`, 2 GiB):
+        the result arrays (32 bytes per grid point with their copies) plus the working
+        memory of one block are estimated before anything is allocated, and a map over
+        the budget is refused with what would fit.
 
     Returns
     -------
@@ -883,14 +947,18 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     wmin, wmax = _check_omega_range(omega_min, omega_max)
     if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    max_memory = memory_budget(max_memory)
     grid = _GridBuilder(build, xn, xv, yn, yv, fixed)
     ii = _signal(input, grid.probe.inputs, "input")
     oo = _signal(output, grid.probe.outputs, "output")
-    bar = _Progress(f"response map {yn} x {xn}", progress)
     shape = (len(yv), len(xv))
     nx = len(xv)
-    out = _Peaks(xv.size * yv.size)
     rows = max(1, int(chunk) // nx)               # rows per block: about one chunk
+    # peak and omega, and the ResponseMap's copies of both: 4 x 8 bytes per point
+    _map_budget("response_map", shape, grid.probe.ndof, int(chunk), max_memory, 32,
+                _FRF_BYTES)
+    bar = _Progress(f"response map {yn} x {xn}", progress)
+    out = _Peaks(xv.size * yv.size)
     bounds = [(r0, min(r0 + rows, len(yv))) for r0 in range(0, len(yv), rows)]
     notes, done = {}, [0]
 

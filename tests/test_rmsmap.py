@@ -239,3 +239,73 @@ def test_wk_weighting_without_the_weighted_output_is_refused():
     # states enlarge the eigenproblem the batch solves)
     np.testing.assert_allclose(both["body_acc"].peak, plain["body_acc"].peak, rtol=1e-9)
     assert np.all(both["body_acc_wk"].peak < both["body_acc"].peak)   # |Wk| < 1 mostly
+
+
+def test_rms_maps_over_the_memory_budget_are_refused_before_allocating():
+    """Issue 16: rms_map over a huge grid grew to 3.1 GB and then failed by MemoryError.
+    The grid, the results and each chunk's working memory are checked against the budget
+    first; the advised sizes are accepted under the same budget."""
+    import re
+    import tracemalloc
+
+    build = functools.partial(_qc, "series_inerter", k=60e3)
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"rms_map would need about 447 GiB \(grid 100000 "
+                                             r"x 100000 = 1e\+10 points x 48 bytes.*max_memory "
+                                             r"= 2\.14748e\+09 bytes \(2 GiB\): at most "
+                                             r"\d+ grid points fit"):
+            rms_map(build, x=("c", np.geomspace(1e2, 1e4, 100000)),
+                    y=("b", np.geomspace(1, 1e3, 100000)), road=ROAD, speed=25.0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 50e6
+    budget = 2**18
+    kw = dict(road=ROAD, speed=25.0, outputs=("body_acc", "defl"), max_memory=budget, chunk=4)
+    with pytest.raises(ValueError, match=r"rms_map would need .*grid 200 x 200 = 4e\+04 points "
+                                         r"x 72 bytes.*plus .* MiB for one block of 4 points of "
+                                         r"a 3-coordinate model\), more than max_memory = "
+                                         r"262144 bytes") as info:
+        rms_map(build, x=("c", np.geomspace(1e2, 1e4, 200)), y=("b", np.geomspace(1, 1e3, 200)),
+                **kw)
+    n, nx, ny = (int(g) for g in re.search(r"at most (\d+) grid points fit as a square "
+                                           r"\(e\.g\. (\d+) x (\d+), chunk=4\)",
+                                           str(info.value)).groups())
+    assert nx * ny == n and 20 < nx < 200
+    # the advised grid fits, chunk included (its working memory from the model's size)
+    rm = rms_map(build, x=("c", np.geomspace(1e2, 1e4, nx)), y=("b", np.geomspace(1, 1e3, ny)),
+                 **kw)
+    assert rm["defl"].shape == (ny, nx) and np.all(np.isfinite(rm["defl"].peak))
+    # rms_points checks each chunk against what the results leave of the budget
+    pts = {"c": np.geomspace(1e2, 1e4, 256), "b": np.full(256, 10.0)}
+    with pytest.raises(ValueError, match=r"a chunk would need about .*more than what "
+                                         r"max_memory leaves after the results = .*use chunk "
+                                         r"<= (\d+)") as info:
+        rms_points(build, pts, ROAD, 25.0, chunk=256, max_memory=budget)
+    fit = int(re.search(r"use chunk <= (\d+)", str(info.value)).group(1))
+    vals, _ = rms_points(build, pts, ROAD, 25.0, chunk=fit, max_memory=budget)
+    assert np.all(np.isfinite(vals["body_acc"]))
+    with pytest.raises(ValueError, match=r"rms would need about .* at most \d+ points fit"):
+        rms_points(build, {"c": np.full(10**6, 1e3), "b": np.full(10**6, 10.0)}, ROAD, 25.0,
+                   max_memory=2**20)
+
+
+def test_the_rms_memory_estimate_bounds_the_measured_peak():
+    """The working-memory estimate of a chunk is not below what it really allocates."""
+    import tracemalloc
+
+    from halfcar_isd.sweep import _RMS_BYTES, _working
+
+    build = functools.partial(_hc, hc.HalfCarParams(), "series_inerter", k=60e3)
+    pts = {"c": np.geomspace(3e2, 1e4, 512), "b": np.geomspace(5, 1e3, 512)}
+    outs = ("body_acc", "defl_f", "tire_r", "body_acc_wk")
+    rms_points(build, {k: v[:2] for k, v in pts.items()}, ROAD, 25.0, outs, weighting="Wk")
+    tracemalloc.start()
+    try:
+        rms_points(build, pts, ROAD, 25.0, outs, weighting="Wk", chunk=512)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    n = build(c=1e3, b=10.0).matrices().ndof                # W_k states in the constants
+    assert peak <= 8 * 512 * len(outs) + _working(512, n, _RMS_BYTES), peak

@@ -186,3 +186,85 @@ def test_zero_inertance_anywhere_in_the_grid():
         last = response_map(paper_model, x=("k1", ks), y=("b", [220.0, 0.0]))
     np.testing.assert_array_equal(first.peak[::-1], last.peak)
     assert np.all(np.isinf(first.peak[0])) and np.all(np.isfinite(first.peak[1]))
+
+
+# ------------------------------------------------- issue 16: memory budget before allocating
+def _advised_points(message):
+    import re
+
+    m = re.search(r"at most (\d+) grid points fit as a square \(e\.g\. (\d+) x (\d+), "
+                  r"chunk=\d+\)", message)
+    assert m, message
+    return [int(g) for g in m.groups()]
+
+
+def test_a_map_over_the_memory_budget_is_refused_before_allocating():
+    """Issue 16: maps over huge grids failed only by numpy's MemoryError (74.5 GiB asked
+    for). The estimate is checked first, as road_response does, with the same budget
+    (max_memory, default 2 GiB) and the same message form."""
+    import tracemalloc
+
+    from halfcar_isd._validate import MAX_MEMORY
+    from halfcar_isd.response import MAX_MEMORY as ROAD_BUDGET
+
+    assert ROAD_BUDGET == MAX_MEMORY == 2 * 2**30           # one budget, one place
+    huge = dict(x=("k1", np.linspace(2e4, 1e5, 100000)), y=("b", np.linspace(20, 220, 100000)),
+                fixed={"c": 1100.0})
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"response_map would need about 303 GiB \(grid "
+                                             r"100000 x 100000 = 1e\+10 points x 32 bytes .*"
+                                             r"more than max_memory = 2\.14748e\+09 bytes "
+                                             r"\(2 GiB\): at most \d+ grid points fit as a "
+                                             r"square .*or raise max_memory"):
+            response_map(paper_model, **huge)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 50e6                                       # nothing big was allocated
+    # a lowered budget: the advice is a claim, and the advised grid is accepted
+    grid = dict(x=("k1", np.linspace(2e4, 1e5, 300)), y=("b", np.linspace(20, 220, 300)),
+                fixed={"c": 1100.0}, chunk=8)
+    budget = 2**21
+    with pytest.raises(ValueError, match=r"response_map would need .*grid 300 x 300 = 9e\+04 "
+                                         r"points.*more than max_memory = 2\.09715e\+06 "
+                                         r"bytes") as info:
+        response_map(paper_model, max_memory=budget, **grid)
+    total, nx, ny = _advised_points(str(info.value))
+    assert nx * ny == total and 20 < nx < 300
+    m = response_map(paper_model, max_memory=budget, x=("k1", np.linspace(2e4, 1e5, nx)),
+                     y=("b", np.linspace(20, 220, ny)), fixed={"c": 1100.0}, chunk=8,
+                     progress=False)
+    assert m.shape == (ny, nx)
+    with pytest.raises(ValueError, match="max_memory must be > 0 bytes"):
+        response_map(paper_model, max_memory=0, **grid)
+    with pytest.raises(TypeError, match="max_memory must be a single real number in bytes"):
+        response_map(paper_model, max_memory="2GB", **grid)
+
+
+def test_the_map_memory_estimate_bounds_the_measured_peak():
+    """The estimate (results with their copies, plus one block) is not below what a map
+    really allocates (numpy's allocations, traced)."""
+    import tracemalloc
+
+    from halfcar_isd.sweep import _FRF_BYTES, _working
+
+    x, y = np.linspace(2e4, 1e5, 60), np.linspace(20, 220, 12)
+    response_map(paper_model, x=("k1", x[:3]), y=("b", y[:2]), fixed={"c": 1100.0})
+    tracemalloc.start()
+    try:
+        response_map(paper_model, x=("k1", x), y=("b", y), fixed={"c": 1100.0}, chunk=360)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    estimate = 32 * x.size * y.size + _working(360, 6, _FRF_BYTES)
+    assert peak <= estimate, (peak, estimate)
+
+
+def test_cli_map_over_the_budget_is_one_line_and_status_2(capsys):
+    from halfcar_isd import cli
+
+    assert cli.main(["map", "--x", "k1=20e3:100e3:100000", "--y", "b=20:220:100000",
+                     "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "response_map would need about" in err and "GiB" in err

@@ -17,11 +17,32 @@ object without ``parent`` inherits from it), so it only sets what it changes
 (``max_examples``, a suppressed health check).
 """
 
+import importlib
 import os
+import pkgutil
 
 from hypothesis import HealthCheck, Phase, settings
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _import_every_package_module():
+    """Import every ``halfcar_isd`` module now, before any test runs.
+
+    Hypothesis mixes into its draws constants read from the source of the project
+    modules imported so far; a module first imported by a test (a lazy import) would
+    change the examples of every derandomised test that runs after it, so the examples
+    would depend on which tests were selected and in what order. With every module
+    imported up front they depend on the test alone.
+    """
+    import halfcar_isd
+
+    for mod in pkgutil.walk_packages(halfcar_isd.__path__, "halfcar_isd."):
+        if not mod.name.endswith(".__main__"):          # __main__ runs the CLI
+            importlib.import_module(mod.name)
+
+
+_import_every_package_module()
 
 settings.register_profile(
     "ci",

@@ -148,6 +148,17 @@ NETS = st.recursive(_leaf(), lambda kids: st.lists(kids, min_size=2, max_size=4)
 @settings(max_examples=60)
 @given(strut=NETS)
 def test_random_networks_on_a_quarter_car(strut):
+    _random_network_on_a_quarter_car(strut)
+
+
+@pytest.mark.slow
+@settings(max_examples=1000)
+@given(strut=NETS)
+def test_random_networks_on_a_quarter_car_large(strut):
+    _random_network_on_a_quarter_car(strut)
+
+
+def _random_network_on_a_quarter_car(strut):
     if strut.static_stiffness() == 0:
         strut = strut | S(2e4)          # keep the body supported (the warning is tested apart)
     model = hc.QuarterCar(hc.QuarterCarParams(ct=50.0), strut)

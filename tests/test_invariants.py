@@ -94,9 +94,7 @@ supported = st.builds(lambda k, net: Spring(k) | net, st.floats(5e3, 5e4), netwo
 damped = st.builds(lambda c, net: Damper(c) | net, st.floats(50.0, 3000.0), supported)
 
 
-@settings(max_examples=40)
-@given(networks)
-def test_random_network_passive(net):
+def _passive(net):
     """Re Y(jw) >= 0 for every series-parallel network of passive elements."""
     w = np.geomspace(1e-2, 1e3, 200)
     Y = net.admittance()(1j * w)
@@ -104,9 +102,33 @@ def test_random_network_passive(net):
     assert np.all(Y.real >= -1e-9 * scale)
 
 
+@settings(max_examples=40)
+@given(networks)
+def test_random_network_passive(net):
+    _passive(net)
+
+
+@pytest.mark.slow
+@settings(max_examples=1000)
+@given(networks)
+def test_random_network_passive_large(net):
+    _passive(net)
+
+
 @settings(max_examples=150)
 @given(damped, supported)
 def test_random_networks_interconnection_equals_mck(front, rear):
+    _interconnection_equals_mck(front, rear)
+
+
+@pytest.mark.slow
+@settings(max_examples=1500)
+@given(damped, supported)
+def test_random_networks_interconnection_equals_mck_large(front, rear):
+    _interconnection_equals_mck(front, rear)
+
+
+def _interconnection_equals_mck(front, rear):
     model = hc.HalfCar(hc.HalfCarParams(lf=1.1, lr=1.4, js=1000.0), front, rear)
     sys = model.system()
     mck = model.matrices()

@@ -17,4 +17,7 @@ def test_ci_profile_is_loaded_and_bounded():
 
 def test_slow_marker_is_registered(pytestconfig):
     assert any(m.startswith("slow:") for m in pytestconfig.getini("markers"))
-    assert "--strict-markers" in pytestconfig.getini("addopts")
+    addopts = pytestconfig.getini("addopts")
+    assert "--strict-markers" in addopts
+    # slow runs are left out by default (README: ``python -m pytest -m slow`` runs them)
+    assert addopts[addopts.index("-m") + 1] == "not slow"

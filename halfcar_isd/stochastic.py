@@ -607,9 +607,20 @@ def _low_frequency(prob, K, w):
     g0p, cp, *_ = _taylor(*(jiggle(M) for M in (A, B, C, D, E)), prob.taus, K)
     scale = _EPS / delta
     g0_state = _classify(g0, np.abs(g0p - g0) * scale, g0_res)
-    g0 = np.where(g0_state == 0, 0.0, g0)
     noise = np.abs(cp - c) * scale
     state = _classify(c, noise, c_res)
+    if prob.direct is not None and (np.any(g0_state == -1) or np.any(state[0] == -1)):
+        # the state space's gray zone is its own conditioning (a stiff tire next to soft
+        # springs: forming M^-1 K); the direct M, C, K model decides the DC gains itself
+        dg, dg_state, dc_, dc_noise, dc_state = _direct_dc(prob)
+        gray = g0_state == -1
+        g0 = np.where(gray, dg, g0)
+        g0_state = np.where(gray, dg_state, g0_state)
+        gray = state[0] == -1
+        c[0] = np.where(gray, dc_, c[0])
+        noise[0] = np.where(gray, dc_noise, noise[0])
+        state[0] = np.where(gray, dc_state, state[0])
+    g0 = np.where(g0_state == 0, 0.0, g0)
     nrow = C.shape[0]
     k0 = np.full(nrow, K + 1)
     ck = np.zeros(nrow)
@@ -626,6 +637,74 @@ def _low_frequency(prob, K, w):
                     "system is too ill-conditioned to classify this output (its RMS on the "
                     "road is finite or infinite depending on it)")
     return _LowFreq(g0, np.all(g0_state == 0, axis=1), state[0] == 0, k0, ck, X1)
+
+
+def _direct_static(d, f0):
+    r""":math:`C_d X + D_d`, :math:`X = Z(j\omega_0)^{-1}B_k` (one refinement, residual and
+    output row in extended precision) for a :class:`_DirectFRF`-like ``d``: the DC gains
+    (the limit :math:`s \to 0` also where :math:`K` is singular, a node that only dampers
+    or inerters hold), and the size :math:`|C_d||X| + |D_d|` of the terms they sum.
+    Rows of ``d.Cd`` (a :math:`W_k` row is not included)."""
+    Ml, Cl, Kl, Bkl = (x.astype(np.longdouble) for x in (d.M, d.C, d.K, d.Bk))
+    w0 = 2 * np.pi * f0
+    Z = d.K + 1j * w0 * d.C - w0**2 * d.M
+    dd = np.abs(Z).max(axis=1)
+    sc = 1.0 / np.sqrt(np.where(dd > 0, dd, 1.0))
+    Zs = sc[:, None] * Z * sc[None, :]
+    X = sc[:, None] * np.linalg.solve(Zs, sc[:, None] * d.Bk)
+    wl = np.longdouble(w0)
+    Xl = X.astype(np.clongdouble)
+    R = Bkl - (Kl + 1j * wl * Cl - wl**2 * Ml) @ Xl
+    Xl = Xl + (sc[:, None] * np.linalg.solve(Zs, sc[:, None] * R.astype(complex))).astype(
+        np.clongdouble)
+    Cdl, Ddl = d.Cd.astype(np.longdouble), d.Dd.astype(np.longdouble)
+    h = (Cdl @ Xl + Ddl).real.astype(float)
+    size = np.abs(d.Cd) @ np.abs(X) + np.abs(d.Dd)
+    return h, size
+
+
+def _direct_f0(prob):
+    mags = np.abs(prob.poles)
+    mags = mags[mags > 0]
+    return 1e-20 * (float(mags.min()) if mags.size else 1.0) / (2 * np.pi)
+
+
+def _direct_dc(prob):
+    r"""DC gains of a vehicle's direct :math:`M, C, K` model, each classified (as
+    :func:`_classify`): per channel and summed over the channels (:math:`c_0`).
+
+    :func:`_direct_static` at :math:`\omega_0 = 10^{-20}` of the slowest pole (the
+    :math:`O(\omega_0)` terms are 1e-20 of the gains). The rounding noise is measured as
+    in :func:`_low_frequency`, with every entry of ``M, C, K`` and of ``B_k, C_d, D_d``
+    perturbed by a relative :math:`10^{-10}`; the solver's remaining error is taken as
+    :math:`\epsilon` times the size of the terms the output row sums. Unlike the state
+    space's (whose :math:`A` holds :math:`M^{-1}K`), this noise does not grow with the
+    span of the stiffnesses: the DC gain of ``zs`` is 1 however stiff the tire. A
+    :math:`W_k` row has DC gain 0 (the filter's zero at :math:`s = 0`).
+    Returns ``(g0, g0_state, c0, c0_noise, c0_state)``.
+    """
+    import copy
+
+    d = prob.direct
+    f0 = _direct_f0(prob)
+    rng = np.random.default_rng(20240612)        # local generator: thread-safe, repeatable
+    delta = 1e-10
+    dp = copy.copy(d)
+    for n in ("M", "C", "K", "Bk", "Cd", "Dd"):
+        x = getattr(d, n)
+        setattr(dp, n, x * (1 + delta * rng.uniform(-1, 1, x.shape)))
+    h, size = _direct_static(d, f0)
+    hp, _ = _direct_static(dp, f0)
+    if d.wk_row is not None:
+        z = np.zeros((1, h.shape[1]))
+        h, hp, size = np.vstack([h, z]), np.vstack([hp, z]), np.vstack([size, z])
+    scale = _EPS / delta
+    g_noise = np.abs(hp - h) * scale
+    g_state = _classify(h, g_noise, _EPS * size)
+    c0, c0p = h.sum(axis=1), hp.sum(axis=1)
+    c_noise = np.abs(c0p - c0) * scale
+    c_state = _classify(c0, c_noise, _EPS * size.sum(axis=1))
+    return h, g_state, c0, c_noise, c_state
 
 
 def _spectrum_exponent(road):
@@ -928,6 +1007,20 @@ class _Integrand:
         test = np.concatenate([np.geomspace(w_bot * 1e-3, max(self.w_top, 1.0) * 10, 7),
                                np.abs(prob.poles.imag) * (1 + 1e-3)]) / (2 * np.pi)
         self.res = _Resolvent(prob.A, np.hstack([low.X1, prob.B]), self.C, test)
+        self.dc_residue = None
+        if direct:
+            # a DC gain classified zero is, in the direct solves, the assembly's rounding
+            # of an exact zero (k + k_t rounded: 1e-12 of its terms); on a rough road
+            # (G ~ f^-w) that constant would be integrated as if it were real, so it is
+            # taken off below the fastest mode, as the state space's g0 = 0 does
+            h0, _ = _direct_static(prob.direct, _direct_f0(prob))
+            if prob.direct.wk_row is not None:
+                h0 = np.vstack([h0, np.zeros((1, h0.shape[1]))])
+            h0 = h0[rows]
+            sub = np.where(self.g0 == 0, h0, 0.0)
+            rest = np.where(self.c0_zero, (h0 - sub).sum(axis=1), 0.0)
+            sub[:, 0] += rest                     # a total DC gain (sum) classified zero
+            self.dc_residue = sub
 
     def transfer(self, f):
         r"""Per-channel :math:`H(j2\pi f)`, shape (nodes, rows, channels).
@@ -941,6 +1034,9 @@ class _Integrand:
         if self.direct:           # nodes in extended precision (``node_eps``)
             for i in range(0, f.size, _CHUNK // 4):
                 out[i:i + _CHUNK // 4] = self.prob.direct(f[i:i + _CHUNK // 4])[:, self.rows]
+            if np.any(self.dc_residue):
+                low = (2 * np.pi * np.asarray(f, float) <= self.w_top)[:, None, None]
+                out -= np.where(low, self.dc_residue[None], 0.0)
             return out
         f = np.asarray(f, float)
         s = 2j * np.pi * f

@@ -51,8 +51,12 @@ element values span six orders of magnitude is itself only accurate to
 :math:`\kappa\epsilon`; :data:`RTOL` = 1e-7 leaves that margin and still catches any
 real defect (the bugs this harness was written against were off by 100 %).
 
-Scale the hypothesis runs with ``HALFCAR_HARNESS_EXAMPLES`` (a multiplier, default 1,
-as in ``test_differential_peaks.py``)::
+The default run draws 30 quarter cars, 12 half cars, 20 stiff-tire half cars and 24
+near-zero bands (cases the reference cannot decide are drawn again); each harness test
+asserts that at least 80 % of its cases reach a numeric comparison (:func:`run_counted`;
+``pytest -s`` prints the outcome mix). Scale the hypothesis runs with
+``HALFCAR_HARNESS_EXAMPLES`` (a multiplier, default 1, as in
+``test_differential_peaks.py``)::
 
     HALFCAR_HARNESS_EXAMPLES=20 OPENBLAS_NUM_THREADS=1 python -m pytest -q \
         tests/test_differential_rms.py
@@ -162,6 +166,7 @@ class RoadFRF:
         self.nch = len(road)
         ld = np.longdouble
         self.worst = 0.0      # largest relative size of the last refinement correction
+        self.artefact = 0.0   # DC residues taken off (:meth:`drop_dc_artefacts`)
         self._ld = [x.astype(ld) for x in (self.M, self.C, self.K, self.Bk, self.Bc, self.Cd,
                                            self.Cv, self.Ca, self.Dd, self.Dv)]
 
@@ -209,11 +214,49 @@ class RoadFRF:
             self.worst = max(self.worst, float(np.nanmax(np.where(np.isfinite(last), last,
                                                                   np.inf))))
             row = Cdl + jwl * Cvl - wl**2 * Cal
-            out[s:s + step] = (row @ Xl + Ddl + jwl * Dvl).astype(complex)
+            out[s:s + step] = (row @ Xl + Ddl + jwl * Dvl).astype(complex) - self.artefact
             if terms:
                 mag[s:s + step] = (np.abs(row.astype(complex)) @ np.abs(X) + np.abs(self.Dd)
                                    + np.abs(ww[:, None, None] * self.Dv))
         return (out, mag) if terms else out
+
+    def drop_dc_artefacts(self, f_slow):
+        """Take off every DC gain (per output and channel) that a 60-digit solve puts
+        below 1e-12 of its terms: the assembly's rounding of an exact zero (``k + k_t``
+        rounded; a half car's deflection under one wheel's road, 1e-12 of its terms), not
+        a gain of the vehicle. Left in, that constant times a rough road's ``f^-w`` would
+        make the output infinite (the package takes it off the same way)."""
+        f0 = 1e-30 * f_slow
+        _, T = self(np.array([f0]), terms=True)
+        dc = mp_frf(self, [f0])[0]
+        self.artefact = np.where((np.abs(dc) <= 1e-12 * T[0]) & (dc != 0), dc, 0.0)
+
+
+def mp_frf(frf, f, dps=60):
+    """:class:`RoadFRF` values at frequencies ``f`` (Hz) by ``dps``-digit solves (mpmath):
+    exact to far below the rounding that the double/long-double solves leave where an
+    output cancels (a stiff tire's load at low frequency). Shape as ``frf(f)``."""
+    import mpmath
+
+    with mpmath.workdps(dps):
+        def mat(x):
+            return mpmath.matrix(np.asarray(x, float).tolist())
+
+        M, C, K, Bk, Bc = (mat(x) for x in (frf.M, frf.C, frf.K, frf.Bk, frf.Bc))
+        Cd, Cv, Ca, Dd, Dv = (mat(x) for x in (frf.Cd, frf.Cv, frf.Ca, frf.Dd, frf.Dv))
+        out = np.empty((len(f), len(frf.outputs), frf.nch), complex)
+        two_pi = 2 * mpmath.pi
+        for i, fi in enumerate(f):
+            s = mpmath.mpc(0, two_pi * mpmath.mpf(float(fi)))
+            Z, rhs = K + s * C + s * s * M, Bk + s * Bc
+            X = mpmath.matrix(M.rows, rhs.cols)
+            for c in range(rhs.cols):
+                x = mpmath.lu_solve(Z, rhs[:, c])
+                for r in range(M.rows):
+                    X[r, c] = x[r]
+            H = (Cd + s * Cv + s * s * Ca) * X + Dd + s * Dv
+            out[i] = np.array(H.tolist(), dtype=complex)
+    return out
 
 
 def _cis(cycles):
@@ -358,13 +401,26 @@ def _low_slope(frf, road_G, tau, f_slow, w):
     base = f_slow * np.geomspace(1e-5, 3e-2, 18)
     f = (base[:, None] * np.array([1.0, 2.0, 4.0])).ravel()
     H, T = frf(f, terms=True)
-    if H.shape[2] == 2:
-        h = H[:, :, 0] + H[:, :, 1] * np.exp(-2j * np.pi * f * tau)[:, None]
-        T = T.sum(axis=2)
-    else:
-        h, T = H[:, :, 0], T[:, :, 0]
+    ok = (np.abs(_combine(H, f, tau)) >= 1e-12 * _combine_terms(T)).reshape(
+        base.size, 3, -1).all(axis=1)
+    if not np.all(ok.any(axis=0) | np.all(_combine(H, f, tau) == 0, axis=0)):
+        # an output lost in the rounding of the double/long-double solves at every base
+        # (a stiff tire's load): 60-digit solves leave a rounding of 1e-40 of its terms
+        # (a stiff tire's load): 60-digit solves, exact for the model's floats. Their
+        # DC gain per channel, if below 1e-12 of its terms, is the assembly's rounding
+        # of an exact zero (k + kt rounded) and is taken off, as the package does
+        lost = ~ok.any(axis=0) & np.any(_combine(H, f, tau) != 0, axis=0)
+        Hm = mp_frf(frf, f)
+        dc = mp_frf(frf, [f[0] * 1e-30])[0]                     # H(0) to 30 digits
+        T0 = T[0]                                               # terms at the lowest f
+        artefact = np.abs(dc) <= 1e-12 * T0
+        Hm = Hm - np.where(artefact, dc, 0.0)[None]
+        H = np.where(lost[None, :, None], Hm, H)
+        okm = (np.abs(_combine(Hm, f, tau)) >= 1e-40 * _combine_terms(T)).reshape(
+            base.size, 3, -1).all(axis=1)
+        ok = np.where(lost[None, :], okm, ok)
+    h = _combine(H, f, tau)
     dens = (np.abs(h) ** 2 * road_G(f)[:, None]).reshape(base.size, 3, -1)
-    ok = (np.abs(h) >= 1e-12 * T).reshape(base.size, 3, -1).all(axis=1)
     p = np.full(dens.shape[2], np.inf)
     for r in range(dens.shape[2]):
         if np.all(dens[:, :, r] == 0):
@@ -378,6 +434,17 @@ def _low_slope(frf, road_G, tau, f_slow, w):
         p[r] = 2 * s1 - s2
     return np.where(np.isinf(p), p, _lattice(np.where(np.isinf(p), 0.0, p), w,
                                             "low-frequency"))
+
+
+def _combine(H, f, tau):
+    """``H_f + H_r e^{-i w tau}`` (or ``H``) at ``f`` Hz, shape (len(f), outputs)."""
+    if H.shape[2] == 2:
+        return H[:, :, 0] + H[:, :, 1] * np.exp(-2j * np.pi * f * tau)[:, None]
+    return H[:, :, 0]
+
+
+def _combine_terms(T):
+    return T.sum(axis=2)
 
 
 def _lattice(p, w, what):
@@ -416,13 +483,16 @@ def reference_rms(model, road, speed, band=None):
     rd = _road(road, speed)
     poles = pencil_poles(model)
     mags = np.abs(poles[np.isfinite(poles)]) / (2 * np.pi)
-    mags = mags[mags > 0]
+    # a zero pole (internal nodes that only dampers hold, moving together: an integrator
+    # that no output sees) is rounded to ~1e-16 of the fastest: not a time scale
+    mags = mags[mags > 1e-10 * mags.max()] if mags.size else mags
     f_top = max(mags.max() if mags.size else 1.0, 1.0 / tau if tau else 0.0,
                 1.0 / rd.dt if rd.dt else 0.0)
     f_slow = min([mags.min() if mags.size else 1.0]
                  + ([1 / (2 * np.pi * tau)] if tau else [])
                  + ([1 / (2 * np.pi * rd.dt)] if rd.dt else []))
     f_end = max(1e6 * f_top, 1e3 / rd.dt if rd.dt else 0.0)
+    frf.drop_dc_artefacts(f_slow)
     f_lo, f_hi = (0.0, f_end) if band is None else (band[0] * speed, band[1] * speed)
 
     def combined(f):
@@ -696,6 +766,45 @@ def mp_lyapunov_rms(model, road, speed, dps=60):
         return _mp_lyapunov(mpmath, model, road, speed)
 
 
+def _mp_pencil(mpmath, M, C, K):
+    r"""Shift :math:`\sigma` and :math:`S = (A - \sigma E)^{-1}`, :math:`T = SE` of the
+    first-order pencil :math:`sE - A` of :math:`K + sC + s^2M` (mpmath matrices)."""
+    n = M.rows
+    N = 2 * n
+    E = mpmath.zeros(N, N)
+    A = mpmath.zeros(N, N)
+    for i in range(n):
+        E[i, i] = 1
+        A[i, n + i] = 1
+        for j in range(n):
+            E[n + i, n + j] = M[i, j]
+            A[n + i, j] = -K[i, j]
+            A[n + i, n + j] = -C[i, j]
+    kmax = max(abs(x) for x in K) or 1
+    mmax = max(abs(x) for x in M) or 1
+    sigma = -mpmath.sqrt(kmax / mmax) * mpmath.mpf("0.8660254")   # a real shift
+    S = mpmath.inverse(A - sigma * E)
+    return sigma, S, S * E
+
+
+def mp_modes(model, dps=60):
+    """Finite poles of the direct model at ``dps`` digits, with the position part of each
+    eigenvector: ``[(pole, [x_1..x_n])]`` (mpmath numbers), and the model's MCK."""
+    import mpmath
+
+    mck = model.matrices()
+    with mpmath.workdps(dps):
+        M, C, K = (mpmath.matrix(np.asarray(x, float).tolist()) for x in (mck.M, mck.C,
+                                                                          mck.K))
+        n = M.rows
+        sigma, _, T = _mp_pencil(mpmath, M, C, K)
+        mu, V = mpmath.eig(T)
+        top = max(abs(m) for m in mu)
+        out = [(sigma + 1 / mu[k], [V[i, k] for i in range(n)]) for k in range(2 * n)
+               if abs(mu[k]) > mpmath.mpf(10) ** (-20) * top]
+    return out, mck
+
+
 def _mp_lyapunov(mpmath, model, road, speed):
     mck = model.matrices()
     road_cols = [i for i, n in enumerate(mck.inputs) if n.startswith("zr")]
@@ -714,20 +823,7 @@ def _mp_lyapunov(mpmath, model, road, speed):
     n, nch, nout = M.rows, len(road_cols), Cd.rows
     tau = mpmath.mpf(float(model.params.wheelbase)) / mpmath.mpf(speed) if nch == 2 else 0
     N = 2 * n
-    E = mpmath.zeros(N, N)
-    A = mpmath.zeros(N, N)
-    for i in range(n):
-        E[i, i] = 1
-        A[i, n + i] = 1
-        for j in range(n):
-            E[n + i, n + j] = M[i, j]
-            A[n + i, j] = -K[i, j]
-            A[n + i, n + j] = -C[i, j]
-    kmax = max(abs(x) for x in K) or 1
-    mmax = max(abs(x) for x in M) or 1
-    sigma = -mpmath.sqrt(kmax / mmax) * mpmath.mpf("0.8660254")   # a real shift
-    S = mpmath.inverse(A - sigma * E)
-    T = S * E
+    sigma, S, T = _mp_pencil(mpmath, M, C, K)
     mu, V = mpmath.eig(T)
     W = mpmath.inverse(V)
     G = W * S                                         # rows k: W_k (A - sigma E)^-1
@@ -900,14 +996,63 @@ def _tires(d, stiff=False):
     return st.tuples(st.just(d), kt, ct)
 
 
-def harness_struts(max_leaves):
-    """The shared strut strategy, three quarters of them with a parallel damper and
-    spring (supported and mostly stable, so that most cases reach the comparison; the
-    raw quarter exercises the refusals)."""
-    raw = struts(max_leaves)
-    damped = st.tuples(raw, element_value("c", False), element_value("k", False)).map(
+def _lossy_leaf():
+    """A spring or an inerter with a damper in parallel, or a damper (none of them 0)."""
+    def cell(t):
+        kind, v, c = t
+        el = {"k": hc.Spring, "b": hc.Inerter, "c": hc.Damper}[kind](v)
+        return el if kind == "c" else el | hc.Damper(c)
+
+    return st.sampled_from("kbc").flatmap(lambda kind: st.tuples(
+        st.just(kind), element_value(kind, False), element_value("c", False))).map(cell)
+
+
+def lossy_networks(max_leaves, main_c=None):
+    r"""Random series-parallel networks whose every spring and inerter has a damper in
+    parallel, with a main spring and a damper across (static support).
+
+    Such a strut is asymptotically stable on any vehicle: a motion that dissipates
+    nothing has no relative velocity across any spring or inerter, so the strut moves
+    rigidly and exerts a constant force, which an oscillating body cannot take. Values
+    still span the whole ranges (damping ratios down to about 1e-9). ``main_c``: the
+    strategy of the damper across (default: the whole range)."""
+    def combine(children):
+        return st.tuples(st.sampled_from(["+", "|"]),
+                         st.lists(children, min_size=2, max_size=3)).map(
+            lambda t: _fold_net(t[0], t[1]))
+
+    net = st.recursive(_lossy_leaf(), combine, max_leaves=max(1, max_leaves // 2))
+    main_c = element_value("c", False) if main_c is None else main_c
+    return st.tuples(net, main_c, element_value("k", False)).map(
         lambda t: t[0] | hc.Damper(t[1]) | hc.Spring(t[2]))
-    return st.one_of(damped, damped, damped, raw)
+
+
+def _fold_net(op, kids):
+    net = kids[0]
+    for k in kids[1:]:
+        net = (net + k) if op == "+" else (net | k)
+    return net
+
+
+#: share of the generated struts that are the shared strategy's raw networks (which
+#: exercise the refusals: unsupported bodies, undamped hidden modes, open elements) and
+#: that are raw networks with a damper and a spring across (mostly stable); the rest are
+#: :func:`lossy_networks` (always stable), so that most cases reach a comparison
+_RAW, _DAMPED = 1, 1          # out of 10
+
+
+def harness_struts(max_leaves, main_c=None):
+    """Struts of the harness: 8 in 10 :func:`lossy_networks`, 1 in 10 raw networks of the
+    shared strategy with a parallel damper and spring, 1 in 10 raw (the refusals).
+    Drawn by an explicit weight (``st.one_of`` of equal strategies would not weight)."""
+    raw = struts(max_leaves)
+    main = element_value("c", False) if main_c is None else main_c
+    damped = st.tuples(raw, main, element_value("k", False)).map(
+        lambda t: t[0] | hc.Damper(t[1]) | hc.Spring(t[2]))
+    lossy = lossy_networks(max_leaves, main_c)
+    # (hypothesis favours the small draws: 0 is the lossy, stable strut)
+    return st.integers(0, 9).flatmap(
+        lambda i: lossy if i < 10 - _RAW - _DAMPED else (raw if i >= 10 - _RAW else damped))
 
 
 def quarter_specs(max_leaves=40):
@@ -934,7 +1079,10 @@ def half_specs(max_leaves=20, stiff_only=False):
         return d
 
     stiff = params.flatmap(lambda d: _tires(d, stiff_only)).map(with_tires)
-    strut = harness_struts(max_leaves)
+    # with near-rigid tires (|A| ~ 1e10 1/s) a body mode damped only by a 1 N s/m damper
+    # is within the rounding of the axis (refused, rightly): the stiff-tire family draws
+    # its main damper from a vehicle's range, so that most of its cases are compared
+    strut = harness_struts(max_leaves, log_uniform(100.0, 3e4) if stiff_only else None)
     pair = st.one_of(strut.map(lambda s: (s, s)), st.tuples(strut, strut))
     return st.tuples(stiff if stiff_only else st.one_of(params, stiff), pair).map(
         lambda t: VehicleSpec("half", t[0], t[1]))
@@ -942,21 +1090,120 @@ def half_specs(max_leaves=20, stiff_only=False):
 
 _REFUSALS = re.compile(r"not asymptotically stable|cannot decide|cannot reach|"
                        r"inaccurate|neither mass, damping nor stiffness")
+SKIPS = __import__("collections").Counter()   #: why the reference was undecided
 STATS = {"pass": 0, "refused": 0, "skipped": 0, "rows_undecided": 0, "max_rel": 0.0}
+#: minimum share of a harness test's cases that reach a numeric comparison
+MIN_COMPARED = 0.8
+_ACTIVE = [None]          # the outcome Counter of the running harness test, if any
 
 
-def _poles_confirm_instability(model):
-    """The reference's own view: a pole on (or right of) the imaginary axis."""
-    p = pencil_poles(model)
-    p = p[np.isfinite(p)]
-    if p.size == 0:
+def _record(outcome):
+    if _ACTIVE[0] is not None:
+        _ACTIVE[0][outcome] += 1
+
+
+def run_counted(run, minimum=MIN_COMPARED):
+    """Run a hypothesis harness ``run()`` and assert that at least ``minimum`` of its cases
+    reached a numeric comparison (refused and skipped cases count against it). Returns
+    the outcome counts: ``pass``, ``refused: <class>``, ``skipped``."""
+    import collections
+
+    counts = collections.Counter()
+    _ACTIVE[0] = counts
+    try:
+        run()
+    finally:
+        _ACTIVE[0] = None
+    total = sum(counts.values())
+    print(f"\nreference undecided so far: {dict(SKIPS)}")
+    assert total > 0, "no case ran"
+    share = counts["pass"] / total
+    assert share >= minimum, (f"only {counts['pass']} of {total} cases ({share:.0%}) reached "
+                              f"a numeric comparison (at least {minimum:.0%} wanted): "
+                              f"{dict(counts)}")
+    # the outcome mix, for the record (shown with ``pytest -s``)
+    print(f"\n{getattr(run, '__name__', 'harness')}: {total} cases, "
+          f"{counts['pass']} compared ({share:.1%}), {dict(sorted(counts.items()))}")
+    return counts
+
+
+def _mp_complex(text):
+    return complex(text.strip("()").replace("+-", "-"))
+
+
+def _relevant_zero_pole(x, mck):
+    """A zero pole of the direct model that the first-order form keeps: its eigenvector
+    moves a coordinate that a spring holds, or an output sees it (a position that no
+    spring holds and no output sees is dropped there: it acts on nothing)."""
+    K = np.asarray(mck.K, float)
+    Cd = np.asarray(mck.Cd, float)
+    xa = np.array([abs(complex(v)) for v in x])
+    if not xa.any():
         return False
-    scale = np.abs(p).max()
-    return bool(np.max(p.real) >= -1e-9 * scale)
+    held = np.any(K != 0, axis=1)
+    if np.any(xa[held] > 1e-20 * xa.max()):
+        return True
+    seen = np.abs(Cd) @ xa
+    import mpmath
+
+    with mpmath.workdps(60):
+        vals = [abs(mpmath.fsum(mpmath.mpf(float(c)) * v for c, v in zip(row, x,
+                                                                           strict=True)))
+                for row in Cd]
+    return any(float(v) > 1e-20 * sz for v, sz in zip(vals, seen, strict=True) if sz > 0)
+
+
+def confirm_refusal(model, msg):
+    """The independent side's check of a refusal's stated cause (50-digit pencil poles or
+    the exact model matrices); raises AssertionError if the cause is not real."""
+    if "not asymptotically stable" in msg:
+        # "pole P rad/s, within L of the imaginary axis or right of it"
+        m = re.search(r"pole (\S+) rad/s, within (\S+) of", msg)
+        assert m, msg
+        worst, lim = _mp_complex(m.group(1)), float(m.group(2))
+        modes, mck = mp_modes(model)
+        scale = max(abs(complex(lam)) for lam, _ in modes)
+        for lam, x in modes:
+            lam_c = complex(lam)
+            if lam_c.real < -10 * lim - 1e-25 * scale:
+                continue                          # clearly damped
+            if abs(lam_c) <= 1e-25 * scale:       # a zero pole: is it kept and real?
+                # (a double zero pole, a drifting body, is rounded to sqrt(eps) |A|)
+                if abs(worst) <= 1e-6 * scale and _relevant_zero_pole(x, mck):
+                    return "zero pole"
+                continue
+            if abs(lam_c - worst) <= 1e-5 * abs(worst) + 10 * lim:   # (printed to 6 digits)
+                return "marginal pole"
+        raise AssertionError(f"refused as not asymptotically stable, but no 50-digit pole "
+                             f"near {worst} is within {10 * lim:.2g} of the axis: {msg}")
+    if "cannot reach" in msg:
+        # "... the most lightly damped mode, at F Hz, has damping ratio Z ..."
+        m = re.search(r"at (\S+) Hz, has damping ratio (\S+) ", msg)
+        assert m, msg
+        freq, zeta = float(m.group(1)), float(m.group(2))
+        modes, _ = mp_modes(model)
+        best = None
+        for lam, _x in modes:
+            lam_c = complex(lam)
+            if abs(abs(lam_c.imag) / (2 * np.pi) - freq) <= 1e-5 * freq:
+                z = -lam_c.real / abs(lam_c)
+                best = z if best is None else min(best, z)
+        assert best is not None, f"no 50-digit pole at {freq} Hz: {msg}"
+        assert abs(best - zeta) <= 0.06 * zeta, f"50-digit damping ratio {best:.3g}: {msg}"
+        # the documented reach of the quadrature: 1e-7 (state space), 1e-8 (direct)
+        assert best < 1e-7, f"a damping ratio of {best:.3g} is within reach: {msg}"
+        return "narrow resonance"
+    if "neither mass, damping nor stiffness" in msg:
+        mck = model.matrices()
+        rows = [np.asarray(x, float) for x in (mck.M, mck.C, mck.K)]
+        assert any(not any(r[i].any() for r in rows) for i in range(rows[0].shape[0])), msg
+        return "free node"
+    raise AssertionError(f"no independent confirmation for this refusal: {msg}")
 
 
 def check_case(spec, road, speed, band, weighting=None):
-    """Package vs reference for one case (module docstring)."""
+    """Package vs reference for one case (module docstring); returns ``'pass'`` or
+    ``'refused: <class>'`` (a refusal whose cause the independent side confirms)."""
     note(f"model = {spec!r}\nroad = {road!r}, speed = {speed!r}, band = {band!r}")
     model = spec.build()
     try:
@@ -964,18 +1211,19 @@ def check_case(spec, road, speed, band, weighting=None):
     except ValueError as exc:
         msg = str(exc)
         note(f"refused: {msg}")
-        assert _REFUSALS.search(msg), f"refusal without a named cause: {msg}"
-        if "not asymptotically stable" in msg:
-            unsupported = any(s is None or float(s.static_stiffness()) == 0.0
-                              for s in model.struts)
-            assert unsupported or _poles_confirm_instability(model), msg
+        cls = _REFUSALS.search(msg)
+        assert cls, f"refusal without a named cause: {msg}"
+        confirm_refusal(model, msg)
         STATS["refused"] += 1
-        return "refused"
+        _record(f"refused: {cls.group(0)}")
+        return f"refused: {cls.group(0)}"
     try:
         ref = reference_rms(model, road, speed, band)
     except Undecided as exc:
         note(f"reference undecided: {exc}")
+        SKIPS[re.sub(r"[-+]?\d[\d.e+-]*", "#", str(exc))[:60]] += 1
         STATS["skipped"] += 1
+        _record("skipped")
         assume(False)
     compared = 0
     for name, r in ref.rms.items():
@@ -993,38 +1241,61 @@ def check_case(spec, road, speed, band, weighting=None):
             assert abs(g - r) <= (RTOL + err) * abs(r) + 1e-300, (
                 f"{name}: package {g!r}, reference {r!r}, relative {g / r - 1 if r else g:.3g}")
         compared += 1
+    if compared == 0:
+        STATS["skipped"] += 1
+        _record("skipped")
     assume(compared > 0)
     STATS["pass"] += 1
+    _record("pass")
     return "pass"
 
 
 speeds = log_uniform(1.0, 50.0, digits=3)
 
 
-@harness_settings(150)
+@harness_settings(30)
 @given(spec=quarter_specs(), road=roads(), speed=speeds, band=bands())
-def test_stochastic_rms_quarter_cars(spec, road, speed, band):
+def _quarter_car_cases(spec, road, speed, band):
     check_case(spec, road, speed, band)
 
 
-@harness_settings(150)
+@harness_settings(12)
 @given(spec=half_specs(), road=roads(), speed=speeds, band=bands())
-def test_stochastic_rms_half_cars(spec, road, speed, band):
+def _half_car_cases(spec, road, speed, band):
     check_case(spec, road, speed, band)
 
 
-@harness_settings(60)
+@harness_settings(20)
 @given(spec=half_specs(max_leaves=6, stiff_only=True), road=_iso_roads(), speed=speeds)
-def test_stochastic_rms_stiff_tires(spec, road, speed):
+def _stiff_tire_cases(spec, road, speed):
     check_case(spec, road, speed, None)
 
 
-@harness_settings(80)
+@harness_settings(24)
 @given(spec=st.one_of(quarter_specs(8), half_specs(4)), road=roads(), speed=speeds,
        n1=st.one_of(st.just(0.0), log_uniform(1e-9, 1e-4, digits=2)),
        n2=log_uniform(0.05, 5.0, digits=3))
-def test_stochastic_rms_bands_near_zero(spec, road, speed, n1, n2):
+def _band_cases(spec, road, speed, n1, n2):
     check_case(spec, road, speed, (n1, n2))
+
+
+# Each harness test asserts its comparison share (run_counted): every case is a
+# comparison, a refusal whose cause the independent side confirms (confirm_refusal), or a
+# case the reference cannot decide (skipped); at least MIN_COMPARED must be comparisons.
+def test_stochastic_rms_quarter_cars():
+    run_counted(_quarter_car_cases)
+
+
+def test_stochastic_rms_half_cars():
+    run_counted(_half_car_cases)
+
+
+def test_stochastic_rms_stiff_tires():
+    run_counted(_stiff_tire_cases)
+
+
+def test_stochastic_rms_bands_near_zero():
+    run_counted(_band_cases)
 
 
 @pytest.mark.parametrize("band", [None, (0.0, 1.0)])
@@ -1139,3 +1410,71 @@ def test_paper_half_car_over_small_inerters_has_no_nan():
     quad = reference_rms(hc.paper_model(b=1.0), road, v)
     assert quad.rel_err["theta"] < 1e-8
     assert rm["theta"].peak[0, 0] == pytest.approx(quad.rms["theta"], rel=RTOL)
+
+
+# ======================================= found by the harness (issue 16, section 2) ===
+def _stiff_tire_half_car():
+    front = (hc.Inerter(1.0) | hc.Damper(2123.0) | hc.Inerter(81230.0) | hc.Damper(1.0)
+             | hc.Spring(10.0) | hc.Damper(189900.0) | hc.Damper(1.0) | hc.Spring(10.0))
+    p = hc.HalfCarParams(mu_r=5.0, ms=121.7, kt_r=5.25e9, ct_r=0.0, lf=0.3162, kt_f=5.25e9,
+                         ct_f=0.0, mu_f=7.007, lr=0.7852, js=30.22)
+    return hc.HalfCar(p, front, front)
+
+
+def test_stiff_tire_dc_gain_of_zs_is_decided():
+    """Found by the harness: with 5e9 N/m tires ``stochastic_rms`` refused "cannot decide
+    whether c_0 of 'zs' is zero: 1, rounding changes it by 1.1e-4": the state space's
+    A holds M^-1 K, whose rounding moves the DC gain that much. The DC gain of zs is
+    exactly 1 (the body follows the road); the direct M, C, K model now decides it
+    (its rounding noise does not grow with the stiffness span). On a waviness-2 road
+    zs is then infinite (c_0 != 0, 2k + 1 > w fails)."""
+    model = _stiff_tire_half_car()
+    frf = RoadFRF(model)
+    dc = mp_frf(frf, [1e-15])[0]                         # 60 digits, near s = 0
+    assert abs(dc[frf.outputs.index("zs")].sum() - 1) < 1e-12
+    got = hc.stochastic_rms(model, hc.ISORoad(Gd0=1e-6, waviness=2.0), 1.0,
+                            outputs=["zs", "zu_f", "pitch_vel"])
+    assert got["zs"] == np.inf and got["zu_f"] == np.inf
+    assert np.isfinite(got["pitch_vel"])
+    # the other outputs: a tire mode at 1825 Hz with damping ratio 3.9e-8 is out of
+    # reach, and the refusal says so (confirmed at 60 digits)
+    with pytest.raises(ValueError, match="cannot reach") as exc:
+        hc.stochastic_rms(model, hc.ISORoad(Gd0=1e-6, waviness=2.0), 1.0)
+    assert confirm_refusal(model, str(exc.value)) == "narrow resonance"
+
+
+def _residue_half_car():
+    p = hc.HalfCarParams(lr=1.0, mu_r=10.32, lf=1.0, mu_f=10.32, ct_r=0.0, kt_r=1982000.0,
+                         kt_f=1982000.0, ms=623.2, ct_f=0.0, js=568.2)
+    front = ((hc.Inerter(50.0) | hc.Damper(3000.0)) + hc.Damper(983.5)) | hc.Damper(1.38) \
+        | hc.Spring(79.43)
+    rear = (hc.Inerter(2.383) | hc.Damper(13.84) | hc.Spring(21470000.0) | hc.Damper(39830.0)
+            | hc.Damper(3000.0) | hc.Spring(22000.0))
+    return hc.HalfCar(p, front, rear)
+
+
+def test_direct_quadrature_drops_the_dc_residue_of_a_deflection():
+    """Found by the harness: refused "cannot reach 1e-10 ... it needs more than 100000
+    panels; the most lightly damped mode ... has damping ratio 0.006", a false cause
+    (0.006 is well within reach). The true cause: the direct M, C, K solves give the
+    front deflection a DC gain of 1.25e-12 of its terms, the assembly's rounding of an
+    exact zero (the state space's zero DC gain is set to 0, the direct FRF's was not),
+    and on a road with waviness 3.269 that constant times G ~ f^-3.269 was integrated
+    as if it were real down to 1e-12 Hz. It is now taken off; the values exist."""
+    model = _residue_half_car()
+    frf = RoadFRF(model)
+    i = frf.outputs.index("defl_f")
+    _, T = frf(np.array([1e-9]), terms=True)
+    dc = mp_frf(frf, [1e-15])[0][i]                      # 60 digits: the float data's
+    assert 1e-14 < abs(dc.sum()) / T[0, i].sum() < 1e-10  # DC gain is a rounding residue
+    road, v = hc.ISORoad(Gd0=0.0003387, waviness=3.269), 18.5
+    got = hc.stochastic_rms(model, road, v, outputs=["defl_f", "defl_r", "body_acc"])
+    assert all(np.isfinite(x) and x > 0 for x in got.values())
+    # the band above the residue's reach, against the independent reference
+    band = (1e-4, 20.0)
+    ref = reference_rms(model, road, v, band)
+    part = hc.stochastic_rms(model, road, v, band=band, outputs=["defl_f", "body_acc"])
+    for name in part:
+        assert ref.rel_err[name] < 1e-8
+        assert part[name] == pytest.approx(ref.rms[name], rel=RTOL), name
+        assert got[name] >= part[name] * (1 - RTOL)

@@ -173,7 +173,9 @@ def test_ill_conditioned_point_falls_back_to_stochastic_rms():
     vals, nf = rms_points(build, p, ROAD, 25.0, ("body_acc", "defl"))
     assert nf == 1
     ref = _reference(build(k=1.0526e5, c=204.2, b=0.3395), ROAD, 25.0, ("body_acc", "defl"))
-    np.testing.assert_array_equal([vals["body_acc"][0], vals["defl"][0]], ref)
+    # the same quadrature on another set of rows: equal to far below its 1e-10 claim, not
+    # to the last bit (OPENBLAS_CORETYPE=Prescott: 6e-16 apart)
+    np.testing.assert_allclose([vals["body_acc"][0], vals["defl"][0]], ref, rtol=1e-12)
 
 
 def test_rms_map_plot_label():

@@ -3,6 +3,7 @@
 from fractions import Fraction
 
 import control as ct
+import mpmath
 import numpy as np
 import pytest
 import scipy.optimize
@@ -12,6 +13,14 @@ import halfcar_isd.control as hcc
 from halfcar_isd.network import exact_admittance
 
 s = ct.tf("s")
+
+@pytest.fixture(autouse=True)
+def _restore_mpmath_precision():
+    """These tests raise mpmath's working precision; leave it as found for other tests."""
+    dps = mpmath.mp.dps
+    yield
+    mpmath.mp.dps = dps
+
 
 PR = {"spring": 10 / s, "damper": ct.tf([3.0], [1.0]), "inerter": 2 * s,
       "lag": (s + 1) / (s + 2), "lowpass": 1 / (s + 1),
@@ -122,8 +131,6 @@ def test_issue_networks_are_positive_real(k):
 
 def test_issue_network_real_part_is_positive_at_50_digits():
     # the third network: min Re Y(jw) > 0 though tiny; the exact polynomial P(x) agrees
-    import mpmath
-
     mpmath.mp.dps = 50
     num, den = _exact_pair(ISSUE_NETWORKS[2])
 

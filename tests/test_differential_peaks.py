@@ -1148,10 +1148,12 @@ def test_tire_damped_front_and_undamped_rear_at_one_frequency():
 
 def test_state_space_path_warns_when_the_matrices_limit_the_accuracy():
     """Class 3 (issue 7), the rest: a barely damped body mode (zeta ~ 2.4e-7) of a layout
-    whose system() matrices come from interconnect's finite differences (~1e-11): the
-    system given has its own exact peak 1.2e-5 away from the M, C, K truth (checked by
-    exact rational arithmetic of both). frf_peak(system) returns the given system's exact
-    peak and warns, with a bound covering the difference; frf_peak(model) is exact."""
+    whose system() matrices come from interconnect's finite differences (~1e-11), to
+    which that peak is sensitive (relative 1.5e-3 per the warning). frf_peak(system)
+    returns the given system's peak and warns, with a bound covering its distance from
+    the M, C, K truth; frf_peak(model) is exact. (With the float-composed strut admittance
+    that distance was 1.2e-5; since the admittance is exact and rounded once, issue 16,
+    it is 2.9e-9 on one machine: the test no longer asserts that it exceeds 1e-6.)"""
     car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(10.0) | (
         (hc.Spring(10.0) | hc.Damper(1000.0)) + hc.Inerter(1.0)))
     ref = _ref(car, "zr", "zs", 1.0)
@@ -1161,7 +1163,6 @@ def test_state_space_path_warns_when_the_matrices_limit_the_accuracy():
         peak, _ = hc.frf_peak(sys_, "zr", "zs", omega_max=1.0)
     bound = float(re.search(r"relative ([\d.e+-]+);", str(rec[0].message)).group(1))
     assert abs(peak - ref.peak) <= bound * ref.peak
-    assert not _close(peak, ref.peak)               # the matrices really differ
     assert _close(hc.frf_peak(car, "zr", "zs", omega_max=1.0)[0], ref.peak)
     # a well-damped peak through system() is exact and quiet
     with warnings.catch_warnings():

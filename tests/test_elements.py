@@ -1,10 +1,22 @@
 """Elements, one-port algebra, validation messages."""
 
+from fractions import Fraction
+
+import mpmath
 import numpy as np
 import pytest
 
 import halfcar_isd as hc
 from halfcar_isd import Damper, Inerter, Parallel, Series, Spring, Tire
+from halfcar_isd.network import exact_admittance
+
+
+@pytest.fixture(autouse=True)
+def _restore_mpmath_precision():
+    """These tests raise mpmath's working precision; leave it as found for other tests."""
+    dps = mpmath.mp.dps
+    yield
+    mpmath.mp.dps = dps
 
 
 def _Y(net, s):
@@ -124,11 +136,6 @@ def test_tire_is_spring_parallel_damper():
 
 
 # ------------------------------------------------- exact admittance (no tolerance) -----
-from fractions import Fraction  # noqa: E402
-
-import mpmath  # noqa: E402
-
-from halfcar_isd.network import exact_admittance  # noqa: E402
 
 
 def _rat(net):

@@ -300,14 +300,20 @@ class NetworkBuild:
 
 def _search_task(desc):
     """Optimise one network (module level: picklable); returns a summary dict."""
-    from .optimize import optimize_layout
+    from .optimize import _InfiniteRMS, optimize_layout
 
     build = NetworkBuild(desc["net"], desc["vehicle"], desc["static_stiffness"])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
-        res = optimize_layout(build, vehicle=None, road=desc["road"], speed=desc["speed"],
-                              objective=desc["objective"], constraints=desc["constraints"],
-                              **desc["options"])
+        try:
+            res = optimize_layout(build, vehicle=None, road=desc["road"],
+                                  speed=desc["speed"], objective=desc["objective"],
+                                  constraints=desc["constraints"], **desc["options"])
+        except _InfiniteRMS as err:      # this network's objective is infinite: no RMS
+            return {"expression": build.name, "net": desc["net"],
+                    "size": len(build.leaf_names), "value": np.inf, "values": {},
+                    "metrics": {}, "on_bound": {}, "feasible": False, "verified": False,
+                    "time": 0.0, "note": str(err)}
     if not np.isfinite(res.value):
         # no parameter value inside the bounds gives a finite, computable RMS (e.g. an
         # inerter-damper node whose motion is not stationary)
@@ -433,11 +439,14 @@ def search_layouts(max_elements=4, kinds=("spring", "damper", "inerter"), vehicl
     if not isinstance(vehicle, (QuarterCarParams, HalfCarParams)):
         raise TypeError(f"vehicle must be QuarterCarParams or HalfCarParams; got "
                         f"{vehicle!r}")
-    from .optimize import _check_settings
+    from .optimize import _check_objective, _check_settings
 
     speed = _check_settings(road, speed, **options)
     static_stiffness = _check_scalar("static_stiffness", static_stiffness, "N/m",
                                      positive=True)
+    # the objective and constraints on the baseline c | k, before any task
+    _check_objective(NetworkBuild(("P", ("c", "k")), vehicle, static_stiffness), road, speed,
+                     objective, constraints)
     counts, todo = {}, []
     for n in range(1, int(max_elements) + 1):
         nets = _nets(n, kk, "all")

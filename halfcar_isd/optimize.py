@@ -299,6 +299,11 @@ def _problem(build, road, speed, objective, fixed, bounds, constraints, schedule
                     constraints, metrics, metric_outputs, outputs, weighting, scheduler)
 
 
+class _InfiniteRMS(ValueError):
+    """An objective or constraint whose RMS is infinite on the road (see
+    :func:`_check_finite`); a network search counts such a network as having no RMS."""
+
+
 def _check_finite(prob):
     """Refuse an objective or constraint whose RMS is infinite on this road.
 
@@ -321,13 +326,19 @@ def _check_finite(prob):
             role = "objective" if m in prob.objective else "constraint"
             where = ", ".join([f"{nm}={float(v[0]):g}" for nm, v in params.items()]
                               + [f"{nm}={v!r}" for nm, v in prob.fixed.items()])
-            raise ValueError(
+            raise _InfiniteRMS(
                 f"{role} {m!r}: the RMS of {' and '.join(map(repr, bad))} is infinite on "
                 f"{prob.road!r} (at {where}: the centre of the bounds; infinite RMS is a "
                 "property of the output and the road spectrum, e.g. a displacement with a "
                 "non-zero static gain on an ISO road), so there is nothing to minimise; "
                 "use an output with a finite RMS (body_acc, body_acc_wk, defl, tire, "
                 "a velocity)")
+
+
+def _check_objective(build, road, speed, objective, constraints, fixed=None, bounds=None):
+    """The checks of :func:`optimize_layout` on ``objective`` and ``constraints`` (names,
+    weights, bounds, a finite RMS), for a study or a search to run before its tasks."""
+    _check_finite(_problem(build, road, speed, objective, fixed, bounds, constraints, None))
 
 
 # --------------------------------------------------------------------- result

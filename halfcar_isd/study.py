@@ -20,7 +20,7 @@ import numpy as np
 
 from . import layouts as _layouts
 from ._dispatch import map_tasks
-from .optimize import _check_settings, optimize_layout
+from .optimize import LayoutBuild, _check_objective, _check_settings, optimize_layout
 
 __all__ = ["LayoutStudy", "layout_study"]
 
@@ -216,6 +216,10 @@ def layout_study(layouts, static_stiffness, vehicle, road, speed, objective="bod
         for nm in d:
             if _layouts.get(nm).name not in todo:
                 raise ValueError(f"{label} given for {nm!r}, which is not in the study")
+    # the objective and constraints on the baseline, before any task (an infinite RMS,
+    # an unknown metric: refused here rather than in every task)
+    _check_objective(LayoutBuild(vehicle, base), road, speed, objective, constraints,
+                     fixed=fixed.get(base), bounds=bounds.get(base))
     opts = dict(options, seed=seed)
     tasks = []
     for nm in todo:

@@ -122,3 +122,15 @@ def test_search_settings_are_checked_before_any_task():
         search_layouts(2, vehicle=VEH, road=ROAD, speed=25.0, popsize=0, progress=False)
     with pytest.raises(TypeError, match="vehicle must be QuarterCarParams or HalfCarParams"):
         search_layouts(2, vehicle="car", road=ROAD, speed=25.0, progress=False)
+
+
+def test_an_infinite_objective_is_refused_up_front_and_a_network_task_counts_it():
+    from halfcar_isd.netsearch import _search_task
+
+    with pytest.raises(ValueError, match=r"objective 'zs': the RMS of 'zs' is infinite"):
+        search_layouts(2, vehicle=VEH, road=ROAD, speed=25.0, objective="zs", progress=False)
+    # a task whose network has no finite objective is counted (no RMS), not an error
+    out = _search_task(dict(net=("P", ("c", "k")), vehicle=VEH, road=ROAD, speed=25.0,
+                            objective="zs", static_stiffness=60e3, constraints=None,
+                            options={"seed": 0}))
+    assert out["value"] == np.inf and "is infinite" in out["note"]

@@ -212,3 +212,12 @@ def test_layout_study_needs_a_layout():
     two = hc.layout_study(["parallel_inerter"], [60e3], VEH, ROAD, V, progress=False)
     assert one.layouts == two.layouts == ("parallel_inerter",)
     np.testing.assert_array_equal(one.values, two.values)
+
+
+def test_studies_refuse_an_infinite_objective_before_any_task():
+    with pytest.raises(ValueError, match=r"objective 'zs': the RMS of 'zs' is infinite"):
+        hc.layout_study(["series_inerter"], [60e3], VEH, ROAD, V, objective="zs",
+                        progress=False)
+    with pytest.raises(ValueError, match="unknown metric 'nope'"):
+        hc.layout_study(["series_inerter"], [60e3], VEH, ROAD, V, objective="nope",
+                        progress=False)

@@ -229,7 +229,10 @@ class RoadFRF:
         f0 = 1e-30 * f_slow
         _, T = self(np.array([f0]), terms=True)
         dc = mp_frf(self, [f0])[0]
-        self.artefact = np.where((np.abs(dc) <= 1e-12 * T[0]) & (dc != 0), dc, 0.0)
+        # (relative to the output's larger channel: the front tire's load under the rear
+        # road has terms as small as its residue, kt times a rounded-zero zu_f)
+        scale = T[0].max(axis=-1, keepdims=True)
+        self.artefact = np.where((np.abs(dc) <= 1e-12 * scale) & (dc != 0), dc, 0.0)
 
 
 def mp_frf(frf, f, dps=60):
@@ -403,17 +406,23 @@ def _low_slope(frf, road_G, tau, f_slow, w):
     H, T = frf(f, terms=True)
     ok = (np.abs(_combine(H, f, tau)) >= 1e-12 * _combine_terms(T)).reshape(
         base.size, 3, -1).all(axis=1)
-    if not np.all(ok.any(axis=0) | np.all(_combine(H, f, tau) == 0, axis=0)):
+    # an output whose DC gain was a rounding residue (taken off, drop_dc_artefacts) is a
+    # cancellation at low frequency: its double/long-double values there carry their own
+    # residue (kappa eps of its terms, above the 1e-12 test), so it takes the 60-digit path
+    had_artefact = np.any(np.asarray(frf.artefact) != 0, axis=-1) if np.ndim(
+        frf.artefact) else np.zeros(H.shape[1], bool)
+    if had_artefact.any() or not np.all(ok.any(axis=0)
+                                        | np.all(_combine(H, f, tau) == 0, axis=0)):
         # an output lost in the rounding of the double/long-double solves at every base
         # (a stiff tire's load): 60-digit solves leave a rounding of 1e-40 of its terms
         # (a stiff tire's load): 60-digit solves, exact for the model's floats. Their
         # DC gain per channel, if below 1e-12 of its terms, is the assembly's rounding
         # of an exact zero (k + kt rounded) and is taken off, as the package does
-        lost = ~ok.any(axis=0) & np.any(_combine(H, f, tau) != 0, axis=0)
+        lost = (~ok.any(axis=0) & np.any(_combine(H, f, tau) != 0, axis=0)) | had_artefact
         Hm = mp_frf(frf, f)
         dc = mp_frf(frf, [f[0] * 1e-30])[0]                     # H(0) to 30 digits
         T0 = T[0]                                               # terms at the lowest f
-        artefact = np.abs(dc) <= 1e-12 * T0
+        artefact = (np.abs(dc) <= 1e-12 * T0) | (np.asarray(frf.artefact) != 0)
         Hm = Hm - np.where(artefact, dc, 0.0)[None]
         H = np.where(lost[None, :, None], Hm, H)
         okm = (np.abs(_combine(Hm, f, tau)) >= 1e-40 * _combine_terms(T)).reshape(
@@ -1478,3 +1487,31 @@ def test_direct_quadrature_drops_the_dc_residue_of_a_deflection():
         assert ref.rel_err[name] < 1e-8
         assert part[name] == pytest.approx(ref.rms[name], rel=RTOL), name
         assert got[name] >= part[name] * (1 - RTOL)
+
+
+def test_reference_drops_a_tire_load_residue_under_the_other_wheel():
+    """Found by a larger harness run (HALFCAR_HARNESS_EXAMPLES=3): the reference called
+    tire_f infinite on a waviness-3.5 road, the package gave 379.58. At 60 digits the
+    float model's DC gains of tire_f are 8.7e-10 (front road) and -1.2e-9 (rear road),
+    rounding residues of exact zeros (4e-16 of k_t): the rear channel's terms are
+    themselves rounding-sized, so the residue is judged against the output's larger
+    channel, and an output with such a residue takes the 60-digit slope. Agreement to
+    RTOL on every output."""
+    S, D, B = hc.Spring, hc.Damper, hc.Inerter
+    front = ((S(79.43) | D(1e6)) + (S(240500.0) | D(1768.0)) + (S(22000.0) | D(3000.0))
+             + (B(293.1) | D(1100.0) | D(1100.0) | B(1.778) | D(300.0))
+             + (B(19730.0) | D(3000.0)) + D(600.4) + (B(167.6) | D(1100.0))) \
+        | D(1120.0) | S(8665000.0)
+    p = hc.HalfCarParams(kt_f=2512000.0, mu_f=96.08, ct_r=100.3, kt_r=2512000.0, lr=2.366,
+                         ct_f=100.3, ms=133.7, mu_r=96.08, lf=2.366, js=748.4)
+    model = hc.HalfCar(p, front, front)
+    road, v = hc.ISORoad(Gd0=0.0001682, waviness=3.5), 1.52
+    ref = reference_rms(model, road, v)
+    got = hc.stochastic_rms(model, road, v)
+    assert np.isfinite(ref.rms["tire_f"])
+    for name, r in ref.rms.items():
+        if np.isfinite(r):
+            assert ref.rel_err[name] < 1e-8
+            assert got[name] == pytest.approx(r, rel=RTOL), name
+        else:
+            assert got[name] == np.inf, name

@@ -13,9 +13,17 @@ W = np.geomspace(0.2, 300.0, 40)
 
 
 def _mck_equal(a, b, cols=None):
+    # Same arithmetic on the same inputs, so exact: the builder and HalfCar/FullCar both
+    # hand a Plant to mck.assemble; its masses, strut objects and lever-arm vectors are the
+    # same doubles (copied parameters; the builder's anti-roll vectors (g_l - e_l)/T, with
+    # the track T = 2 t passed here, are FullCar's d_rigid/(2 t): the same subtraction and
+    # division), stamped in the same order, element-wise only (no BLAS). If an assembly
+    # path ever changes order, compare to 100 eps of each matrix's largest entry instead:
+    # every entry is a sum of <= ~8 PSD rank-one stamps, each term bounded by the largest
+    # diagonal.
     assert a.dofs == b.dofs
     for f in ("M", "C", "K"):
-        np.testing.assert_allclose(getattr(a, f), getattr(b, f), rtol=1e-15, atol=0)
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
 
 
 def test_issue_api_block():
@@ -68,12 +76,13 @@ def test_builder_half_car_equals_half_car():
     _mck_equal(built, half)
     # every half-car signal exists with the same channel (M_s is called M_pitch here)
     ren = {"M_s": "M_pitch"}
-    Hb = built.frf(W)
-    Hh = half.frf(W)
-    for j, i in enumerate(half.inputs):
-        for r, o in enumerate(half.outputs):
-            np.testing.assert_array_equal(
-                Hb[:, built.outputs.index(o), built.inputs.index(ren.get(i, i))], Hh[:, r, j])
+    assert set(half.outputs) <= set(built.outputs)
+    # the same signals selected in the same order, so MCK.frf does the same arithmetic on
+    # the same doubles (matrices equal bitwise, checked above; equal selected rows): exact.
+    # (Selecting after computing all of the builder's outputs would not be: a matrix
+    # product with more rows may take another BLAS kernel path.)
+    Hb = built.frf(W, inputs=[ren.get(i, i) for i in half.inputs], outputs=list(half.outputs))
+    np.testing.assert_array_equal(Hb, half.frf(W))
 
 
 def test_builder_full_car_equals_full_car():

@@ -5,6 +5,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from helpers import assert_sets_close
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
@@ -57,10 +58,10 @@ def test_gain_is_the_output_weighted_formula(which, qdesign, hdesign):
     R = np.diag([d.weights[a] for a in acts])
     K, _, _ = ct.lqr(sys.A, sys.B[:, j], C.T @ W @ C, R + D.T @ W @ D, C.T @ W @ D)
     poles = np.linalg.eigvals(sys.A - sys.B[:, j] @ K)
-    poles = poles[np.lexsort((poles.imag, poles.real))]
-    mine = d.poles[np.lexsort((d.poles.imag, d.poles.real))]
-    np.testing.assert_allclose(poles, mine, rtol=1e-6)
-    assert max(mine.real) < 0
+    # sets matched, not sorted: conjugate pairs with real parts equal to rounding sort in
+    # an order decided by their last bits
+    assert_sets_close(poles, d.poles, rtol=1e-6)
+    assert max(d.poles.real) < 0
 
 
 def test_exact_cost_equals_riccati_cost(qdesign, hdesign):

@@ -44,12 +44,18 @@ def test_network_build_static_stiffness_and_values():
     b = NetworkBuild(net, VEH, 50e3)
     assert b.parameters == ("c1", "k2")
     strut = b.strut(c1=1e3, k2=2e4)
-    assert strut.static_stiffness() == pytest.approx(50e3, rel=1e-14)
+    # no rounding happens on this path, so equality is exact in IEEE arithmetic: the
+    # static network is k1 | (open branch) = k1 + 0.0, scale = 50e3/50e3 = 1.0, k1 = 50e3*1.0
+    assert strut.static_stiffness() == 50e3
     net2 = ("S", (("P", ("c", "k")), "k"))         # (c | k) + k: static = series springs
     b2 = NetworkBuild(net2, VEH, 40e3)
     vals = b2.values(c1=np.array([1e3, 2e3]), k2=np.array([1e5, 3e5]))
     k1, k2 = vals[1], vals[2]
-    np.testing.assert_allclose(k1 * k2 / (k1 + k2), 40e3, rtol=1e-14)
+    # scaling (1/k1 + 1/k2, its reciprocal, target/that, two products) and the check's
+    # k1 k2/(k1 + k2): ~10 roundings of sums and products of positive numbers (condition
+    # 1 each, no cancellation), so <= 10 u = 5 eps; checked at 16 eps. A wrong scale (the
+    # parallel instead of the series formula) is off by O(1).
+    np.testing.assert_allclose(k1 * k2 / (k1 + k2), 40e3, rtol=16 * np.finfo(float).eps)
     with pytest.raises(ValueError, match="no static stiffness"):
         NetworkBuild(("P", ("b", "c")), VEH, 1e4)
 

@@ -147,7 +147,10 @@ def test_chunks_are_picklable_and_chunking_does_not_change_values():
     desc = dict(build=build, params={k: v[:2] for k, v in p.items()}, fixed={}, road=ROAD,
                 speed=25.0, outputs=("body_acc",), weighting=None)
     vals, nf, fails = _rms_chunk(pickle.loads(pickle.dumps(desc)))
-    np.testing.assert_allclose(vals[:, 0], a["body_acc"][:2], rtol=1e-14)
+    # the same chunk function on the same doubles (a pickle round trip of floats is
+    # exact), i.e. a chunk of 2 points against the chunk of 7 above: the chunking promise
+    # checked bit for bit just above, so exact equality here too
+    np.testing.assert_array_equal(vals[:, 0], a["body_acc"][:2])
     assert nf == 0 and fails == []
 
 

@@ -77,12 +77,15 @@ def test_builder_half_car_equals_half_car():
     # every half-car signal exists with the same channel (M_s is called M_pitch here)
     ren = {"M_s": "M_pitch"}
     assert set(half.outputs) <= set(built.outputs)
-    # the same signals selected in the same order, so MCK.frf does the same arithmetic on
-    # the same doubles (matrices equal bitwise, checked above; equal selected rows): exact.
-    # (Selecting after computing all of the builder's outputs would not be: a matrix
-    # product with more rows may take another BLAS kernel path.)
+    # Same matrices (bitwise, checked above), but the two selections may take other BLAS
+    # paths, so the channels agree to the rounding of a backward-stable solve: per
+    # frequency within 10 n eps cond(Z(w)) of the largest response there.
     Hb = built.frf(W, inputs=[ren.get(i, i) for i in half.inputs], outputs=list(half.outputs))
-    np.testing.assert_array_equal(Hb, half.frf(W))
+    Hh = half.frf(W)
+    Z = half.K + 1j * W[:, None, None] * half.C - W[:, None, None] ** 2 * half.M
+    bound = 10 * len(half.dofs) * np.finfo(float).eps * np.linalg.cond(Z)
+    err = np.abs(Hb - Hh).max(axis=(1, 2)) / np.abs(Hh).max(axis=(1, 2))
+    assert np.all(err <= bound), (err / bound).max()
 
 
 def test_builder_full_car_equals_full_car():

@@ -49,6 +49,7 @@ import warnings
 
 import numpy as np
 
+from ._exactmodes import undamped_modes
 from .firstorder import first_order
 from .lowfreq import TOL as LOW_TOL
 from .lowfreq import static_limit
@@ -310,7 +311,11 @@ def _samples(p, wmin, wmax, width, level=None):
     J = np.where(new, np.arange(K), K)
     nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
     last = np.concatenate([nxt[:, 1:], np.full((S.shape[0], 1), K)], axis=1) - 1
-    return np.take_along_axis(S, last, axis=1)
+    S = np.take_along_axis(S, last, axis=1)
+    # ... except the first run, which is wmin itself (an end of the interval is reported
+    # as that end, not one ulp inside it)
+    S[S == S[:, :1]] = wmin
+    return S
 
 
 def _neighbours(S):
@@ -351,6 +356,10 @@ def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
         H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
         g1 = 2.0 * (np.conj(H) * H1).real
         g2 = 2.0 * (np.abs(H1) ** 2 + (np.conj(H) * H2).real)
+        # a real channel has an even |H(iw)|^2: g'(0) = 0 exactly (its computed value is
+        # rounding of the conjugate residues, which moved a static maximum to w = 4e-16);
+        # the sign of g' just above 0 is that of g''(0)
+        g1 = np.where(w == 0.0, np.sign(g2) * _TINY, g1)
         return g1, g2
 
     g1_lo, _ = gprime(lo)
@@ -425,6 +434,7 @@ class _Peaks:
         self.omega = np.empty(N)
         self.undamped = []          # (flat index, omega, dominant label or None)
         self.light = []             # barely damped resonances (same fields)
+        self.unresolved = []        # barely damped, narrower than doubles resolve (NaN)
 
 
 def _dominant(vec, labels):
@@ -481,7 +491,7 @@ def _classify(A, B, C, p, V, Vi, wmin, wmax):
     # what a dropped residue can still do: up to (|r| + its noise)/|Re p| near w = |Im p|;
     # the partners of a merged repeated pole drop nothing: their residues (and rounding
     # levels) are carried by the cluster's first pole, whose own test covers them
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):
         lost = np.where(visible | zero | osc | absorbed, 0.0,
                         (np.abs(r) + rnoise) / np.maximum(np.abs(p.real), _TINY))
     r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
@@ -532,7 +542,7 @@ def _peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
     """Exact peaks of SISO channels; every infinite peak leaves a note (see below)."""
     noted = len(out.undamped)
     _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels, exact)
-    have = {f for f, _, _ in out.undamped[noted:]}
+    have = {f for f, _, _ in out.undamped[noted:]} | {f for f, _, _ in out.unresolved}
     flat = np.asarray(flat).reshape(-1)
     for f in flat[~np.isfinite(out.peak[flat])]:
         f = int(f)
@@ -619,6 +629,8 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
                     _peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax,
                                  out, int(flat[kj]), labels, h=h)
                     pk[j], wk[j] = out.peak[flat[kj]], out.omega[flat[kj]]
+                else:
+                    pk[j] = v       # the accurate value where the modal sum lost digits
         for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
             kj = k[j]
             h = direct(kj)
@@ -631,16 +643,22 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
                 pk[j], wk[j] = np.inf, 0.0
                 out.undamped.append((int(flat[kj]), 0.0, "static"))
                 continue
+            done = []                   # conjugates and repeated poles: one verdict
             for i in np.flatnonzero(und[j])[np.argsort(np.abs(p[kj, und[j]].imag))]:
                 w0 = abs(p[kj, i].imag)
-                finite, g_res, w_res = _resonance(h, w0, delta[j, i], wmin, wmax)
-                if not finite:
-                    pk[j], wk[j] = np.inf, w0
-                    out.undamped.append((int(flat[kj]), w0, _dominant(V[kj, :, i], labels)))
+                if any(abs(w0 - x) <= max(1e3 * delta[j, i], 1e-9 * w0) for x in done):
+                    continue
+                done.append(w0)
+                kind, g_res, w_res = _undamped_verdict(h, w0, delta[j, i], wmin, wmax)
+                name = _dominant(V[kj, :, i], labels)
+                if kind in ("inf", "unresolved"):
+                    pk[j], wk[j] = (np.inf if kind == "inf" else np.nan), w_res
+                    (out.undamped if kind == "inf" else out.unresolved).append(
+                        (int(flat[kj]), w_res, name))
                     break
-                if g_res > pk[j]:           # a barely damped resonance: its peak
+                if kind == "peak" and g_res > pk[j]:    # a barely damped resonance
                     pk[j], wk[j] = g_res, w_res
-                    out.light.append((int(flat[kj]), w_res, _dominant(V[kj, :, i], labels)))
+                    out.light.append((int(flat[kj]), w_res, name))
         out.peak[flat[k]], out.omega[flat[k]] = pk, wk
     for j in np.flatnonzero(~ok):
         _peak_direct(A[j], B[j], C[j], d[j], e[j], p[j], V[j], wmin, wmax, out, int(flat[j]),
@@ -852,6 +870,105 @@ def _resonance(h, w0, delta, wmin, wmax):
     return finite, math.sqrt(g), w
 
 
+def _undamped_verdict(h, w0, delta, wmin, wmax):
+    """What a pole at ``w0`` whose damping is within its rounding ``delta`` of 0 does.
+
+    Returns ``(kind, peak, omega)``: ``'inf'`` (an undamped mode the channel sees),
+    ``'hidden'`` (an undamped mode it does not see), ``'peak'`` (a barely damped
+    resonance, its finite peak), ``'none'`` (nothing to add) or ``'unresolved'`` (damped,
+    but narrower than double precision resolves).
+
+    With the exact second-order model (``h.undamped``, :mod:`halfcar_isd._exactmodes`)
+    "undamped" is decided in exact rational arithmetic: ``inf`` only for a mode undamped
+    in exact arithmetic and seen by the channel (damping ratio 7e-13, a stiff ``k1`` of
+    the paper's strut, is a finite peak of 1.8e6 m/N, not an undamped mode); without it
+    (a state-space model, too many coordinates) the half-power test of
+    :func:`_resonance` decides, as before.
+    """
+    exact = getattr(h, "undamped", None)
+    U = exact() if exact is not None else None
+    if U is not None:
+        if U.seen_in(wmin, wmax):
+            ws = U.frequencies(wmin, wmax)
+            return "inf", np.inf, (float(ws[np.argmin(np.abs(ws - w0))]) if ws.size else w0)
+        span = max(1e3 * delta, 1e-9 * w0)
+        if U.all(max(w0 - span, 0.0), w0 + span):
+            return "hidden", -np.inf, w0
+    finite, g, w = _resonance(h, w0, delta, wmin, wmax)
+    if finite and g > -np.inf:
+        # its value from solves with exact residuals where they converge (the extended-
+        # precision ones are off by ~cond(Z) 1e-19 on the resonance)
+        accurate = getattr(h, "accurate", None)
+        val = accurate(w) if accurate is not None else None
+        return "peak", (abs(val) if val is not None and np.isfinite(val) else g), w
+    if finite:
+        return "none", g, w
+    if U is None:
+        return "inf", np.inf, w0
+    return _resolve_narrow(h, g, w)
+
+
+#: a barely damped resonance is resolved when its half-power half-width spans at least
+#: this many doubles (the maximum over representable frequencies is then within
+#: (1/(2 * 512))^2 / 2 = 5e-7 of the supremum, the documented accuracy of a peak)
+_RESOLVE_ULPS = 512
+
+
+def _resolve_narrow(h, peak, w):
+    r"""A resonance damped in exact arithmetic whose half-power points are closer than
+    1e-12 of its frequency: ``('peak', value, omega)`` where doubles resolve it,
+    otherwise ``('unresolved', nan, omega)``.
+
+    Near an isolated pole :math:`1/|H|^2` is a parabola in :math:`\omega`; it is fitted to
+    values from solves with exact rational residuals (``h.accurate``: the
+    extended-precision ones are off by ~cond(Z) 1e-19, 30x at damping ratio 1e-14),
+    on a bracket grown from one spacing of ``omega`` until it spans the half-power
+    band. The half-width :math:`\sqrt{c/a}` must span :data:`_RESOLVE_ULPS` spacings; the
+    value is the best exact-residual value at the doubles next to the fitted maximum.
+    """
+    accurate = getattr(h, "accurate", None)
+    if accurate is None or not (w > 0 and np.isfinite(w)):
+        return "unresolved", np.nan, w
+
+    def q(x):
+        v = accurate(float(x))
+        return 1.0 / abs(v) ** 2 if v is not None and np.isfinite(v) and v != 0 else None
+
+    u = float(np.spacing(w))
+    q0 = q(w)
+    if q0 is None:
+        return "unresolved", np.nan, w
+    wc, s = w, u
+    for _ in range(3):                  # re-centre on the fitted maximum
+        while True:
+            ql, qr = q(wc - s), q(wc + s)
+            if ql is None or qr is None:
+                return "unresolved", np.nan, w
+            if min(ql, qr) >= 2.0 * q0 or s > 1e-3 * w:
+                break
+            s *= 2.0
+        a = (ql + qr - 2.0 * q0) / (2.0 * s * s)
+        if not a > 0:
+            return "unresolved", np.nan, w
+        shift = (ql - qr) / (4.0 * a * s)
+        wc = float(wc + np.clip(shift, -s, s))
+        q0 = q(wc)
+        if q0 is None:
+            return "unresolved", np.nan, w
+        s = max(u, 0.5 * s)
+    half = math.sqrt(max(q0, 0.0) / a)     # q0: the minimum of the fitted parabola
+    if not half >= _RESOLVE_ULPS * u:
+        return "unresolved", np.nan, wc
+    best_v, best_w = -1.0, wc
+    for x in (np.nextafter(wc, 0.0), wc, np.nextafter(wc, np.inf)):
+        v = accurate(float(x))
+        if v is not None and np.isfinite(v) and abs(v) > best_v:
+            best_v, best_w = abs(v), float(x)
+    if best_v <= 0:
+        return "unresolved", np.nan, wc
+    return "peak", best_v, best_w
+
+
 def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     """One point whose eigenvectors are ill-conditioned: direct solves of (jw I - A)."""
     scale = max(np.linalg.norm(A), _TINY)
@@ -859,29 +976,48 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         h = _direct_h(A, B, C, d, e)
 
     delta = 1e3 * _EPS * scale
-    # ill-conditioned eigenvectors: a defective zero eigenvalue splits by ~sqrt(eps)
-    zero_level = 10 * math.sqrt(_EPS) * scale
+    # a zero eigenvalue is computed within ~eps ||A|| kappa_i of 0 (kappa_i: its condition
+    # number); a defective one (a Jordan block, ill-conditioned eigenvectors) splits by
+    # ~sqrt(eps) ||A||, which bounds the level. A well-conditioned slow pole (a strut node
+    # creeping at 1e-4 rad/s next to a 1e5 tire) is not a zero pole: taken for one, the
+    # FRF below 1e-4 of the next pole was replaced by its static value (0.05 instead of
+    # 0.00497 at omega_min = 1e-3 for F_s -> zs of a symmetric half car)
+    zero_level = np.minimum(10 * math.sqrt(_EPS) * scale,
+                            np.maximum(delta, 10 * p.size * _EPS * scale * _eig_kappa(V)))
     # a singular K (exactly: the model's deflated structure) makes such a split pair a
     # drift, not an oscillation: its effect is the exact w -> 0 limit of h
     drift = getattr(h, "singular_k", False)
     hidden = []         # undamped poles this channel does not see (rounding noise there)
-    for lk, vk in zip(p, V.T, strict=True):
+    light = []          # barely damped resonances resolved by refined solves
+    done = []           # frequencies already decided (conjugates, repeated poles)
+    for lk, vk, zl in zip(p, V.T, zero_level, strict=True):
         wk = abs(lk.imag)
-        if drift and abs(lk) <= zero_level:
+        if drift and abs(lk) <= zl:
             continue
-        if abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax:
-            finite, g_res, _ = _resonance(h, wk, delta, wmin, wmax)
-            if not finite:
-                out.peak[flat], out.omega[flat] = np.inf, wk
-                out.undamped.append((flat, wk, _dominant(vk, labels)))
+        if (abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax
+                and not any(abs(wk - x) <= max(1e3 * delta, 1e-9 * wk) for x in done)):
+            done.append(wk)
+            kind, g_res, w_res = _undamped_verdict(h, wk, delta, wmin, wmax)
+            if kind in ("inf", "unresolved"):
+                out.peak[flat] = np.inf if kind == "inf" else np.nan
+                out.omega[flat] = w_res
+                (out.undamped if kind == "inf" else out.unresolved).append(
+                    (flat, w_res, _dominant(vk, labels)))
                 return
-            if g_res == -np.inf:
+            if kind == "hidden":
                 hidden.append(wk)
+            elif kind == "peak":
+                light.append((g_res, w_res, _dominant(vk, labels)))
     width = np.where(np.abs(p) <= zero_level, zero_level, np.maximum(np.abs(p.real), delta))
     # far below every resolvable pole the FRF is its w -> 0 limit (to ~1e-8); solves
     # there only amplify rounding along free drifts
     slow = np.abs(p)[np.abs(p) > zero_level]
     floor = 1e-4 * slow.min() if slow.size else 0.0
+    # ... only where there is a free drift: no zero pole (or, with the exact model, a
+    # regular K, whose first-order matrix has no zero eigenvalue) means no floor
+    free = h.singular_k if hasattr(h, "singular_k") else np.any(np.abs(p) <= zero_level)
+    if not free:
+        floor = 0.0
     h0 = h(np.zeros(1))[0]
     h_raw = h
     if not np.isfinite(h0):
@@ -932,7 +1068,34 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
             best_g, best_w = gv, wv
     if best_g > 0 and noise(best_g, best_w):
         best_g = 0.0
-    out.peak[flat], out.omega[flat] = math.sqrt(max(best_g, 0.0)), best_w
+    peak = math.sqrt(max(best_g, 0.0))
+    if any(abs(best_w - w_res) <= 1e-9 * w_res for _, w_res, _ in light):
+        peak = 0.0          # the same resonance, whose accurate value is in ``light``
+    accurate = getattr(h_raw, "accurate", None)
+    if accurate is not None and best_w > 0 and peak > 0:
+        # the value at the chosen frequency from solves with exact residuals: next to a
+        # (nearly) undamped mode the extended-precision ones can be off by far more than
+        # the peak (6.7e-5 where exact arithmetic gives 2.0e-5)
+        v = accurate(best_w)
+        if v is not None and np.isfinite(v):
+            peak = abs(v)
+    for g_res, w_res, name in light:
+        if g_res > peak:
+            peak, best_w = g_res, w_res
+            out.light.append((flat, w_res, name))
+    out.peak[flat], out.omega[flat] = peak, best_w
+
+
+def _eig_kappa(V):
+    """Condition numbers ``||v_i|| ||u_i||`` of the eigenvalues (``inf`` where ``V`` is
+    singular to working precision)."""
+    with np.errstate(all="ignore"):
+        try:
+            Vi = np.linalg.inv(V)
+        except np.linalg.LinAlgError:
+            return np.full(V.shape[-1], np.inf)
+        kap = np.linalg.norm(V, axis=0) * np.linalg.norm(Vi, axis=1)
+    return np.where(np.isfinite(kap), kap, np.inf)
 
 
 def _zoom(h, lo, hi, g0, w0, n=41, rounds=14):
@@ -1149,9 +1312,13 @@ def _mck_exact(m, i):
     limit = []
 
     def static(h_first_order):
-        """h(0): the exact limit of the deflated structure when K is singular."""
+        """h(0): the exact limit of the deflated structure when K is singular, a refined
+        solve of K x = b_k when it is regular (the first-order matrix's static solve or
+        its small-frequency ladder lost 6e-12 of a creeping strut's static compliance)."""
         if not limit:
-            v = static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv)
+            v = None if not singular_k else static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv)
+            if v is None and not singular_k:
+                v = _refined_static(K, Kl, bk, cd, dd)
             limit.append(h_first_order(np.zeros(1))[0] if v is None else v)
         return limit[0]
 
@@ -1185,11 +1352,134 @@ def _mck_exact(m, i):
 
         h.terms = terms
         h.singular_k = singular_k
+        h.undamped = undamped
+        h.accurate = accurate
         return h
+
+    exact_modes = []
+
+    def undamped():
+        """The exact undamped-mode structure of this channel (cached; None: undecided)."""
+        if not exact_modes:
+            exact_modes.append(undamped_modes(M, C, K, bk, bc, cd, cv, ca))
+        return exact_modes[0]
+
+    def accurate(w):
+        """h(w), w > 0, from a solve refined with exact rational residuals (None when it
+        does not converge to double precision)."""
+        x = _exact_refined_solve(M, C, K, bk, bc, float(w))
+        if x is None:
+            return None
+        wl = np.longdouble(w)
+        row = (cd.astype(np.longdouble) + 1j * wl * cv - wl**2 * ca).astype(np.clongdouble)
+        return complex(row @ x) + dd + 1j * w * dv
 
     lam = np.abs(np.linalg.eigvalsh(K)) if K.size else np.zeros(0)
     singular_k = bool(lam.size and np.any(lam <= LOW_TOL * max(lam.max(), 1e-300)))
     return factory
+
+
+def _dyadic(values):
+    """Exact ``(integers, e)`` with ``values = integers / 2**e`` (floats are dyadic)."""
+    pairs = [float(v).as_integer_ratio() for v in values]
+    e = max(d.bit_length() - 1 for _, d in pairs)
+    return [n << (e - (d.bit_length() - 1)) for n, d in pairs], e
+
+
+def _exact_refined_solve(M, C, K, bk, bc, w, rounds=60, max_dofs=48):
+    """``Z(w) x = b_k + i w b_c`` by iterative refinement with residuals in exact
+    (integer, dyadic) arithmetic: the entries of ``Z(w) = K - w^2 M + i w C`` and ``x``
+    are exact binary fractions, so the residual is exact and is rounded once. This
+    converges to double precision wherever ``cond(Z) eps < 1``, unlike residuals in
+    extended precision, which stall at ``cond(Z) * 1e-19`` (1e-5 next to a resonance of
+    damping ratio 1e-13). Returns the solution (``clongdouble``) or ``None``."""
+    n = M.shape[0]
+    if n > max_dofs:
+        return None
+    Z = K - w * w * M + 1j * w * C
+    rhs = bk + 1j * w * bc
+    try:
+        x = np.linalg.solve(Z, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(x)):
+        return None
+    # Z and b scaled to integers by one power of two: K - w^2 M, w C, b_k, w b_c
+    wn, wd = float(w).as_integer_ratio()
+    ew = wd.bit_length() - 1
+    Kn, ek = _dyadic(K.ravel())
+    Mn, em = _dyadic(M.ravel())
+    Cn, ec = _dyadic(C.ravel())
+    bkn, ebk = _dyadic(bk)
+    bcn, ebc = _dyadic(bc)
+    E = max(ek, em + 2 * ew, ec + ew, ebk, ebc + ew)
+    Ar = np.array([(k << (E - ek)) - ((wn * wn * m) << (E - em - 2 * ew))
+                   for k, m in zip(Kn, Mn, strict=True)], dtype=object).reshape(n, n)
+    Ai = np.array([(wn * c) << (E - ec - ew) for c in Cn], dtype=object).reshape(n, n)
+    Br = np.array([b << (E - ebk) for b in bkn], dtype=object)
+    Bi = np.array([(wn * b) << (E - ebc - ew) for b in bcn], dtype=object)
+    den = 1 << E                       # Z = (Ar + i Ai) / 2^E, b = (Br + i Bi) / 2^E
+    Xr, ex = _dyadic(x.real)
+    Xi, exi = _dyadic(x.imag)
+    ex_ = max(ex, exi)
+    Xr = np.array([v << (ex_ - ex) for v in Xr], dtype=object)
+    Xi = np.array([v << (ex_ - exi) for v in Xi], dtype=object)
+    ex = ex_
+    scale = float(np.max(np.abs(x))) or 1.0
+    prev = math.inf
+    for _ in range(rounds):
+        # exact residual (b - Z x) * 2^(E + ex), rounded once to doubles
+        Rr = (Br << ex) - (Ar.dot(Xr) - Ai.dot(Xi))
+        Ri = (Bi << ex) - (Ar.dot(Xi) + Ai.dot(Xr))
+        d = den << ex
+        res = np.array([complex(int(a) / d, int(b) / d) for a, b in zip(Rr, Ri, strict=True)])
+        dx = np.linalg.solve(Z, res)
+        if not np.all(np.isfinite(dx)):
+            return None
+        step = float(np.max(np.abs(dx)))
+        if step == 0.0:
+            break
+        if step > 0.9 * prev:
+            return None                 # cond(Z) eps >= 1: the corrections do not contract
+        prev = step
+        Dr, er = _dyadic(dx.real)
+        Di, ei = _dyadic(dx.imag)
+        new = max(ex, er, ei)
+        Xr = np.array([(a << (new - ex)) + (b << (new - er)) for a, b in zip(Xr, Dr, strict=True)],
+                      dtype=object)
+        Xi = np.array([(a << (new - ex)) + (b << (new - ei)) for a, b in zip(Xi, Di, strict=True)],
+                      dtype=object)
+        ex = new
+        if step <= 1e-17 * scale:
+            break
+    else:
+        return None
+    d = 1 << ex
+    hi = np.array([complex(int(a) / d, int(b) / d) for a, b in zip(Xr, Xi, strict=True)])
+    lo = np.array([complex((int(a) - _exact_int(v.real, ex)) / d,
+                           (int(b) - _exact_int(v.imag, ex)) / d)
+                   for a, b, v in zip(Xr, Xi, hi, strict=True)])
+    return hi.astype(np.clongdouble) + lo.astype(np.clongdouble)
+
+
+def _exact_int(v, e):
+    """``v * 2**e`` as an integer (``v`` a double representable at that scale)."""
+    n, d = float(v).as_integer_ratio()
+    return (n << e) // d
+
+
+def _refined_static(K, Kl, bk, cd, dd, rounds=3):
+    """``cd K^-1 bk + dd`` by a solve refined with extended-precision residuals (``None``
+    where K is singular to working precision)."""
+    try:
+        x = np.linalg.solve(K, bk).astype(np.longdouble)
+        bl = bk.astype(np.longdouble)
+        for _ in range(rounds):
+            x = x + np.linalg.solve(K, (bl - Kl @ x).astype(float))
+    except np.linalg.LinAlgError:
+        return None
+    val = complex(cd.astype(np.longdouble) @ x) + dd
+    return val if np.isfinite(val) else None
 
 
 def _flat_points(mck):
@@ -1325,6 +1615,23 @@ def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
         f"accuracy may be far worse than 1e-6{more}", RuntimeWarning, stacklevel=stacklevel)
 
 
+def _warn_unresolved(notes, input, output, where, describe=None, stacklevel=3):
+    """Warn about resonances damped in exact arithmetic but too narrow for doubles (NaN)."""
+    if not notes:
+        return
+    flat, w, dof = notes[0]
+    at = f" at {describe(flat)}" if describe is not None else ""
+    more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
+    name = f", dominant DOF {dof!r}" if dof is not None else ""
+    warnings.warn(
+        f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}, "
+        f"not resolvable: it is damped in exact arithmetic (no undamped mode), but its "
+        f"resonance is narrower than {_RESOLVE_ULPS} spacings of double-precision "
+        f"frequencies (or its solves do not converge), so the peak of |{output}/{input}| "
+        f"is not resolvable; it is returned as NaN{more}", RuntimeWarning,
+        stacklevel=stacklevel)
+
+
 def _warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stacklevel=3):
     if not notes:
         return
@@ -1405,6 +1712,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0, *, 
         out = _peaks_ss(model, ii, oo, wmin, wmax)
         _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak")
         _warn_light(out.light, input, output, "frf_peak")
+        _warn_unresolved(out.unresolved, input, output, "frf_peak")
         if not out.light:
             _warn_sensitive(model, ii, oo, float(out.peak[0]), float(out.omega[0]), input,
                             output)
@@ -1420,6 +1728,7 @@ def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0, *, 
             return f"grid index {np.unravel_index(flat, shape)}"
     _warn_undamped(out.undamped, input, output, wmin, wmax, "frf_peak", describe)
     _warn_light(out.light, input, output, "frf_peak", describe)
+    _warn_unresolved(out.unresolved, input, output, "frf_peak", describe)
     if shape == ():
         return float(out.peak[0]), float(out.omega[0]) * unit
     return out.peak.reshape(shape), out.omega.reshape(shape) * unit

@@ -42,6 +42,7 @@ from .frequency import (
     _signal,
     _warn_light,
     _warn_undamped,
+    _warn_unresolved,
 )
 from .mck import MCK
 
@@ -787,14 +788,14 @@ def _map_rows(task):
 
     ``task = (grid, ii, oo, wmin, wmax, chunk)`` with ``grid`` the block's
     :class:`_GridBuilder` (picklable: the build function, its rows of ``y``, ``x``,
-    ``fixed``). Returns ``(peak, omega, undamped, light)`` with flat indices local to
-    the block.
+    ``fixed``). Returns ``(peak, omega, undamped, light, unresolved)`` with flat indices
+    local to the block.
     """
     grid, ii, oo, wmin, wmax, chunk = task
     block = grid.block(slice(None))
     out = _Peaks(len(grid.y) * len(grid.x))
     _peaks_mck(block, ii, oo, wmin, wmax, chunk=chunk, out=out)
-    return out.peak, out.omega, out.undamped, out.light
+    return out.peak, out.omega, out.undamped, out.light, out.unresolved
 
 
 def _describe_rows(task):
@@ -921,7 +922,9 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     Warns
     -----
     RuntimeWarning
-        When undamped modes in the interval make peaks infinite (names the mode).
+        When undamped modes in the interval make peaks infinite (names the mode), and
+        when a mode damped in exact arithmetic is too narrow for double precision to
+        resolve (those peaks are NaN).
 
     Raises
     ------
@@ -963,12 +966,11 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     notes, done = {}, [0]
 
     def store(k, result):                         # results arrive in any order
-        (r0, r1), (peak, omega, undamped, light) = bounds[k], result
+        (r0, r1), (peak, omega, *lists) = bounds[k], result
         out.peak[r0 * nx:r1 * nx] = peak
         out.omega[r0 * nx:r1 * nx] = omega
-        if undamped or light:
-            notes[k] = ([(f + r0 * nx, w, d) for f, w, d in undamped],
-                        [(f + r0 * nx, w, d) for f, w, d in light])
+        if any(lists):
+            notes[k] = [[(f + r0 * nx, w, d) for f, w, d in notes_] for notes_ in lists]
         done[0] += (r1 - r0) * nx
         bar(done[0], out.peak.size)
 
@@ -978,6 +980,7 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
     for k in sorted(notes):                       # the order of the in-process run
         out.undamped += notes[k][0]
         out.light += notes[k][1]
+        out.unresolved += notes[k][2]
 
     def describe(flat):
         i, j = np.unravel_index(flat, shape)
@@ -985,6 +988,7 @@ def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50
 
     _warn_undamped(out.undamped, input, output, wmin, wmax, "response_map", describe)
     _warn_light(out.light, input, output, "response_map", describe)
+    _warn_unresolved(out.unresolved, input, output, "response_map", describe)
     return ResponseMap(x_name=xn, x=xv, y_name=yn, y=yv, peak=out.peak.reshape(shape),
                        omega_peak=out.omega.reshape(shape), input=input, output=output,
                        omega_min=wmin, omega_max=wmax, fixed=fixed)

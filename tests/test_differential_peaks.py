@@ -191,6 +191,18 @@ class ChannelFRF:
                 rel = np.where(np.isfinite(rel), rel, np.where(ok, 0.0, np.inf))
                 if not np.any(rel >= 1e-13):
                     break
+            if refine:
+                # the extended-precision residual is that of Z rounded to extended
+                # precision: the steps stall at an error of ~1e-19 ||Z|| ||x|| / ||b||
+                # without showing it (7e-9 of |H| next to a resonance of zeta ~ 2e-9 on
+                # a 1e8 N/m strut). Where that bound is above 1e-12, or the steps did not
+                # settle, refinement continues with exact rational residuals (floats
+                # are rationals), which converge to double precision for cond(Z) < 1e15
+                with np.errstate(all="ignore"):
+                    est = (1e-19 * np.linalg.norm(Z, axis=(1, 2)) * np.abs(xl).astype(float)
+                           .max(axis=1) / np.maximum(np.abs(rhs).max(axis=1), 1e-300))
+                for k in np.flatnonzero(np.isfinite(rel) & ((rel >= 1e-11) | (est > 1e-12))):
+                    xl[k], rel[k] = self._exact_refine(float(ww[k]), Z[k], xl[k])
             self.last_rel[s:s + step] = rel
             fin = rel[np.isfinite(rel)]
             if fin.size:
@@ -205,6 +217,50 @@ class ChannelFRF:
             nx = np.sqrt((np.abs(xl) ** 2).sum(axis=1))
             T[s:s + step] = (nrow * nx + abs(self.dd) + np.abs(ww * self.dv)).astype(float)
         return (H, T) if terms else H
+
+    def _exact_refine(self, w, Z, xl, rounds=6):
+        """Iterative refinement of ``Z(w) x = b(w)`` with residuals in exact rational
+        arithmetic; returns ``x`` (clongdouble) and the last relative step."""
+        from fractions import Fraction as F
+
+        if not hasattr(self, "_fr"):
+            self._fr = [[[F(float(v)) for v in row] for row in A]
+                        for A in (self.M, self.C, self.K)] + [
+                            [F(float(v)) for v in vec] for vec in (self.bk, self.bc)]
+        Mf, Cf, Kf, bkf, bcf = self._fr
+        n, wf = self.n, F(w)
+        Zr = [[Kf[i][j] - wf * wf * Mf[i][j] for j in range(n)] for i in range(n)]
+        Zi = [[wf * Cf[i][j] for j in range(n)] for i in range(n)]
+        # x exactly: the sum of the double parts of the extended-precision value
+        x = np.asarray(xl, np.clongdouble)
+        hi = x.astype(complex)
+        lo = (x - hi.astype(np.clongdouble)).astype(complex)
+        xr = [F(float(a.real)) + F(float(b.real)) for a, b in zip(hi, lo, strict=True)]
+        xi = [F(float(a.imag)) + F(float(b.imag)) for a, b in zip(hi, lo, strict=True)]
+        xmax = float(np.max(np.abs(hi))) or 1.0
+        rel = math.inf
+        for _ in range(rounds):
+            rr = [bkf[i] - sum(Zr[i][j] * xr[j] - Zi[i][j] * xi[j] for j in range(n))
+                  for i in range(n)]
+            ri = [wf * bcf[i] - sum(Zr[i][j] * xi[j] + Zi[i][j] * xr[j] for j in range(n))
+                  for i in range(n)]
+            res = np.array([complex(float(a), float(b)) for a, b in zip(rr, ri, strict=True)])
+            try:
+                dx = np.linalg.solve(Z, res)
+            except np.linalg.LinAlgError:
+                break
+            if not np.all(np.isfinite(dx)):
+                break
+            xr = [a + F(float(d.real)) for a, d in zip(xr, dx, strict=True)]
+            xi = [a + F(float(d.imag)) for a, d in zip(xi, dx, strict=True)]
+            rel = float(np.max(np.abs(dx))) / xmax
+            if rel < 1e-17:
+                break
+        out = np.array([complex(float(a), float(b)) for a, b in zip(xr, xi, strict=True)],
+                       dtype=np.clongdouble)
+        out += np.array([complex(float(a - F(float(a))), float(b - F(float(b))))
+                         for a, b in zip(xr, xi, strict=True)], dtype=np.clongdouble)
+        return out, rel
 
     def mag(self, w, converged=1e-8, refine=True):
         """|H|; NaN where the solve failed or the refinement did not converge."""
@@ -676,8 +732,10 @@ def _tol(ref, omega=None, atol_scale=None):
     return RTOL * ref.peak + a * _scale(ref, omega)
 
 
-def _exact_value(h, w, max_dofs=8):
-    """|H(i w)| of a reference FRF in exact rational arithmetic (nan for large models)."""
+def _exact_value(h, w, max_dofs=64):
+    """|H(i w)| of a reference FRF in exact rational arithmetic (nan for large models).
+
+    (About 1 s for 42 coordinates; a harness case has at most about 40.)"""
     h = h.hi if isinstance(h, Piecewise) else h
     if h is None or h.n > max_dofs:
         return math.nan
@@ -689,6 +747,44 @@ def _exact_value(h, w, max_dofs=8):
         return exact_frf(one, "u", "y", w)
     except (StopIteration, ZeroDivisionError):      # Z(w) exactly singular
         return math.nan
+
+
+def _exact_at(ref, w):
+    """|H(i w)| of the reference's channel in exact rational arithmetic of the float model
+    (cached; nan where it is not defined by one solve: w = 0 with a singular K, whose
+    value is a limit, Z(w) exactly singular, or too many coordinates)."""
+    if not (np.isfinite(w) and w >= 0) or (w == 0 and ref.static_singular):
+        return math.nan
+    cache = ref.__dict__.setdefault("_exact", {})
+    if w not in cache:
+        cache[w] = _exact_value(ref.h, float(w))
+    return cache[w]
+
+
+def adjudicate(ref, wmin, wmax, peak, omega, atol_scale=None):
+    """Decide a disagreement of two finite peaks by exact arithmetic at both frequencies.
+
+    Each side's maximum must be attained at its own ``omega`` in exact rational
+    arithmetic of the float model; the larger exact value is a lower bound of the true
+    sup, so the package passes only if its value is attained and not below the exact
+    value at the reference's ``omega``. Returns a :class:`Verdict`, or ``None`` where
+    exact values are not available (the caller then uses the reference's own solves).
+    """
+    e_got, e_ref = _exact_at(ref, omega), _exact_at(ref, ref.omega)
+    if not (np.isfinite(e_got) and np.isfinite(e_ref)):
+        return None
+    a = ATOL_SCALE if atol_scale is None else atol_scale
+    scale = _scale(ref, omega)
+    tol = RTOL * max(e_got, e_ref) + a * scale
+    both = (f"package {peak:.10g} at {omega:.10g} (exact there {e_got:.10g}), reference "
+            f"{ref.peak:.10g} at {ref.omega:.10g} (exact there {e_ref:.10g})")
+    if not abs(e_got - peak) <= RTOL * max(e_got, peak) + a * scale:
+        return Verdict(False, "value not attained at its omega (exact arithmetic)", both)
+    if e_ref > e_got + tol:
+        return Verdict(False, "peak too small (exact arithmetic at both frequencies)", both)
+    if abs(e_ref - ref.peak) <= tol:
+        return Verdict(True, "reference search missed the maximum (exact arithmetic)", both)
+    return Verdict(True, "reference value not attained (exact arithmetic)", both)
 
 
 def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
@@ -746,6 +842,11 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         # the cause (the package is exact for the matrices it was given)
         return Verdict(True, "sensitive state matrices, warned",
                        f"got {peak:.10g}, ref {ref.peak:.10g}; {msgs[0][:100]}")
+    if err > tol and wmin <= omega <= wmax:
+        # every disagreement is decided by exact arithmetic at both frequencies first
+        v = adjudicate(ref, wmin, wmax, peak, omega, atol_scale)
+        if v is not None:
+            return v
     if err > tol and peak > ref.peak and wmin <= omega <= wmax and omega > 0:
         # larger than the reference's sup: if the reference's own evaluator attains that
         # value at the reported omega, the sup is at least that and the reference's search
@@ -784,6 +885,10 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         g = ref.static_limit
     else:
         g = float(ref.h.mag(np.array([omega]))[0])
+    if not (np.isfinite(g) and abs(g - ref.peak) <= 2 * tol):
+        # the reference's solves are not converged there or disagree: exact arithmetic
+        e = _exact_at(ref, omega)
+        g = e if np.isfinite(e) else g
     if not np.isfinite(g):
         return Verdict(True, "skip", f"reference not converged at the reported omega {omega!r}")
     if not (abs(g - ref.peak) <= 2 * tol):
@@ -1037,32 +1142,39 @@ def test_soft_spring_slow_real_pole_gives_the_static_value():
 
 
 def test_conventional_map_over_six_decades_matches_reference():
+    """Every checked point judged like a single case (exact arithmetic adjudicates a
+    disagreement). Issue 16: k = 1e8, c = 10 (a body mode of zeta 1.7e-9) gave 1465.8871
+    against the reference's 1465.2287: exact rational arithmetic gives 1465.8871070 at
+    the package's omega and 1465.2287074 at the reference's, whose refined solves had
+    stalled (NaN or 7e-9 off) there; the reference now refines with exact residuals."""
     ks, cs = np.geomspace(1e2, 1e8, 25), np.geomspace(1e1, 1e7, 25)
 
     def build(k, c):
         return hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(k) | hc.Damper(c))
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
         m = hc.response_map(build, x=("k", ks), y=("c", cs))
+    msgs = _messages(rec)
     # every point reported non-finite, and a stratified third of the others
     pts = {(i, j) for i in range(cs.size) for j in range(ks.size)
            if not np.isfinite(m.peak[i, j]) or (i + 2 * j) % 3 == 0}
-    bad = []
-    for i, c in enumerate(cs):
-        for j, k in enumerate(ks):
-            if (i, j) not in pts:
-                continue
-            ref = _ref(build(float(k), float(c)))
-            if ref.status == "uncertain":
-                continue
-            got = m.peak[i, j]
-            if ref.status == "inf" or ref.near_undamped:
-                if np.isinf(got) or _close(got, ref.peak):
-                    continue
-            if not (np.isfinite(got) and _close(got, ref.peak)):
-                bad.append((k, c, got, ref.peak))
-    assert not bad, f"{len(bad)} of {len(pts)} points checked differ, e.g. {bad[:3]}"
+    pts.add((0, 24))                                   # k = 1e8, c = 10
+    bad, classes = [], {}
+    for i, j in sorted(pts):
+        ref = _ref(build(float(ks[j]), float(cs[i])))
+        v = judge_values(ref, 0.0, 50.0, (float(m.peak[i, j]), float(m.omega_peak[i, j])),
+                         None, msgs, grid=True)
+        classes[v.cls] = classes.get(v.cls, 0) + 1
+        if not v.ok:
+            bad.append(f"k={ks[j]:g}, c={cs[i]:g}: [{v.cls}] {v.detail}")
+    assert not bad, f"{len(bad)} of {len(pts)} points checked differ:\n" + "\n".join(bad[:4])
+    assert classes.get("skip", 0) <= len(pts) // 20, classes
+    # the issue's point: the reference itself now agrees with exact arithmetic
+    ref = _ref(build(1e8, 10.0))
+    e = exact_frf(build(1e8, 10.0).matrices(), "F_s", "zs", ref.omega)
+    assert ref.status == "finite" and abs(ref.peak - e) <= 1e-9 * e
+    assert abs(m.peak[0, 24] - 1465.8871070) <= 1e-6 * 1465.8871070
 
 
 def test_exactly_decoupled_channel_of_a_symmetric_car_is_zero():
@@ -1466,3 +1578,59 @@ def test_slow_pole_with_a_dropped_residue_goes_to_the_direct_search():
     v, _, got = judge_case(model, "zr", "zs", 0.0, 1.0)
     assert v.ok, v.detail
     assert got[1] == pytest.approx(0.052, rel=1e-2)
+
+
+def test_slow_well_conditioned_pole_is_not_a_free_drift():
+    """Issue 16 (found by the harness under OPENBLAS_CORETYPE=Prescott and Sandybridge,
+    fails on every kernel): a symmetric half car whose Maxwell strut nodes creep at
+    1e-4 rad/s. The point went to the direct search, which took the (well-conditioned)
+    slow pole for a zero pole by a sqrt(eps) ||A|| level and replaced the FRF below
+    1e-4 of the next pole by its static value: 0.050005 at omega_min = 1e-3 instead of
+    |H(1e-3)| = 0.0049711. Exact rational arithmetic decides."""
+    strut = (hc.Spring(10000.0) + hc.Damper(100000.0)) | hc.Spring(10.0)
+    car = hc.HalfCar(hc.HalfCarParams(ms=100.0, mu_f=10.0, mu_r=10.0, kt_f=1e5, kt_r=1e5,
+                                      lf=1.0, lr=1.0, js=100.0), strut, strut)
+    v, _, got = judge_case(car, "F_s", "zs", 1e-3, 1.0)
+    assert v.ok and v.cls == "", v.detail
+    exact = exact_frf(car.matrices(), "F_s", "zs", 1e-3)
+    assert got[1] == 1e-3 and abs(got[0] - exact) <= 1e-12 * exact
+    # from w = 0 the static value is the peak, and it is exact too
+    peak, w = hc.frf_peak(car, "F_s", "zs", omega_max=1.0)
+    assert w == 0.0 and abs(peak - exact_frf(car.matrices(), "F_s", "zs", 0.0)) <= 1e-12 * peak
+
+
+def test_disagreements_are_adjudicated_by_exact_arithmetic():
+    """Issue 16: a symmetric half car (js = ms lf lr exactly in floats), Spring(10) struts,
+    ct_f = 1, zr_f -> zu_r: on another machine the reference claimed 1758 at 0.447 rad/s
+    where the package gives ~1e-21. The judge evaluates both sides' claims exactly: a
+    value not attained at its own omega is that side's error, and the larger exact value
+    must be the package's (to the tolerance)."""
+    from dataclasses import replace
+
+    car = hc.HalfCar(hc.HalfCarParams(ms=100.0, js=100.0, lf=1.0, lr=1.0, mu_f=5.0,
+                                      mu_r=5.0, kt_f=3e4, kt_r=3e4, ct_f=1.0),
+                     hc.Spring(10.0), hc.Spring(10.0))
+    ref = _ref(car, "zr_f", "zu_r", 1.0)
+    got, exc, msgs = call_frf_peak(car, "zr_f", "zu_r", 0.0, 1.0)
+    assert judge_values(ref, 0.0, 1.0, got, exc, msgs).ok
+    w_body = 0.4471                                  # next to the undamped body modes
+    assert exact_frf(car.matrices(), "zr_f", "zu_r", w_body) == 0.0   # exactly decoupled
+    # a wrong reference (the issue's claim) is found out by exact arithmetic
+    wrong = replace(ref, peak=1758.0, omega=w_body, scale=1.0)
+    v = judge_values(wrong, 0.0, 1.0, got, exc, msgs)
+    assert v.ok and v.cls == "reference value not attained (exact arithmetic)", v
+    # ... and a package claim that exact arithmetic does not attain fails
+    v = judge_values(replace(ref, scale=1.0), 0.0, 1.0, (1758.0, w_body), None, [])
+    assert not v.ok and v.cls == "value not attained at its omega (exact arithmetic)", v
+    # a package value below what exact arithmetic attains at the reference's omega fails
+    q = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(1e8) | hc.Damper(10.0))
+    ref = _ref(q)
+    w_low = ref.omega * (1 + 3e-9)                   # 1.5 half-widths off the peak
+    low = exact_frf(q.matrices(), "F_s", "zs", w_low)
+    assert low < 0.9 * ref.peak
+    v = judge_values(ref, 0.0, 50.0, (low, w_low), None, [])
+    assert not v.ok and v.cls == "peak too small (exact arithmetic at both frequencies)", v
+    # and a reference that missed the maximum is found out the same way
+    got, exc, msgs = call_frf_peak(q, "F_s", "zs", 0.0, 50.0)
+    v = judge_values(replace(ref, peak=low, omega=w_low), 0.0, 50.0, got, exc, msgs)
+    assert v.ok and v.cls == "reference search missed the maximum (exact arithmetic)", v

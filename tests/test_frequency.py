@@ -1,6 +1,8 @@
 """Admittance matrix and exact FRF peaks, each against an independent path."""
 
+import math
 import warnings
+from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -109,6 +111,38 @@ def test_sdof_peak_at_zero_and_at_ends():
     # interval above it: peak at omega_min
     peak, w = frf_peak(sdof(m, c, k), "F", "x", omega_min=12.0, omega_max=40.0)
     assert w == 12.0 and peak == pytest.approx(1 / abs(k - 144 + 12j * c), rel=1e-12)
+
+
+@pytest.mark.parametrize("c", [10.5, 18.0, 14.15, 30.0, 200.0, 2e4])
+def test_static_maximum_is_reported_at_exactly_zero(c):
+    """Issue 16: a static maximum came back at w = 4.4e-16 (the rounding of the modal
+    residues makes g'(0) a tiny positive number; g = |H|^2 is even, g'(0) = 0 exactly)."""
+    m, k = 1.0, 100.0
+    if c * c < 2 * k * m:          # zeta < 1/sqrt(2): a resonance, not a static maximum
+        w_exact = math.sqrt(k / m - c * c / (2 * m * m))
+        peak, w = frf_peak(sdof(m, c, k), "F", "x", omega_max=50.0)
+        assert w == pytest.approx(w_exact, rel=1e-9)
+        return
+    peak, w = frf_peak(sdof(m, c, k), "F", "x", omega_max=50.0)
+    assert w == 0.0 and peak == pytest.approx(1 / k, rel=1e-14)
+
+
+def test_flat_maximum_just_above_zero_is_found():
+    """Just below zeta = 1/sqrt(2) the resonance sits at w* = sqrt((2k - c^2)/2) (m = 1),
+    here 0.005 rad/s, below the first sample above 0: g''(0) > 0 says that the static
+    point is a minimum and the maximum is searched for (it used to depend on the sign of
+    rounding in g'(0), and main returned the static 0.01 at 0)."""
+    k = 100.0
+    c = math.sqrt(200.0 - 5e-5)
+    peak, w = frf_peak(sdof(1.0, c, k), "F", "x", omega_max=50.0)
+    # exact rational sup of 1/|k - w^2 + i c w| over w: 1/g_min with g = k^2 - d w^2 + w^4
+    d = 2 * Fraction(k) - Fraction(c) ** 2
+    g_min = Fraction(k) ** 2 - d * d / 4
+    # the bump is 6.2e-14 above the static value (280 eps); the peak is a few eps off
+    assert abs(float(Fraction(peak) ** 2 * g_min - 1)) <= 2e-15
+    assert float(Fraction(1.0 / k) ** 2 * g_min - 1) < -5e-14     # static misses it
+    # the maximum is flat: relative location accuracy sqrt(eps / 6e-14) ~ 0.04
+    assert w == pytest.approx(math.sqrt(float(d) / 2), rel=0.05)
 
 
 def test_sdof_statespace_input():

@@ -48,7 +48,7 @@ from ._frozen import Frozen
 from ._validate import _fmt, check_value
 from .network import OnePort
 from .plant import Axle, Link, Plant
-from .vehicle import _check_name, _static_support_warning, _Vehicle
+from .vehicle import _check_magnitudes, _check_name, _static_support_warning, _Vehicle
 
 __all__ = ["RigidBody", "Vehicle", "VehicleModel"]
 
@@ -357,6 +357,7 @@ class VehicleModel(_Vehicle):
         plant = self._make_plant()           # validates the description once
         object.__setattr__(self, "_plant", plant)
         object.__setattr__(self, "_layout", self._make_layout(plant))
+        _check_magnitudes(plant)
         if self.is_scalar:
             _static_support_warning(plant)
 

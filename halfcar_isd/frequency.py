@@ -880,30 +880,34 @@ def _undamped_verdict(h, w0, delta, wmin, wmax):
 
     With the exact second-order model (``h.undamped``, :mod:`halfcar_isd._exactmodes`)
     "undamped" is decided in exact rational arithmetic: ``inf`` only for a mode undamped
-    in exact arithmetic and seen by the channel (damping ratio 7e-13, a stiff ``k1`` of
-    the paper's strut, is a finite peak of 1.8e6 m/N, not an undamped mode); without it
-    (a state-space model, too many coordinates) the half-power test of
-    :func:`_resonance` decides, as before.
+    in exact arithmetic and seen by the channel both exactly and beyond the rounding of
+    its terms (:func:`_resonance`'s growth test); a mode damped in exact arithmetic is a
+    finite peak, resolved or refused (damping ratio 7e-13, a stiff ``k1`` of the paper's
+    strut: 1.88e6 m/N, not an undamped mode). Without it (a state-space model, more than
+    48 coordinates) the half-power test of :func:`_resonance` decides, as before.
     """
     exact = getattr(h, "undamped", None)
     U = exact() if exact is not None else None
-    if U is not None:
-        if U.seen_in(wmin, wmax):
-            ws = U.frequencies(wmin, wmax)
-            return "inf", np.inf, (float(ws[np.argmin(np.abs(ws - w0))]) if ws.size else w0)
-        span = max(1e3 * delta, 1e-9 * w0)
-        if U.all(max(w0 - span, 0.0), w0 + span):
-            return "hidden", -np.inf, w0
+    span = max(1e3 * delta, 1e-9 * w0)
+    near = (max(w0 - span, 0.0), w0 + span)
+    damped = U is not None and not U.all(*near)    # damped in exact arithmetic
+    if U is not None and not damped and not U.seen(*near):
+        return "hidden", -np.inf, w0                # undamped, and not seen exactly
     finite, g, w = _resonance(h, w0, delta, wmin, wmax)
     if finite and g > -np.inf:
+        if not damped and U is not None:
+            return "inf", np.inf, w0                # undamped and seen: no finite peak
         # its value from solves with exact residuals where they converge (the extended-
         # precision ones are off by ~cond(Z) 1e-19 on the resonance)
         accurate = getattr(h, "accurate", None)
         val = accurate(w) if accurate is not None else None
         return "peak", (abs(val) if val is not None and np.isfinite(val) else g), w
     if finite:
+        # smooth next to it: not seen beyond the rounding of its own terms (an exactly
+        # undamped mode seen only through a rounding-level coupling of a nominally
+        # decoupled channel, js = ms lf lr with rounded entries, is such a case)
         return "none", g, w
-    if U is None:
+    if not damped:
         return "inf", np.inf, w0
     return _resolve_narrow(h, g, w)
 
@@ -1004,7 +1008,7 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
                 (out.undamped if kind == "inf" else out.unresolved).append(
                     (flat, w_res, _dominant(vk, labels)))
                 return
-            if kind == "hidden":
+            if kind in ("hidden", "none"):
                 hidden.append(wk)
             elif kind == "peak":
                 light.append((g_res, w_res, _dominant(vk, labels)))
@@ -1318,7 +1322,7 @@ def _mck_exact(m, i):
         if not limit:
             v = None if not singular_k else static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv)
             if v is None and not singular_k:
-                v = _refined_static(K, Kl, bk, cd, dd)
+                v = _refined_static(K, bk, cd, dd)
             limit.append(h_first_order(np.zeros(1))[0] if v is None else v)
         return limit[0]
 
@@ -1468,12 +1472,12 @@ def _exact_int(v, e):
     return (n << e) // d
 
 
-def _refined_static(K, Kl, bk, cd, dd, rounds=3):
+def _refined_static(K, bk, cd, dd, rounds=3):
     """``cd K^-1 bk + dd`` by a solve refined with extended-precision residuals (``None``
     where K is singular to working precision)."""
     try:
         x = np.linalg.solve(K, bk).astype(np.longdouble)
-        bl = bk.astype(np.longdouble)
+        bl, Kl = bk.astype(np.longdouble), K.astype(np.longdouble)
         for _ in range(rounds):
             x = x + np.linalg.solve(K, (bl - Kl @ x).astype(float))
     except np.linalg.LinAlgError:
@@ -1545,11 +1549,33 @@ def _balance(A):
     many orders of magnitude too pessimistic (every pole of a stiff series inerter
     layout then looks like rounding noise). The transfer function is unchanged
     exactly: :math:`C S\,(sI - S^{-1}AS)^{-1} S^{-1}B`.
-    """
-    import scipy.linalg
 
-    Ab, (s, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    return Ab, s
+    Osborne's iteration with integer exponents (``numpy.ldexp``: exact, no overflow of
+    the scale factors): LAPACK's balancing (``scipy.linalg.matrix_balance``) returned
+    invalid scale factors ("invalid value encountered in cast") for the 124-state
+    interconnection of a 200-element strut, whose entries span 1e-44 to 2e45, and the
+    peak then came out as 0 or as the static value instead of 1.3e-3 at 7.07 rad/s.
+    """
+    B = np.array(A, dtype=float)
+    n = B.shape[0]
+    e = np.zeros(n, dtype=int)
+    off = ~np.eye(n, dtype=bool)
+    for _ in range(200):
+        changed = False
+        for i in range(n):
+            c = float(np.abs(B[off[:, i], i]).sum())
+            r = float(np.abs(B[i, off[i]]).sum())
+            if not (c > 0 and r > 0 and np.isfinite(c) and np.isfinite(r)):
+                continue
+            f = int(np.round(0.5 * (math.log2(r) - math.log2(c))))
+            if f:
+                B[:, i] = np.ldexp(B[:, i], f)
+                B[i, :] = np.ldexp(B[i, :], -f)
+                e[i] += f
+                changed = True
+        if not changed:
+            break
+    return B, np.ldexp(1.0, e)
 
 
 #: relative accuracy of state matrices from ``control.interconnect`` (finite-difference

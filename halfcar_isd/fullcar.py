@@ -45,7 +45,7 @@ import numpy as np
 from .network import OnePort
 from .params import FullCarParams
 from .plant import Axle, Link, Plant
-from .vehicle import _check_name, _static_support_warning, _Vehicle
+from .vehicle import _check_magnitudes, _check_name, _static_support_warning, _Vehicle
 
 __all__ = ["CORNERS", "FullCar", "full_car"]
 
@@ -122,6 +122,7 @@ class FullCar(_Vehicle):
             raise TypeError(f"params must be FullCarParams; got {type(params).__name__}")
         self._set(params=params, corner_struts=_corner_dict(struts, CORNERS, "struts"),
                   antiroll=_corner_dict(antiroll, _AXLES, "antiroll"), name=_check_name(name))
+        _check_magnitudes(self.plant(), params)
         if self.is_scalar:
             _static_support_warning(self.plant())
 

@@ -216,6 +216,38 @@ class FullCarParams(_Params):
         """Wheelbase ``lf + lr``, m."""
         return self.lf + self.lr
 
+    #: largest ratio of a lever arm (lf, lr, tf, tr) to the radius of gyration about the
+    #: same axis, and of the radius of gyration to it: the rotation's stiffness per unit
+    #: inertia then stays within 1e6 of the bounce's, which the rank decisions of the
+    #: frequency analysis (1e-12 of the largest stiffness) resolve
+    MAX_ARM_RATIO = 1e3
+
+    def __post_init__(self):
+        super().__post_init__()
+        import numpy as np
+
+        ms = np.asarray(self.ms, float)
+        for arm, inertia, axis in (("lf", "jy", "pitch"), ("lr", "jy", "pitch"),
+                                   ("tf", "jx", "roll"), ("tr", "jx", "roll")):
+            rho = np.sqrt(np.asarray(getattr(self, inertia), float) / ms)
+            ratio = np.asarray(getattr(self, arm), float) / rho
+            bad = ~((ratio <= self.MAX_ARM_RATIO) & (ratio >= 1 / self.MAX_ARM_RATIO))
+            if np.any(bad):
+                k = np.flatnonzero(np.broadcast_to(bad, np.broadcast(bad, rho).shape))[0]
+                r = float(np.broadcast_to(ratio, bad.shape).flat[k])
+                rr = float(np.broadcast_to(rho, bad.shape).flat[k])
+                v = float(np.broadcast_to(np.asarray(getattr(self, arm), float),
+                                          bad.shape).flat[k])
+                label = dataclasses.fields(self)[[f.name for f in dataclasses.fields(self)]
+                                                 .index(arm)].metadata["label"]
+                raise ValueError(
+                    f"{label} {arm} = {v:g} m is {r:.3g} times the {axis} radius of gyration "
+                    f"sqrt({inertia}/ms) = {rr:.3g} m: beyond {self.MAX_ARM_RATIO:g} times "
+                    f"(or below 1/{self.MAX_ARM_RATIO:g}) the {axis} stiffness per unit "
+                    "inertia differs from the bounce stiffness by more than 1e6, which the "
+                    "frequency analysis cannot resolve together (its rank decisions are "
+                    "relative to the largest stiffness); use the car's physical dimensions")
+
     @property
     def track_front(self):
         """Front track ``2 tf``, m."""

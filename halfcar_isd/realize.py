@@ -98,7 +98,7 @@ def strut_block(strut, name):
     """State-space block of a strut: inputs ``x``, ``v``; output ``F``; plus ``b_inf``.
 
     The remainder is realised in controllable canonical form and then balanced
-    (a diagonal similarity, :func:`scipy.linalg.matrix_balance`) for conditioning.
+    (an exact diagonal similarity by powers of 2, Osborne's iteration) for conditioning.
 
     Parameters
     ----------
@@ -126,11 +126,12 @@ def strut_block(strut, name):
         A, B, C = np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0))
         D = np.array([[split.k0, split.num[-1] / split.den[-1] if split.num.any() else 0.0]])
     else:
+        # exact powers of 2 (LAPACK's balancing gave invalid scale factors for degree ~120)
+        from .frequency import _balance
+
         Ar, Br, Cr, Dr = scipy.signal.tf2ss(split.num, split.den)
-        _, (scale, _perm) = scipy.linalg.matrix_balance(Ar, permute=False, separate=True)
-        T = np.diag(scale)
-        Ti = np.diag(1.0 / scale)
-        Ar, Br, Cr = Ti @ Ar @ T, Ti @ Br, Cr @ T
+        Ar, scale = _balance(Ar)
+        Br, Cr = Br / scale[:, None], Cr * scale
         A = Ar
         B = np.hstack([np.zeros_like(Br), Br])
         C = Cr

@@ -59,6 +59,79 @@ def _check_name(name):
     return name
 
 
+#: largest magnitude of a model value (parameter or element) in its SI unit: the
+#: computation forms squares and products of a few of them (|H|^2, M^-1 K, norms of the
+#: state matrix), which must stay inside the double range (1e308)
+MAX_VALUE = 1e100
+#: widest spread of the static stiffness matrix's eigenvalues that the rank decisions of
+#: the frequency analysis (1e-12 of the largest, :data:`halfcar_isd.lowfreq.TOL`) resolve
+MAX_STIFFNESS_SPREAD = 1e12
+
+
+def _where(a):
+    return {"": "the strut", "f": "the front strut", "r": "the rear strut"}.get(
+        a.name, f"the strut of axle {a.name!r}")
+
+
+def _check_magnitudes(plant, params=None):
+    """Refuse parameter or element values beyond :data:`MAX_VALUE` (named, with unit)."""
+    def bad(v):
+        a = np.abs(np.asarray(v, dtype=float))
+        return bool(np.any(a > MAX_VALUE))
+
+    def refuse(what, v, unit):
+        a = np.asarray(v, dtype=float)
+        shown = f"{float(a.flat[np.argmax(np.abs(a))]):g}" if a.size else repr(v)
+        raise ValueError(
+            f"{what} = {shown} {unit} is too large to compute with: values beyond "
+            f"{MAX_VALUE:g} (in SI units) overflow the frequency analysis, which forms "
+            "squares and products of the model's values; use a rigid connection instead "
+            "of a huge spring or damper")
+
+    if params is not None:
+        import dataclasses
+
+        for f in dataclasses.fields(params):
+            v = getattr(params, f.name)
+            if bad(v):
+                refuse(f"{f.metadata.get('label', 'parameter')} {f.name}", v,
+                       f.metadata.get("unit", ""))
+    for c in plant.connections:
+        net = c.strut
+        if net is None:
+            continue
+        where = _where(c) if isinstance(c, Axle) else f"the link {c.name!r}"
+        for leaf in net.leaves():
+            if bad(leaf.value):
+                refuse(f"{leaf.label} {leaf.symbol} of {where}", leaf.value, leaf.unit)
+    for a in plant.axles:
+        for v, what, unit in ((a.kt, "tire stiffness kt", "N/m"),
+                              (a.ct, "tire damping ct", "N s/m")):
+            if bad(v):
+                refuse(f"{what} of {_where(a)}", v, unit)
+    if bad(plant.mass):
+        refuse("a body mass or inertia", plant.mass, "kg (kg m^2)")
+
+
+def _exact_rank(vectors):
+    """Rank of a set of float vectors in exact rational arithmetic."""
+    from fractions import Fraction
+
+    rows = [[Fraction(float(x)) for x in v] for v in vectors]
+    rank, ncol = 0, len(rows[0]) if rows else 0
+    for c in range(ncol):
+        piv = next((i for i in range(rank, len(rows)) if rows[i][c] != 0), None)
+        if piv is None:
+            continue
+        rows[rank], rows[piv] = rows[piv], rows[rank]
+        for i in range(rank + 1, len(rows)):
+            if rows[i][c] != 0:
+                f = rows[i][c] / rows[rank][c]
+                rows[i] = [a - f * b for a, b in zip(rows[i], rows[rank], strict=True)]
+        rank += 1
+    return rank
+
+
 def _static_support_warning(plant):
     r"""Warn when the struts' static stiffness leaves a rigid coordinate unsupported.
 
@@ -67,31 +140,60 @@ def _static_support_warning(plant):
     :math:`k_{0,a}` the strut's :meth:`~halfcar_isd.network.OnePort.static_stiffness`.
     If it is singular the body has no static equilibrium under a load: its static
     compliance (the FRF at :math:`\omega = 0` from a load to a displacement) is infinite.
+
+    With positive weights, :math:`K_0` is singular exactly when the vectors :math:`d_a`
+    (struts with :math:`k_{0,a} > 0`) and :math:`e_{w_a}` (tires with :math:`k_t > 0`) do
+    not span the rigid coordinates: that rank is decided in exact rational arithmetic
+    (a relative eigenvalue threshold took a 1e20 N/m strut on a 2e5 N/m tire, or a half
+    track of 1e6 m, for an unsupported body). A supported body whose :math:`K_0` spans
+    more than :data:`MAX_STIFFNESS_SPREAD` is refused with the stiffest and softest
+    contributions: the frequency analysis could not tell it from an unsupported one.
     """
     n = plant.n_rigid
     K0 = np.zeros((n, n))
-    soft = []
+    soft, support, parts = [], [], []
     for a in plant.axles:
         k0 = 0.0 if a.strut is None else float(a.strut.static_stiffness())
         if k0 == 0.0:
-            where = {"": "the strut", "f": "the front strut", "r": "the rear strut"}.get(
-                a.name, f"the strut of axle {a.name!r}")
+            where = _where(a)
             soft.append(f"{where} {a.strut!r}" if a.strut is not None else f"{where} (none)")
         d = a.d_rigid(n)
         K0 += k0 * np.outer(d, d)
         K0[a.wheel, a.wheel] += float(a.kt)
+        e = np.zeros(n)
+        e[a.wheel] = 1.0
+        if k0 > 0:
+            support.append(d)
+            parts.append((k0 * float(d @ d), f"{_where(a)} ({k0:g} N/m)"))
+        if float(a.kt) > 0:
+            support.append(e)
+            parts.append((float(a.kt), f"the tire of {_where(a)[4:]} (kt = {float(a.kt):g} N/m)"))
     for lk in plant.links:
         k0 = 0.0 if lk.strut is None else float(lk.strut.static_stiffness())
         d = lk.d_rigid(n)
         K0 += k0 * np.outer(d, d)
-    ev = np.linalg.eigvalsh(K0)
-    if ev[0] <= 1e-12 * max(ev[-1], 1e-300):
+        if k0 > 0 and np.any(d != 0):
+            support.append(d)
+            parts.append((k0 * float(d @ d), f"the link {lk.name!r} ({k0:g})"))
+    if _exact_rank(support) < n:
         which = " and ".join(soft) if soft else "the struts"
         warnings.warn(
             f"the body is not statically supported: {which} carries no static force "
             "(no spring path from body to wheel; a damper or inerter in series creeps), so "
             "the body drifts under a constant load and static displacements are infinite",
             RuntimeWarning, stacklevel=4)
+        return
+    ev = np.linalg.eigvalsh(K0)
+    if not ev[0] > ev[-1] / MAX_STIFFNESS_SPREAD:
+        parts.sort()
+        with np.errstate(all="ignore"):
+            spread = ev[-1] / ev[0] if ev[0] > 0 else np.inf
+        raise ValueError(
+            f"the static stiffness of the model spans {spread:.3g} "
+            f"(eigenvalues {ev[0]:.3g} to {ev[-1]:.3g}), more than {MAX_STIFFNESS_SPREAD:g}: "
+            f"the frequency analysis cannot tell such a model from one without static "
+            f"support (its rank decisions are relative to the largest stiffness); "
+            f"stiffest: {parts[-1][1]}, softest: {parts[0][1]}")
 
 
 class _Vehicle(Frozen):
@@ -218,6 +320,7 @@ class HalfCar(_Vehicle):
             raise TypeError(f"params must be HalfCarParams; got {type(params).__name__}")
         self._set(params=params, front=_check_strut(front, "front"),
                   rear=_check_strut(rear, "rear"), name=_check_name(name))
+        _check_magnitudes(self.plant(), params)
         if self.is_scalar:
             _static_support_warning(self.plant())
 
@@ -268,6 +371,7 @@ class QuarterCar(_Vehicle):
             raise TypeError(f"params must be QuarterCarParams; got {type(params).__name__}")
         self._set(params=params, strut=_check_strut(strut, "quarter-car"),
                   name=_check_name(name))
+        _check_magnitudes(self.plant(), params)
         if self.is_scalar:
             _static_support_warning(self.plant())
 

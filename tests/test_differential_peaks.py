@@ -30,6 +30,7 @@ Scale the hypothesis runs with ``HALFCAR_HARNESS_EXAMPLES`` (a multiplier, defau
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import re
@@ -787,6 +788,161 @@ def adjudicate(ref, wmin, wmax, peak, omega, atol_scale=None):
     return Verdict(True, "reference value not attained (exact arithmetic)", both)
 
 
+def _pdiv(p, q):
+    """Remainder of polynomials over Q (coefficient lists, lowest degree first)."""
+    r = list(p)
+    while len(r) >= len(q) and any(r):
+        f, k = r[-1] / q[-1], len(r) - len(q)
+        r = [c - (f * q[i - k] if 0 <= i - k < len(q) else 0) for i, c in enumerate(r)]
+        while r and r[-1] == 0:
+            r.pop()
+    return r
+
+
+def exact_undamped_count(mck, lo, hi):
+    """Number of distinct undamped modes ``lo < omega <= hi`` of the float model, decided
+    exactly and independently of the package's subspace method: ``s = i omega`` is a root
+    of ``det Z(s) = E(-s^2) + s O(-s^2)`` (interpolated from exact rational determinants
+    at integer ``s``), i.e. ``omega^2`` a root of ``gcd(E, O)``, counted by Sturm."""
+    from fractions import Fraction as F
+
+    n = mck.ndof
+    M, C, K = ([[F(float(v)) for v in row] for row in np.asarray(X, float)]
+               for X in (mck.M, mck.C, mck.K))
+
+    def det(sv):
+        A = [[K[i][j] + sv * C[i][j] + sv * sv * M[i][j] for j in range(n)] for i in range(n)]
+        d = F(1)
+        for c in range(n):
+            piv = next((i for i in range(c, n) if A[i][c] != 0), None)
+            if piv is None:
+                return F(0)
+            if piv != c:
+                A[c], A[piv], d = A[piv], A[c], -d
+            d *= A[c][c]
+            for i in range(c + 1, n):
+                f = A[i][c] / A[c][c]
+                if f:
+                    A[i] = [x - f * y for x, y in zip(A[i], A[c], strict=True)]
+        return d
+
+    deg = 2 * n
+    xs = [F(k) for k in range(deg + 1)]
+    ys = [det(x) for x in xs]
+    # Newton divided differences, then the monomial coefficients
+    coef = list(ys)
+    for j in range(1, deg + 1):
+        for i in range(deg, j - 1, -1):
+            coef[i] = (coef[i] - coef[i - 1]) / (xs[i] - xs[i - j])
+    D = [F(0)] * (deg + 1)
+    basis = [F(1)]
+    for j in range(deg + 1):
+        for k, b in enumerate(basis):
+            D[k] += coef[j] * b
+        basis = [F(0)] + basis                       # basis * (s - xs[j])
+        for k in range(len(basis) - 1):
+            basis[k] -= xs[j] * basis[k + 1]
+    E = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 0]
+    O_ = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 1]
+    for poly in (E, O_):
+        while poly and poly[-1] == 0:
+            poly.pop()
+    g, r = E, O_
+    while r:
+        g, r = r, _pdiv(g, r)
+    if len(g) <= 1:
+        return 0
+    dg = [k * c for k, c in enumerate(g)][1:]        # squarefree part: g / gcd(g, g')
+    a, b = g, dg
+    while b:
+        a, b = b, _pdiv(a, b)
+    if len(a) > 1:
+        q, rem = [], list(g)
+        while len(rem) >= len(a):
+            f, k = rem[-1] / a[-1], len(rem) - len(a)
+            q.append((k, f))
+            rem = [c - (f * a[i - k] if 0 <= i - k < len(a) else 0) for i, c in enumerate(rem)]
+            while rem and rem[-1] == 0:
+                rem.pop()
+        g = [F(0)] * (max(k for k, _ in q) + 1)
+        for k, f in q:
+            g[k] = f
+    seq = [g, [k * c for k, c in enumerate(g)][1:]]
+    while True:
+        r = _pdiv(seq[-2], seq[-1])
+        if not r:
+            break
+        seq.append([-c for c in r])
+
+    def changes(x):
+        vals = [sum(c * x**k for k, c in enumerate(q)) for q in seq]
+        sg = [v > 0 for v in vals if v != 0]
+        return sum(1 for u, v in itertools.pairwise(sg) if u != v)
+
+    lo2, hi2 = F(float(lo)) ** 2, F(float(hi)) ** 2
+    return changes(lo2) - changes(hi2)
+
+
+def _ref_mck(ref):
+    """The reference's channel as a one-input, one-output MCK (original basis)."""
+    h = ref.h.hi if isinstance(ref.h, Piecewise) else ref.h
+    return MCK(M=h.M, C=h.C, K=h.K, Bk=h.bk[:, None], Bc=h.bc[:, None], Cd=h.cd[None],
+               Cv=h.cv[None], Ca=h.ca[None], Dd=np.array([[h.dd]]), Dv=np.array([[h.dv]]),
+               dofs=tuple(f"q{i}" for i in range(h.n)), inputs=("u",), outputs=("y",))
+
+
+def refute_reference_inf(ref, peak, omega, atol_scale=None):
+    """A finite package peak against a reference "undamped mode" verdict: exact arithmetic
+    decides. The reference is refuted when no mode is undamped in exact arithmetic near
+    its frequencies, the package's value is attained at its omega, and exact values at and
+    1e-9 beside the reference's frequencies do not exceed it. ``None``: undecided."""
+    one = _ref_mck(ref)
+    if one.ndof > 16 or not ref.undamped or not (np.isfinite(omega) and omega >= 0):
+        return None
+    if any(exact_undamped_count(one, w * (1 - 1e-6), w * (1 + 1e-6)) for w in ref.undamped):
+        return None                                   # the reference is right
+    a = ATOL_SCALE if atol_scale is None else atol_scale
+    tol = RTOL * peak + a * _scale(ref, omega)
+    e_got = _exact_at(ref, omega)
+    probes = [_exact_at(ref, w * (1 + d)) for w in ref.undamped for d in (-1e-9, 0.0, 1e-9)]
+    if not (np.isfinite(e_got) and abs(e_got - peak) <= tol
+            and all(np.isfinite(x) and x <= peak + tol for x in probes)):
+        return None
+    return Verdict(True, "reference inf refuted (exact arithmetic)",
+                   f"no exactly undamped mode near {ref.undamped}; package {peak:.10g} at "
+                   f"{omega:.10g} attained, exact beside the modes <= {max(probes):.6g}")
+
+
+def confirm_unresolved(ref, wmin, wmax, omega):
+    """Confirm the refusal "barely damped mode at omega, not resolvable" (NaN) exactly:
+
+    1. no mode is undamped in exact arithmetic within 1e-6 of ``omega``, nor at any
+       frequency the reference calls undamped (:func:`exact_undamped_count`);
+    2. the resonance is narrower than 512 spacings of doubles: exact rational values at
+       ``omega +- 512 ulp`` are both below ``|H(omega)| / sqrt(2)`` (for an isolated
+       pole this bounds the half-power half-width by 512 ulp wherever ``omega`` lies).
+    """
+    if not (np.isfinite(omega) and wmin <= omega <= wmax and omega > 0):
+        return Verdict(False, "not resolvable, unconfirmed", f"omega {omega!r}")
+    one = _ref_mck(ref)
+    if one.ndof > 16:
+        return Verdict(True, "skip", "not resolvable: too large to confirm exactly")
+    for w in [omega] + list(ref.undamped):
+        if exact_undamped_count(one, w * (1 - 1e-6), w * (1 + 1e-6)):
+            return Verdict(False, "not resolvable, but undamped in exact arithmetic",
+                           f"an exactly undamped mode near {w:.10g} rad/s")
+    u = float(np.spacing(omega))
+    e0 = _exact_at(ref, omega)
+    side = max(_exact_at(ref, omega - 512 * u), _exact_at(ref, omega + 512 * u))
+    if not (np.isfinite(e0) and np.isfinite(side)):
+        return Verdict(True, "skip", "not resolvable: exact values unavailable")
+    if not side < e0 / math.sqrt(2):
+        return Verdict(False, "not resolvable, but exact arithmetic resolves it",
+                       f"|H| = {e0:.6g} at {omega:.10g}, {side:.6g} 512 ulp away")
+    return Verdict(True, "not resolvable, confirmed (exact arithmetic)",
+                   f"|H| = {e0:.6g} at {omega:.10g}, {side:.6g} 512 ulp away")
+
+
 def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
     """Compare one package result ``got = (peak, omega)`` (or exception) with ``ref``.
 
@@ -803,6 +959,8 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         why = "reference inf" if ref.status == "inf" else f"reference finite {ref.peak:.6g}"
         return Verdict(False, f"raises {type(exc).__name__}", f"{text[:200]} ({why})")
     peak, omega = got
+    if math.isnan(peak) and any("not resolvable" in m for m in msgs):
+        return confirm_unresolved(ref, wmin, wmax, omega)
     if ref.status == "inf":
         if peak == math.inf:
             freqs = (ref.undamped + ref.near_undamped) or [ref.omega]
@@ -816,6 +974,9 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
                 return Verdict(False, "inf with a warning naming another mode",
                                f"ref: {ref.reason}; warnings: {msgs}")
             return Verdict(False, "inf without a warning", ref.reason)
+        v = refute_reference_inf(ref, peak, omega, atol_scale) if np.isfinite(peak) else None
+        if v is not None:
+            return v
         return Verdict(False, "finite where the reference is inf",
                        f"got {peak!r} at {omega!r}; ref: {ref.reason}")
     # reference finite
@@ -1634,3 +1795,34 @@ def test_disagreements_are_adjudicated_by_exact_arithmetic():
     got, exc, msgs = call_frf_peak(q, "F_s", "zs", 0.0, 50.0)
     v = judge_values(replace(ref, peak=low, omega=w_low), 0.0, 50.0, got, exc, msgs)
     assert v.ok and v.cls == "reference search missed the maximum (exact arithmetic)", v
+
+
+def test_barely_damped_map_points_are_finite_or_refused_not_infinite():
+    """Issue 16: 18 of the 625 points of response_map(paper_model, k1 = geomspace(1e2,
+    1e8, 25), b = geomspace(1e-2, 1e4, 25)), F_s -> zs, were reported infinite ("undamped
+    mode") where the mode is damped in exact arithmetic (damping ratio ~7e-13 at k1 = 1e8,
+    b = 0.1). Now: the finite peak where doubles resolve it (a half-power half-width of at
+    least 512 spacings), equal to exact rational arithmetic at the reported frequency and
+    a local maximum there; otherwise NaN with the "not resolvable" warning, confirmed by
+    exact arithmetic (no exactly undamped mode; the resonance is narrower)."""
+    k1, b = np.array([100.0, 1e8]), np.array([0.01, 0.1])
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        m = hc.response_map(hc.paper_model, x=("k1", k1), y=("b", b))
+    msgs = _messages(rec)
+    assert not np.any(np.isinf(m.peak))
+    assert any("not resolvable" in x for x in msgs)
+    for i, bv in enumerate(b):
+        for j, kv in enumerate(k1):
+            model = hc.paper_model(k1=float(kv), b=float(bv))
+            mck, peak, w = model.matrices(), float(m.peak[i, j]), float(m.omega_peak[i, j])
+            assert exact_undamped_count(mck, 0.0, 50.0) == 0       # no undamped mode at all
+            e = [exact_frf(mck, "F_s", "zs", w + k * np.spacing(w)) for k in (-1, 0, 1)]
+            if np.isnan(peak):
+                assert (kv, bv) == (1e8, 0.01)
+                v = confirm_unresolved(_ref(model), 0.0, 50.0, w)
+                assert v.ok and v.cls.startswith("not resolvable, confirmed"), v
+                continue
+            assert abs(peak - e[1]) <= 1e-12 * e[1]                   # attained exactly
+            assert max(e) <= peak * (1 + 1e-9)                        # a local maximum
+    assert m.peak[1, 1] == pytest.approx(1879622.88, rel=1e-8)       # k1 = 1e8, b = 0.1

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
+import halfcar_isd as hc
 import halfcar_isd.frequency as fq
 from halfcar_isd.elements import Damper, Spring
 from halfcar_isd.frequency import Admittance, admittance_matrix, frf_peak
@@ -258,3 +259,83 @@ def test_frf_peak_errors(kw, exc, match):
 def test_frf_peak_rejects_non_models():
     with pytest.raises(TypeError, match="HalfCar, QuarterCar or MCK"):
         frf_peak(np.eye(3))
+
+
+@pytest.mark.parametrize("strut, match", [
+    ("Spring(1e200) | Damper(1e200)", r"stiffness k of the strut = 1e\+200 N/m is too large"),
+    ("Spring(22e3) | Damper(1e150)", r"damping c of the strut = 1e\+150 N s/m is too large"),
+    ("Spring(1e20) | Damper(1e20)", r"static stiffness of the model spans 2\.0\de\+15.*stiffest: "
+                                    r"the strut \(1e\+20 N/m\), softest: the tire"),
+])
+def test_values_beyond_the_computation_are_refused(strut, match):
+    """Issue 16: QuarterCar(..., Spring(1e200) | Damper(1e200)) gave frf_peak (0.0, 0.0)
+    with numpy overflow warnings only. The model refuses such values with the parameter
+    named, for struts written in Python, parsed (parse_strut) or read from files."""
+    from halfcar_isd.paramfile import parse_strut
+
+    net = parse_strut(strut)
+    with pytest.raises(ValueError, match=match):
+        hc.QuarterCar(hc.QuarterCarParams(), net)
+    with pytest.raises(ValueError, match=r"mass ms = 1e\+120 kg is too large"):
+        hc.QuarterCar(hc.QuarterCarParams(ms=1e120), hc.Spring(2e4))
+
+
+def test_stiff_strut_is_statically_supported():
+    """The static support is decided exactly (rank of the supporting springs' geometry):
+    a strut 5e6 times stiffer than the tire is no unsupported body (the relative
+    eigenvalue threshold used to say so from a spread of 1e12 on)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(1e12) | hc.Damper(1e3))
+    assert car.matrices().K.shape == (2, 2)
+
+
+def _chain(n, seed):
+    r = np.random.default_rng(seed)
+    kinds = [lambda: hc.Spring(float(f"{10 ** r.uniform(3, 6):.3e}")),
+             lambda: hc.Damper(float(f"{10 ** r.uniform(2, 4):.3e}")),
+             lambda: hc.Inerter(float(f"{10 ** r.uniform(0, 2):.3e}"))]
+    net = kinds[0]()
+    for i in range(n - 1):
+        e = kinds[r.integers(3)]()
+        net = (net + e) if i % 2 == 0 else (net | e)
+    return net | hc.Spring(2e4)
+
+
+def test_balancing_is_exact_for_a_huge_dynamic_range():
+    """Issue 16: LAPACK's balancing of the 120-state interconnection of a 200-element strut
+    (entries 1e-44 .. 2e45) returned invalid scale factors ("invalid value encountered in
+    cast"); the state-space peak came out as 0. The Osborne iteration with integer
+    exponents is an exact similarity: S^-1 A S equals the result entry by entry."""
+    r = np.random.default_rng(3)
+    n = 40
+    A = np.diag(10.0 ** r.uniform(-40, 40, n - 1), 1)
+    A[-1, :] = -(10.0 ** r.uniform(-44, 45, n))                 # a companion-like matrix
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Ab, s = fq._balance(A)
+    assert np.all(np.isfinite(s)) and np.all(s > 0)
+    assert np.array_equal(np.log2(s), np.round(np.log2(s)))          # powers of 2
+    assert np.array_equal(Ab, (A / s[:, None]) * s[None, :])          # exact similarity
+    # balanced: off-diagonal row and column sums within a factor 4 of each other
+    off = ~np.eye(n, dtype=bool)
+    rr = np.where(off, np.abs(Ab), 0).sum(axis=1)
+    cc = np.where(off, np.abs(Ab), 0).sum(axis=0)
+    nz = (rr > 0) & (cc > 0)
+    assert np.all(np.abs(np.log2(rr[nz] / cc[nz])) <= 2.0)
+
+
+@pytest.mark.slow
+def test_state_space_path_of_a_200_element_strut():
+    """Issue 16: frf_peak(car.system()) of a 200-element strut gave 0.0 (and numpy's "invalid
+    value encountered in cast") where the M, C, K path gives 1.3137e-3 at 7.0749 rad/s;
+    now equal to it to the system's own accuracy (or with the sensitivity warning)."""
+    car = hc.QuarterCar(hc.QuarterCarParams(), _chain(200, 1))
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        sys_ = car.system()
+        peak, w = frf_peak(sys_, "F_s", "zs")
+    assert not any("invalid value" in str(x.message) for x in rec)
+    ref, w_ref = frf_peak(car, "F_s", "zs")
+    sens = [x for x in rec if "sensitive to the accuracy" in str(x.message)]
+    assert abs(peak - ref) <= (1e-3 if sens else 1e-8) * ref and w == pytest.approx(w_ref, rel=1e-6)

@@ -1,6 +1,7 @@
 """Full car: hand-derived 7-DOF matrices, symmetry invariants, reciprocity, both paths."""
 
 import pickle
+import warnings
 
 import numpy as np
 import pytest
@@ -292,3 +293,64 @@ def test_two_paths_with_damped_tires_and_rate_feedthrough():
     assert np.any(E[list(car.outputs).index("point_acc_fr")])       # coupled mass matrix
     H = frf_ss(sys, w) + 1j * w[:, None, None] * E
     assert_frf_close(H, car.matrices().frf(w), rtol=1e-9)
+
+
+@pytest.mark.parametrize("kw, name", [({"tf": 1e6}, "tf"), ({"tf": 1e6, "tr": 1e6}, "tf"),
+                                      ({"tr": 1e-4}, "tr"), ({"lf": 5e3}, "lf")])
+def test_numerically_meaningless_geometry_is_refused(kw, name):
+    """Issue 16: FullCar(FullCarParams(tf=1e6)) gave the static 1.26e-5 at 0 rad/s for
+    F_s -> zs without a word (the bounce resonance is 3.77e-5 at 7.35 rad/s); tf = tr =
+    1e6 gave inf and "not statically supported". Such geometry is refused with its cause."""
+    with pytest.raises(ValueError, match=rf"{name} = [\d.e+-]+ m is [\d.e+-]+ times the "
+                                          r"(roll|pitch) radius of gyration"):
+        hc.FullCarParams(**kw)
+
+
+@pytest.mark.parametrize("kw", [{}, {"tf": 600.0}, {"tf": 600.0, "tr": 600.0},
+                                {"tf": 7e-4, "tr": 7e-4}, {"lf": 1200.0}])
+def test_accepted_geometry_gives_the_right_peak(kw):
+    """Any accepted geometry (up to 1000 times the radius of gyration either way): the
+    peak equals a dense direct-solve grid refined by Brent, and exact rational arithmetic
+    at the reported frequency; no warning."""
+    from fractions import Fraction as F
+
+    from scipy.optimize import minimize_scalar
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        car = hc.FullCar(hc.FullCarParams(**kw), struts=hc.conventional())
+        peak, w = hc.frf_peak(car, "F_s", "zs", omega_max=100.0)
+    m = car.matrices()
+    ws = np.linspace(0.0, 100.0, 100001)
+    g = np.abs(m.frf(ws, "F_s", "zs")[:, 0, 0])
+    k = int(np.argmax(g))
+    r = minimize_scalar(lambda x: -abs(m.frf([x], "F_s", "zs")[0, 0, 0]),
+                        bounds=(ws[max(k - 1, 0)], ws[min(k + 1, ws.size - 1)]),
+                        method="bounded", options={"xatol": 1e-10})
+    assert peak == pytest.approx(max(g[k], -r.fun), rel=1e-9)
+    # exact: |x_zs| of Z(w) x = e_zs in rational arithmetic (Cramer's rule via Gauss)
+    n, wf = m.ndof, F(float(w))
+    Zr = [[F(float(m.K[i, j])) - wf * wf * F(float(m.M[i, j])) for j in range(n)]
+          for i in range(n)]
+    Zi = [[wf * F(float(m.C[i, j])) for j in range(n)] for i in range(n)]
+    A = [[(Zr[i][j], Zi[i][j]) for j in range(n)] + [(F(int(i == 0)), F(0))]
+         for i in range(n)]
+
+    def mul(a, b):
+        return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+    def div(a, b):
+        d = b[0] * b[0] + b[1] * b[1]
+        return ((a[0] * b[0] + a[1] * b[1]) / d, (a[1] * b[0] - a[0] * b[1]) / d)
+
+    for c in range(n):
+        piv = next(i for i in range(c, n) if A[i][c] != (0, 0))
+        A[c], A[piv] = A[piv], A[c]
+        for i in range(n):
+            if i != c and A[i][c] != (0, 0):
+                f = div(A[i][c], A[c][c])
+                A[i] = [(a[0] - mul(f, b)[0], a[1] - mul(f, b)[1])
+                        for a, b in zip(A[i], A[c], strict=True)]
+    x0 = div(A[0][n], A[0][0])
+    exact = float(x0[0] ** 2 + x0[1] ** 2) ** 0.5
+    assert peak == pytest.approx(exact, rel=1e-12)

@@ -222,8 +222,11 @@ def test_several_values_that_overflow_together(tmp_path):
 
 
 def test_large_but_computable_values_load(tmp_path):
-    s = load_params(_write(tmp_path, "[front]\nlayout = 'isd'\nk1 = 1e200\n"))
-    assert s.front == hc.paper_isd(k1=1e200)
+    s = load_params(_write(tmp_path, "[front]\nlayout = 'isd'\nk1 = 1e15\n"))
+    assert s.front == hc.paper_isd(k1=1e15)
+    # beyond what the analysis represents (issue 16): refused by the model, key named
+    with pytest.raises(ParamFileError, match=r"\[front\] k1 = 1e\+200 N/m.*too large"):
+        load_params(_write(tmp_path, "[front]\nlayout = 'isd'\nk1 = 1e200\n"))
 
 
 def test_path_with_a_nul(tmp_path):

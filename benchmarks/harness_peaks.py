@@ -13,7 +13,9 @@ Options: ``--cases N`` frf_peak cases on models (default 2000), ``--system N`` c
 ``model.system()`` (default N/10), ``--maps N`` response maps of 3x3 points (default
 N/40), ``--seed S``, ``--no-shrink``, ``--strict-atol`` (absolute tolerance 1e-12 of the
 rounding scale |row||x| instead of the tests' 1e-8: reports near-zero channels too),
-``--max-seconds T`` (stop generating after T s), ``--markdown`` (table as markdown).
+``--max-seconds T`` (stop generating after T s), ``--markdown`` (table as markdown),
+``--paper-map`` (only the 625-point map of issue 16, every barely damped or non-finite
+point checked by exact rational arithmetic).
 
 The exit status is 0 whatever the failures (this is a survey, not a gate).
 """
@@ -313,8 +315,50 @@ def run(survey, path, n, deadline, rng_seed):
     body()
 
 
+def paper_map_survey():
+    """The 625-point map of issue 16: response_map(paper_model) over k1 = geomspace(1e2,
+    1e8, 25) and b = geomspace(1e-2, 1e4, 25), F_s -> zs. Prints the counts of infinite,
+    refused (NaN) and finite points and checks every point that is not an ordinary
+    finite peak (non-finite, or barely damped) by exact rational arithmetic."""
+    from test_differential_peaks import _ref, confirm_unresolved, exact_frf
+
+    import halfcar_isd as hc
+
+    k1, b = np.geomspace(1e2, 1e8, 25), np.geomspace(1e-2, 1e4, 25)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        m = hc.response_map(hc.paper_model, x=("k1", k1), y=("b", b))
+    t = time.perf_counter() - t0
+    print(f"625-point map in {t:.1f} s: {int(np.isinf(m.peak).sum())} inf, "
+          f"{int(np.isnan(m.peak).sum())} NaN (not resolvable), "
+          f"{int(np.isfinite(m.peak).sum())} finite")
+    bad = 0
+    for i in range(b.size):
+        for j in range(k1.size):
+            if b[i] > 0.1 and np.isfinite(m.peak[i, j]):
+                continue
+            model = hc.paper_model(k1=float(k1[j]), b=float(b[i]))
+            w, pk = float(m.omega_peak[i, j]), float(m.peak[i, j])
+            if np.isnan(pk):
+                v = confirm_unresolved(_ref(model), 0.0, 50.0, w)
+                ok, what = v.ok and "confirmed" in v.cls, v.cls
+            elif np.isfinite(pk):
+                e = exact_frf(model.matrices(), "F_s", "zs", w)
+                ok, what = abs(e - pk) <= 1e-12 * e, f"exact {e:.10g}"
+            else:
+                ok, what = False, "inf"
+            bad += not ok
+            print(f"  k1={k1[j]:<10.4g} b={b[i]:<8.4g} peak={pk:<14.10g} omega={w:<12.8g} "
+                  f"{'ok ' if ok else 'BAD'} {what}")
+    print(f"{bad} point(s) not confirmed")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--paper-map", action="store_true",
+                    help="only the 625-point paper map of issue 16, checked exactly")
     ap.add_argument("--cases", type=int, default=2000)
     ap.add_argument("--system", type=int, default=None)
     ap.add_argument("--maps", type=int, default=None)
@@ -326,6 +370,8 @@ def main(argv=None):
     ap.add_argument("--show-undecided", action="store_true",
                     help="print one case per reason the reference could not decide")
     a = ap.parse_args(argv)
+    if a.paper_map:
+        return paper_map_survey()
     n_sys = a.cases // 10 if a.system is None else a.system
     n_map = a.cases // 40 if a.maps is None else a.maps
     survey = Survey(1e-12 if a.strict_atol else None)

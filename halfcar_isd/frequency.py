@@ -1373,6 +1373,8 @@ def _mck_exact(m, i):
         does not converge to double precision)."""
         x = _exact_refined_solve(M, C, K, bk, bc, float(w))
         if x is None:
+            x = _exact_solve(M, C, K, bk, bc, float(w))   # cond(Z) eps >= 1: small only
+        if x is None:
             return None
         wl = np.longdouble(w)
         row = (cd.astype(np.longdouble) + 1j * wl * cv - wl**2 * ca).astype(np.clongdouble)
@@ -1463,6 +1465,48 @@ def _exact_refined_solve(M, C, K, bk, bc, w, rounds=60, max_dofs=48):
     lo = np.array([complex((int(a) - _exact_int(v.real, ex)) / d,
                            (int(b) - _exact_int(v.imag, ex)) / d)
                    for a, b, v in zip(Xr, Xi, hi, strict=True)])
+    return hi.astype(np.clongdouble) + lo.astype(np.clongdouble)
+
+
+def _exact_solve(M, C, K, bk, bc, w, max_dofs=16):
+    """``Z(w) x = b_k + i w b_c`` solved in exact rational arithmetic, rounded once (for
+    small models where even exact residuals do not make the refinement contract)."""
+    from fractions import Fraction as F
+
+    n = M.shape[0]
+    if n > max_dofs:
+        return None
+    wf = F(float(w))
+    A = [[(F(float(K[i, j])) - wf * wf * F(float(M[i, j])), wf * F(float(C[i, j])))
+          for j in range(n)] + [(F(float(bk[i])), wf * F(float(bc[i])))] for i in range(n)]
+
+    def mul(a, b):
+        return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+    def div(a, b):
+        d = b[0] * b[0] + b[1] * b[1]
+        return ((a[0] * b[0] + a[1] * b[1]) / d, (a[1] * b[0] - a[0] * b[1]) / d)
+
+    for c in range(n):
+        piv = next((i for i in range(c, n) if A[i][c] != (0, 0)), None)
+        if piv is None:
+            return None                                   # exactly singular
+        A[c], A[piv] = A[piv], A[c]
+        for i in range(c + 1, n):
+            if A[i][c] != (0, 0):
+                f = div(A[i][c], A[c][c])
+                A[i] = [(a[0] - mul(f, b)[0], a[1] - mul(f, b)[1])
+                        for a, b in zip(A[i], A[c], strict=True)]
+    x = [None] * n
+    for i in reversed(range(n)):
+        acc = A[i][n]
+        for j in range(i + 1, n):
+            t = mul(A[i][j], x[j])
+            acc = (acc[0] - t[0], acc[1] - t[1])
+        x[i] = div(acc, A[i][i])
+    hi = np.array([complex(float(a), float(b)) for a, b in x])
+    lo = np.array([complex(float(a - F(v.real)), float(b - F(v.imag)))
+                   for (a, b), v in zip(x, hi, strict=True)])
     return hi.astype(np.clongdouble) + lo.astype(np.clongdouble)
 
 

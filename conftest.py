@@ -21,6 +21,7 @@ import importlib
 import os
 import pkgutil
 
+import pytest
 from hypothesis import HealthCheck, Phase, settings
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -58,3 +59,16 @@ settings.register_profile(
     phases=tuple(Phase),
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+@pytest.fixture(autouse=True)
+def _restore_mpmath_precision():
+    """Tests that raise mpmath's working precision (the exact references) leave it as found."""
+    try:
+        import mpmath
+    except ImportError:          # only the test extras install it
+        yield
+        return
+    dps = mpmath.mp.dps
+    yield
+    mpmath.mp.dps = dps

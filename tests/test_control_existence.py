@@ -23,13 +23,6 @@ HW = {"body_acc": 1.0, "pitch_acc": 1.0, "defl_f": 1e4, "defl_r": 1e4,
       "tire_f": 1e-5, "tire_r": 1e-5, "Fa_f": 1e-8, "Fa_r": 1e-8}
 
 
-@pytest.fixture(autouse=True)
-def _restore_mpmath_precision():
-    """These tests raise mpmath's working precision; leave it as found for other tests."""
-    dps = mpmath.mp.dps
-    yield
-    mpmath.mp.dps = dps
-
 
 @pytest.fixture(scope="module")
 def quarter():

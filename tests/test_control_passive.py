@@ -14,13 +14,6 @@ from halfcar_isd.network import exact_admittance
 
 s = ct.tf("s")
 
-@pytest.fixture(autouse=True)
-def _restore_mpmath_precision():
-    """These tests raise mpmath's working precision; leave it as found for other tests."""
-    dps = mpmath.mp.dps
-    yield
-    mpmath.mp.dps = dps
-
 
 PR = {"spring": 10 / s, "damper": ct.tf([3.0], [1.0]), "inerter": 2 * s,
       "lag": (s + 1) / (s + 2), "lowpass": 1 / (s + 1),

@@ -13,13 +13,6 @@ ROAD, V = hc.ISORoad("B"), 40 / 3.6
 W = np.array([0.7, 3.0, 9.0, 40.0])
 
 
-@pytest.fixture(autouse=True)
-def _restore_mpmath_precision():
-    """These tests raise mpmath's working precision; leave it as found for other tests."""
-    dps = mpmath.mp.dps
-    yield
-    mpmath.mp.dps = dps
-
 
 @pytest.fixture(scope="module")
 def full():

@@ -11,14 +11,6 @@ from halfcar_isd import Damper, Inerter, Parallel, Series, Spring, Tire
 from halfcar_isd.network import exact_admittance
 
 
-@pytest.fixture(autouse=True)
-def _restore_mpmath_precision():
-    """These tests raise mpmath's working precision; leave it as found for other tests."""
-    dps = mpmath.mp.dps
-    yield
-    mpmath.mp.dps = dps
-
-
 def _Y(net, s):
     """Evaluate an admittance at complex s via the python-control transfer function."""
     tf = net.admittance()

@@ -1676,7 +1676,8 @@ def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
         return
     flat, w, dof = notes[0]
     at = f" at {describe(flat)}" if describe is not None else ""
-    more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
+    npts = len({f for f, _, _ in notes})          # a point can carry several notes
+    more = f" ({npts} grid points in all)" if npts > 1 else ""
     name = f", dominant DOF {dof!r}" if dof is not None else ""
     warnings.warn(
         f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}: "
@@ -1691,7 +1692,8 @@ def _warn_unresolved(notes, input, output, where, describe=None, stacklevel=3):
         return
     flat, w, dof = notes[0]
     at = f" at {describe(flat)}" if describe is not None else ""
-    more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
+    npts = len({f for f, _, _ in notes})          # a point can carry several notes
+    more = f" ({npts} grid points in all)" if npts > 1 else ""
     name = f", dominant DOF {dof!r}" if dof is not None else ""
     warnings.warn(
         f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}, "
@@ -1707,7 +1709,8 @@ def _warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stack
         return
     flat, w, dof = notes[0]
     at = f" at {describe(flat)}" if describe is not None else ""
-    more = f" ({len(notes)} grid points in all)" if len(notes) > 1 else ""
+    npts = len({f for f, _, _ in notes})          # a point can carry several notes
+    more = f" ({npts} grid points in all)" if npts > 1 else ""
     if dof == "static":
         msg = (f"{where}: the static response |{output}/{input}| at 0 rad/s is infinite{at}: "
                "a free (zero-frequency) motion is excited, e.g. the body is not statically "

@@ -320,15 +320,16 @@ def paper_map_survey():
     1e8, 25) and b = geomspace(1e-2, 1e4, 25), F_s -> zs. Prints the counts of infinite,
     refused (NaN) and finite points and checks every point that is not an ordinary
     finite peak (non-finite, or barely damped) by exact rational arithmetic."""
-    from test_differential_peaks import _ref, confirm_unresolved, exact_frf
+    from test_differential_peaks import _ref, exact_frf, judge_unresolved
 
     import halfcar_isd as hc
 
     k1, b = np.geomspace(1e2, 1e8, 25), np.geomspace(1e-2, 1e4, 25)
     t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True):
+    with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
         m = hc.response_map(hc.paper_model, x=("k1", k1), y=("b", b))
+    msgs = [str(x.message) for x in rec]
     t = time.perf_counter() - t0
     print(f"625-point map in {t:.1f} s: {int(np.isinf(m.peak).sum())} inf, "
           f"{int(np.isnan(m.peak).sum())} NaN (not resolvable), "
@@ -341,7 +342,7 @@ def paper_map_survey():
             model = hc.paper_model(k1=float(k1[j]), b=float(b[i]))
             w, pk = float(m.omega_peak[i, j]), float(m.peak[i, j])
             if np.isnan(pk):
-                v = confirm_unresolved(_ref(model), 0.0, 50.0, w)
+                v = judge_unresolved(_ref(model), 0.0, 50.0, w, msgs)
                 ok, what = v.ok and "confirmed" in v.cls, v.cls
             elif np.isfinite(pk):
                 e = exact_frf(model.matrices(), "F_s", "zs", w)

@@ -652,7 +652,8 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
                 kind, g_res, w_res = _undamped_verdict(h, w0, delta[j, i], wmin, wmax)
                 name = _dominant(V[kj, :, i], labels)
                 if kind in ("inf", "unresolved"):
-                    pk[j], wk[j] = (np.inf if kind == "inf" else np.nan), w_res
+                    # a refused point has no peak frequency (the warning names the mode)
+                    pk[j], wk[j] = (np.inf, w_res) if kind == "inf" else (np.nan, np.nan)
                     (out.undamped if kind == "inf" else out.unresolved).append(
                         (int(flat[kj]), w_res, name))
                     break
@@ -1004,7 +1005,7 @@ def _peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
             kind, g_res, w_res = _undamped_verdict(h, wk, delta, wmin, wmax)
             if kind in ("inf", "unresolved"):
                 out.peak[flat] = np.inf if kind == "inf" else np.nan
-                out.omega[flat] = w_res
+                out.omega[flat] = w_res if kind == "inf" else np.nan
                 (out.undamped if kind == "inf" else out.unresolved).append(
                     (flat, w_res, _dominant(vk, labels)))
                 return
@@ -1696,7 +1697,7 @@ def _warn_unresolved(notes, input, output, where, describe=None, stacklevel=3):
     more = f" ({npts} grid points in all)" if npts > 1 else ""
     name = f", dominant DOF {dof!r}" if dof is not None else ""
     warnings.warn(
-        f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}, "
+        f"{where}: barely damped mode at {w:.17g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}, "
         f"not resolvable: it is damped in exact arithmetic (no undamped mode), but its "
         f"resonance is narrower than {_RESOLVE_ULPS} spacings of double-precision "
         f"frequencies (or its solves do not converge), so the peak of |{output}/{input}| "

@@ -943,6 +943,32 @@ def confirm_unresolved(ref, wmin, wmax, omega):
                    f"|H| = {e0:.6g} at {omega:.10g}, {side:.6g} 512 ulp away")
 
 
+_UNRESOLVED = re.compile(r"barely damped mode at ([-+]?[\d.]+(?:e[-+]?\d+)?) rad/s[^;]*"
+                         r"not resolvable")
+
+
+def judge_unresolved(ref, wmin, wmax, omega, msgs):
+    """A NaN "not resolvable" answer: confirmed at the frequency the warning names (a map's
+    warning names only its first point; then the package is asked for the reference's own
+    channel, whose warning names its mode)."""
+    ws = [omega] if np.isfinite(omega) else []
+    ws += [float(m.group(1)) for m in map(_UNRESOLVED.search, msgs) if m]
+    v = None
+    for w in ws:
+        v = confirm_unresolved(ref, wmin, wmax, w)
+        if v.ok:
+            return v
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        hc.frf_peak(_ref_mck(ref), "u", "y", omega_max=wmax, omega_min=wmin)
+    for m in map(_UNRESOLVED.search, _messages(rec)):
+        if m:
+            v = confirm_unresolved(ref, wmin, wmax, float(m.group(1)))
+            if v.ok:
+                return v
+    return v or Verdict(False, "not resolvable, unconfirmed", f"no frequency in {msgs}")
+
+
 def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
     """Compare one package result ``got = (peak, omega)`` (or exception) with ``ref``.
 
@@ -960,7 +986,7 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
         return Verdict(False, f"raises {type(exc).__name__}", f"{text[:200]} ({why})")
     peak, omega = got
     if math.isnan(peak) and any("not resolvable" in m for m in msgs):
-        return confirm_unresolved(ref, wmin, wmax, omega)
+        return judge_unresolved(ref, wmin, wmax, omega, msgs)
     if ref.status == "inf":
         if peak == math.inf:
             freqs = (ref.undamped + ref.near_undamped) or [ref.omega]
@@ -1817,12 +1843,12 @@ def test_barely_damped_map_points_are_finite_or_refused_not_infinite():
             model = hc.paper_model(k1=float(kv), b=float(bv))
             mck, peak, w = model.matrices(), float(m.peak[i, j]), float(m.omega_peak[i, j])
             assert exact_undamped_count(mck, 0.0, 50.0) == 0       # no undamped mode at all
-            e = [exact_frf(mck, "F_s", "zs", w + k * np.spacing(w)) for k in (-1, 0, 1)]
             if np.isnan(peak):
-                assert (kv, bv) == (1e8, 0.01)
-                v = confirm_unresolved(_ref(model), 0.0, 50.0, w)
+                assert (kv, bv) == (1e8, 0.01) and np.isnan(w)    # no peak, no frequency
+                v = judge_unresolved(_ref(model), 0.0, 50.0, w, msgs)
                 assert v.ok and v.cls.startswith("not resolvable, confirmed"), v
                 continue
+            e = [exact_frf(mck, "F_s", "zs", w + k * np.spacing(w)) for k in (-1, 0, 1)]
             assert abs(peak - e[1]) <= 1e-12 * e[1]                   # attained exactly
             assert max(e) <= peak * (1 + 1e-9)                        # a local maximum
     assert m.peak[1, 1] == pytest.approx(1879622.88, rel=1e-8)       # k1 = 1e8, b = 0.1

@@ -1671,18 +1671,24 @@ def _warn_sensitive(sys, ii, oo, peak, omega, input, output, stacklevel=3):
             "model solves its exact M, C, K instead", RuntimeWarning, stacklevel=stacklevel)
 
 
-def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
-    """Warn about resonances whose damping is below what eigenvalues resolve."""
-    if not notes:
-        return
+def _barely_damped_head(notes, where, describe, wfmt):
+    """The common start of the barely-damped warnings, and their '(N grid points)' tail."""
     flat, w, dof = notes[0]
     at = f" at {describe(flat)}" if describe is not None else ""
     npts = len({f for f, _, _ in notes})          # a point can carry several notes
     more = f" ({npts} grid points in all)" if npts > 1 else ""
     name = f", dominant DOF {dof!r}" if dof is not None else ""
+    return (f"{where}: barely damped mode at {w:{wfmt}} rad/s "
+            f"({w / (2 * np.pi):.4g} Hz{name}){at}"), more
+
+
+def _warn_light(notes, input, output, where, describe=None, stacklevel=3):
+    """Warn about resonances whose damping is below what eigenvalues resolve."""
+    if not notes:
+        return
+    head, more = _barely_damped_head(notes, where, describe, ".6g")
     warnings.warn(
-        f"{where}: barely damped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}: "
-        f"its damping is below the rounding level of the eigenvalues; the peak of "
+        f"{head}: its damping is below the rounding level of the eigenvalues; the peak of "
         f"|{output}/{input}| is finite (from refined direct solves) but its relative "
         f"accuracy may be far worse than 1e-6{more}", RuntimeWarning, stacklevel=stacklevel)
 
@@ -1691,15 +1697,10 @@ def _warn_unresolved(notes, input, output, where, describe=None, stacklevel=3):
     """Warn about resonances damped in exact arithmetic but too narrow for doubles (NaN)."""
     if not notes:
         return
-    flat, w, dof = notes[0]
-    at = f" at {describe(flat)}" if describe is not None else ""
-    npts = len({f for f, _, _ in notes})          # a point can carry several notes
-    more = f" ({npts} grid points in all)" if npts > 1 else ""
-    name = f", dominant DOF {dof!r}" if dof is not None else ""
+    head, more = _barely_damped_head(notes, where, describe, ".17g")
     warnings.warn(
-        f"{where}: barely damped mode at {w:.17g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at}, "
-        f"not resolvable: it is damped in exact arithmetic (no undamped mode), but its "
-        f"resonance is narrower than {_RESOLVE_ULPS} spacings of double-precision "
+        f"{head}, not resolvable: it is damped in exact arithmetic (no undamped mode), but "
+        f"its resonance is narrower than {_RESOLVE_ULPS} spacings of double-precision "
         f"frequencies (or its solves do not converge), so the peak of |{output}/{input}| "
         f"is not resolvable; it is returned as NaN{more}", RuntimeWarning,
         stacklevel=stacklevel)

@@ -130,16 +130,18 @@ def test_tire_is_spring_parallel_damper():
 # ------------------------------------------------- exact admittance (no tolerance) -----
 
 
+def _pmul(p, q):
+    """Product of two Fraction polynomials (lowest power first)."""
+    out = [Fraction(0)] * (len(p) + len(q) - 1)
+    for i, a in enumerate(p):
+        for j, b in enumerate(q):
+            out[i + j] += a * b
+    return out
+
+
 def _rat(net):
     """Independent exact admittance: Fraction polynomials (lowest power first), composed
     without any cancellation, as ``(num, den)``."""
-
-    def mul(p, q):
-        out = [Fraction(0)] * (len(p) + len(q) - 1)
-        for i, a in enumerate(p):
-            for j, b in enumerate(q):
-                out[i + j] += a * b
-        return out
 
     def add(p, q):
         n = max(len(p), len(q))
@@ -154,11 +156,11 @@ def _rat(net):
             return [Fraction(0)], [Fraction(1)]
         zn, zd = [Fraction(0)], [Fraction(1)]          # Z = zn / zd = sum d / n
         for n, d in kids:
-            zn, zd = add(mul(zn, n), mul(d, zd)), mul(zd, n)
+            zn, zd = add(_pmul(zn, n), _pmul(d, zd)), _pmul(zd, n)
         return zd, zn
     num, den = [Fraction(0)], [Fraction(1)]
     for n, d in kids:
-        num, den = add(mul(num, d), mul(n, den)), mul(den, d)
+        num, den = add(_pmul(num, d), _pmul(n, den)), _pmul(den, d)
     return num, den
 
 
@@ -166,14 +168,7 @@ def _same_function(a, b):
     """Exact equality of two rational functions by cross multiplication."""
     (n1, d1), (n2, d2) = a, b
 
-    def mul(p, q):
-        out = [Fraction(0)] * (len(p) + len(q) - 1)
-        for i, x in enumerate(p):
-            for j, y in enumerate(q):
-                out[i + j] += x * y
-        return out
-
-    lhs, rhs = mul(n1, d2), mul(n2, d1)
+    lhs, rhs = _pmul(n1, d2), _pmul(n2, d1)
     n = max(len(lhs), len(rhs))
     lhs += [0] * (n - len(lhs))
     rhs += [0] * (n - len(rhs))

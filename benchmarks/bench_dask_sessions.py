@@ -38,7 +38,7 @@ import gc, socket, sys, time
 import numpy as np
 import distributed
 import halfcar_isd as hc
-from halfcar_isd.rmsmap import rms_points
+from halfcar_isd.analysis.rmsmap import rms_points
 
 s = socket.socket(); s.bind(("127.0.0.1", 0)); port = s.getsockname()[1]; s.close()
 address = f"tcp://127.0.0.1:{port}"
@@ -76,7 +76,7 @@ def _optimise(scheduler):
 
 
 def bench_optimiser():
-    from halfcar_isd import distributed as hdist
+    from halfcar_isd.distributed import cluster as hdist
 
     counts = {"sweeps": 0, "pools": 0}
     map_chunks, pool = hdist.map_chunks, hdist._process_pool

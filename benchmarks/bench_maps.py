@@ -27,9 +27,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import control as ct
 import numpy as np
 
-from halfcar_isd.paper_fig2 import paper_figure2_maps
-from halfcar_isd.sweep import response_map
-from halfcar_isd.vehicle import paper_model
+from halfcar_isd.analysis.sweep import response_map
+from halfcar_isd.paper.fig2 import paper_figure2_maps
+from halfcar_isd.vehicles.cars import paper_model
 
 
 def plain_loop(ks, bs, c=1100.0, n_omega=1001):

@@ -40,7 +40,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 
 import halfcar_isd as hc
-from halfcar_isd import frequency as fr
+from halfcar_isd.analysis import frequency as fr
 
 
 class Counter:

@@ -25,8 +25,8 @@ import time
 import numpy as np
 
 import halfcar_isd as hc
-from halfcar_isd.response import road_response
-from halfcar_isd.rmsmap import rms_points
+from halfcar_isd.analysis.response import road_response
+from halfcar_isd.analysis.rmsmap import rms_points
 
 V = 40 / 3.6
 BATCH = 10.0

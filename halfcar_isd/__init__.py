@@ -6,27 +6,26 @@ Compose struts from :class:`Spring`, :class:`Damper`, :class:`Inerter` and
 named signals.
 """
 
-from . import layouts
-from .builder import RigidBody, Vehicle, VehicleModel
-from .compare import ComparisonTable, compare
-from .elements import Damper, Element, Inerter, Spring, Tire
-from .frequency import Admittance, admittance_matrix, frf_peak
-from .fullcar import FullCar, full_car
-from .layouts import conventional, conventional_rigid, paper_isd
-from .mck import MCK
-from .modes import Modes, modes
-from .netsearch import SearchResult, search_layouts
-from .network import OnePort, Parallel, Series
-from .optimize import OptimizeResult, optimize_layout
-from .paper_fig2 import paper_figure2, paper_figure2_maps
-from .paper_fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
-from .paramfile import CarSetup, load_params, parse_strut
-from .params import FullCarParams, HalfCarParams, QuarterCarParams
-from .pareto import ParetoFront, pareto_front
-from .plot import plot_frf, plot_modes, plot_response_map
-from .response import default_dt, rms, road_response
-from .rmsmap import RMSMap, rms_map
-from .road import (
+from .analysis.comparison import ComparisonTable, compare
+from .analysis.frequency import Admittance, admittance_matrix, frf_peak
+from .analysis.modal import Modes, modes
+from .analysis.plot import plot_frf, plot_modes, plot_response_map
+from .analysis.response import default_dt, rms, road_response
+from .analysis.rmsmap import RMSMap, rms_map
+from .analysis.stochastic import stochastic_rms
+from .analysis.sweep import ResponseMap, response_map
+from .analysis.weighting import wk_filter, wk_gain
+from .design.netsearch import SearchResult, search_layouts
+from .design.optimize import OptimizeResult, optimize_layout
+from .design.pareto import ParetoFront, pareto_front
+from .design.study import LayoutStudy, layout_study
+from .networks import layouts
+from .networks.elements import Damper, Element, Inerter, Spring, Tire
+from .networks.layouts import conventional, conventional_rigid, paper_isd
+from .networks.oneport import OnePort, Parallel, Series
+from .paper.fig2 import paper_figure2, paper_figure2_maps
+from .paper.fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
+from .roads.road import (
     ISO_CLASSES,
     Bump,
     ISORoad,
@@ -38,12 +37,13 @@ from .road import (
     Sine,
     WhiteNoiseRoad,
 )
-from .stochastic import stochastic_rms
-from .study import LayoutStudy, layout_study
-from .sweep import ResponseMap, response_map
-from .twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
-from .vehicle import HalfCar, QuarterCar, half_car, paper_model, quarter_car
-from .weighting import wk_filter, wk_gain
+from .roads.twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
+from .vehicles.builder import RigidBody, Vehicle, VehicleModel
+from .vehicles.cars import HalfCar, QuarterCar, half_car, paper_model, quarter_car
+from .vehicles.fullcar import FullCar, full_car
+from .vehicles.mck import MCK
+from .vehicles.paramfile import CarSetup, load_params, parse_strut
+from .vehicles.params import FullCarParams, HalfCarParams, QuarterCarParams
 
 __version__ = "0.1.0"
 

@@ -3,17 +3,17 @@
 Subcommands, each a thin layer over the public API (no second implementation):
 
 * ``reproduce`` -- the whole paper into one folder with a report
-  (:mod:`halfcar_isd.report`);
+  (:mod:`halfcar_isd.paper.report`);
 * ``modes`` -- natural frequencies, damping ratios and mode shapes
-  (:func:`~halfcar_isd.modes.modes`, :func:`~halfcar_isd.plot.plot_modes`);
+  (:func:`~halfcar_isd.modes`, :func:`~halfcar_isd.plot_modes`);
 * ``frf`` -- FRF magnitudes of named layouts (``control.frequency_response``,
-  :func:`~halfcar_isd.plot.plot_frf`);
+  :func:`~halfcar_isd.plot_frf`);
 * ``map`` -- an FRF-peak response map over two parameters
-  (:func:`~halfcar_isd.sweep.response_map`);
+  (:func:`~halfcar_isd.response_map`);
 * ``road`` -- RMS on a random road, simulated and exact
-  (:func:`~halfcar_isd.compare.compare`).
+  (:func:`~halfcar_isd.compare`).
 
-The car comes from ``--params FILE`` (TOML, :mod:`halfcar_isd.paramfile`; default the
+The car comes from ``--params FILE`` (TOML, :mod:`halfcar_isd.vehicles.paramfile`; default the
 shipped ``paper.toml``, Table 1). Output files are written atomically: to temporary
 names, renamed into place only once all are complete, so a failed or interrupted rerun
 leaves earlier results intact; the folders are checked before anything is computed.
@@ -35,7 +35,7 @@ import traceback
 
 import numpy as np
 
-from .atomic import AtomicBatch, NotRegularFileError, check_target, check_writable_dir
+from ._base.atomic import AtomicBatch, NotRegularFileError, check_target, check_writable_dir
 
 __all__ = ["main"]
 
@@ -50,7 +50,7 @@ class _Terminated(BaseException):
 
 def __getattr__(name):            # ARTEFACTS lives with the report
     if name == "ARTEFACTS":
-        from .report import ARTEFACTS
+        from .paper.report import ARTEFACTS
 
         return ARTEFACTS
     raise AttributeError(name)
@@ -59,7 +59,7 @@ def __getattr__(name):            # ARTEFACTS lives with the report
 # -- shared helpers ----------------------------------------------------------------------------
 def _output_folder(out_dir, names=None):
     """The output folder, created and proved writable before anything is computed."""
-    from .report import ARTEFACTS
+    from .paper.report import ARTEFACTS
 
     try:
         folder = check_writable_dir(out_dir)
@@ -151,7 +151,7 @@ def _write_stdout(writer):
 
 
 def _setup(path):
-    from .paramfile import ParamFileError, load_params, paper_setup
+    from .vehicles.paramfile import ParamFileError, load_params, paper_setup
 
     if path is None:
         return paper_setup()
@@ -178,7 +178,7 @@ def _check_signal(option, name, pool):
 
 def _road(spec):
     """Road from a command-line spec: ``iso:B``, ``iso:Gd0=6.4e-5``, ``white:STD[:DT]``."""
-    from .road import ISORoad, WhiteNoiseRoad
+    from .roads.road import ISORoad, WhiteNoiseRoad
 
     text = str(spec).strip()
     kind, _, rest = text.partition(":")
@@ -248,7 +248,7 @@ def reproduce(out_dir, stream=None, *, params=None, roads=None, conventional="bo
     CommandError
         The output folder is unusable, or an artefact could not be written.
     """
-    from . import report
+    from .paper import report
 
     stream = sys.stdout if stream is None else stream
     out_dir = _output_folder(out_dir)
@@ -289,8 +289,8 @@ def reproduce(out_dir, stream=None, *, params=None, roads=None, conventional="bo
 
 # -- modes -------------------------------------------------------------------------------------
 def _cmd_modes(args, out):
-    from .modes import modes
-    from .plot import plot_modes
+    from .analysis.modal import modes
+    from .analysis.plot import plot_modes
 
     setup = _setup(args.params)
     csv_path = _output_file("--csv", args.csv, stdout=True)
@@ -319,7 +319,7 @@ def _cmd_modes(args, out):
 def _cmd_frf(args, out):
     import control as ct
 
-    from .plot import plot_frf
+    from .analysis.plot import plot_frf
 
     setup = _setup(args.params)
     csv_path = _output_file("--csv", args.csv, stdout=True)
@@ -393,7 +393,7 @@ def _fixed_spec(items):
 
 
 def _cmd_map(args, out):
-    from .sweep import response_map
+    from .analysis.sweep import response_map
 
     setup = _setup(args.params)
     csv_path = _output_file("--csv", args.csv, stdout=True)
@@ -446,8 +446,8 @@ _SPEED_UNITS = {"km/h": 1 / 3.6, "m/s": 1.0, "mph": 0.44704}
 
 
 def _cmd_road(args, out):
-    from .compare import compare
-    from .paper_fig3 import paper_figure3, road_words
+    from .analysis.comparison import compare
+    from .paper.fig3 import paper_figure3, road_words
 
     setup = _setup(args.params)
     table_path = _output_file("--table", args.table, stdout=True)
@@ -489,7 +489,7 @@ def _cmd_road(args, out):
 
 
 def _traces(models, road, speed, args):
-    from .response import road_response
+    from .analysis.response import road_response
 
     plt = _mpl()
     outs = ("body_acc", "pitch_acc", "defl_f", "tire_f")

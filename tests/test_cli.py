@@ -17,12 +17,12 @@ import warnings
 
 import pytest
 
-import halfcar_isd.atomic as atomic
-import halfcar_isd.paper_fig2 as fig2
-import halfcar_isd.paper_fig3 as fig3
-import halfcar_isd.report as report
+import halfcar_isd._base.atomic as atomic
+import halfcar_isd.paper.fig2 as fig2
+import halfcar_isd.paper.fig3 as fig3
+import halfcar_isd.paper.report as report
 from halfcar_isd import cli
-from halfcar_isd.sweep import ResponseMap
+from halfcar_isd.analysis.sweep import ResponseMap
 
 ARTEFACTS = sorted(report.ARTEFACTS)
 
@@ -184,7 +184,7 @@ _STUBBED = textwrap.dedent("""
     mp = pytest.MonkeyPatch()
     if mode == "sigterm":       # SIGTERM while Fig. 3 is computed, the maps written
         stub_compute(mp, n=4)
-        import halfcar_isd.paper_fig3 as fig3
+        import halfcar_isd.paper.fig3 as fig3
         real = fig3.paper_figure3
 
         def figure3(*a, **kw):
@@ -401,7 +401,7 @@ def test_argument_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch
 
 
 def test_map_passes_the_scheduler_through(monkeypatch, capsys, tmp_path):
-    import halfcar_isd.sweep as sweep
+    import halfcar_isd.analysis.sweep as sweep
 
     seen = {}
     real = sweep.response_map
@@ -434,7 +434,7 @@ def test_usage_errors_are_one_line(args, words, capsys):
 @pytest.fixture
 def no_map(monkeypatch):
     """Record any map computation: a bad --csv must be refused before it."""
-    import halfcar_isd.sweep as sweep
+    import halfcar_isd.analysis.sweep as sweep
 
     calls = []
     monkeypatch.setattr(sweep, "response_map", lambda *a, **k: calls.append("map"))

@@ -10,7 +10,7 @@ import scipy.optimize
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
-from halfcar_isd.network import exact_admittance
+from halfcar_isd.networks.oneport import exact_admittance
 
 s = ct.tf("s")
 

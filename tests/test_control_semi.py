@@ -8,7 +8,7 @@ import pytest
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
-from halfcar_isd.control.simulate import _batch_rms
+from halfcar_isd.analysis.nonlinear import _batch_rms
 
 ROAD, V = hc.ISORoad("B"), 40 / 3.6
 P = hc.QuarterCarParams()

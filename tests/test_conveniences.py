@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd.sweep import _Progress
+from halfcar_isd.analysis.sweep import Progress
 
 pd = pytest.importorskip("pandas")
 
@@ -97,12 +97,12 @@ def test_plot_modes_titles_in_words():
 
 def test_progress_is_quiet_off_a_terminal_and_never_uses_carriage_returns():
     buf = io.StringIO()                                   # not a terminal
-    bar = _Progress("map", enabled=None, after=0.0, stream=buf)
+    bar = Progress("map", enabled=None, after=0.0, stream=buf)
     for i in range(1, 11):
         bar(i, 10)
     assert buf.getvalue() == ""
     buf = io.StringIO()
-    bar = _Progress("map", enabled=True, stream=buf)      # asked for: whole lines
+    bar = Progress("map", enabled=True, stream=buf)      # asked for: whole lines
     for i in range(1, 101):
         bar(i, 100)
     text = buf.getvalue()
@@ -131,7 +131,7 @@ def test_progress_on_a_terminal_uses_tqdm():
             return True
 
     buf = Terminal()
-    bar = _Progress("response map b x k1", enabled=True, stream=buf)
+    bar = Progress("response map b x k1", enabled=True, stream=buf)
     for i in range(1, 6):
         bar(i, 5)
     from tqdm import tqdm

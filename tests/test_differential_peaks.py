@@ -57,7 +57,7 @@ from strategies import (
 )
 
 import halfcar_isd as hc
-from halfcar_isd.mck import MCK
+from halfcar_isd.vehicles.mck import MCK
 
 RTOL = 1e-6            #: peak values must agree to this relative tolerance
 NEAR_UNDAMPED = 1e-9   #: damping ratio below which "inf with a warning" is also accepted
@@ -1594,7 +1594,7 @@ _UNSUPPORTED = [
 @pytest.mark.parametrize("code, inp, out, wmax, why", _UNSUPPORTED)
 def test_unsupported_body_limits(code, inp, out, wmax, why):
     """Class 2 (issue 7): omega -> 0 of bodies without static support. frf_peak takes
-    the limit of the exact (deflated) structure (``halfcar_isd.lowfreq``) instead of
+    the limit of the exact (deflated) structure (``halfcar_isd.analysis.lowfreq``) instead of
     solves at representable small frequencies, where K's rounding acts as a spring."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -934,7 +934,7 @@ def _sdof(k=4e4, c=2e3, m=400.0, kt=None):
 
 
 def test_reference_white_velocity_closed_form():
-    # DESIGN.md section 6: deflection variance 4 pi^2 kappa V (ms + mu) / (2c) on a
+    # textbook closed form: deflection variance 4 pi^2 kappa V (ms + mu) / (2c) on a
     # white-velocity road, independent of k and kt
     ms, mu, kt, k, c = 350.0, 50.0, 2e5, 2e4, 1500.0
     model = hc.QuarterCar(hc.QuarterCarParams(ms=ms, mu=mu, kt=kt),

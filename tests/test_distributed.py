@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd._dispatch import map_chunks
-from halfcar_isd.sweep import response_map
-from halfcar_isd.vehicle import paper_model
+from halfcar_isd.analysis.sweep import response_map
+from halfcar_isd.distributed.dispatch import map_chunks
+from halfcar_isd.vehicles.cars import paper_model
 
 distributed = pytest.importorskip("distributed")
 
-from halfcar_isd import distributed as hdist  # noqa: E402  (after the importorskip)
+from halfcar_isd.distributed import cluster as hdist  # noqa: E402  (after the importorskip)
 
 KS = np.linspace(20e3, 100e3, 9)
 BS = np.linspace(20.0, 220.0, 13)
@@ -331,7 +331,7 @@ def test_missing_dask_is_a_clear_import_error(monkeypatch):
 
 def test_in_process_run_never_imports_dask():
     code = ("import sys, numpy as np, halfcar_isd as hc\n"
-            "from halfcar_isd.sweep import response_map\n"
+            "from halfcar_isd.analysis.sweep import response_map\n"
             "response_map(hc.paper_model, x=('k1', [2e4, 4e4]), y=('b', [20.0, 50.0]))\n"
             "assert not [m for m in sys.modules if m.split('.')[0] in "
             "('dask', 'distributed')], 'dask imported'\n")
@@ -432,7 +432,7 @@ import numpy as np
 import distributed
 import halfcar_isd as hc
 from halfcar_isd.distributed import SchedulerUnreachable
-from halfcar_isd.rmsmap import rms_points
+from halfcar_isd.analysis.rmsmap import rms_points
 
 s = socket.socket(); s.bind(("127.0.0.1", 0)); port = s.getsockname()[1]; s.close()
 address = f"tcp://127.0.0.1:{port}"                    # nothing listens there

@@ -8,7 +8,7 @@ import pytest
 
 import halfcar_isd as hc
 from halfcar_isd import Damper, Inerter, Parallel, Series, Spring, Tire
-from halfcar_isd.network import exact_admittance
+from halfcar_isd.networks.oneport import exact_admittance
 
 
 def _Y(net, s):

@@ -143,7 +143,7 @@ def test_reproduce_end_to_end(tmp_path):
     r = run("reproduce", "--out", str(out), "--grid", "11", "--road", "iso:B",
             "white:0.01:0.01", "--conventional", "both")
     assert "Table 2" in r.stdout and "holds" in r.stdout
-    from halfcar_isd.report import ARTEFACTS
+    from halfcar_isd.paper.report import ARTEFACTS
 
     assert sorted(p.name for p in out.iterdir()) == sorted(ARTEFACTS)
     man = json.loads((out / "manifest.json").read_text())

@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import halfcar_isd as hc
-from halfcar_isd.firstorder import first_order
-from halfcar_isd.mck import MCK
+from halfcar_isd.vehicles.firstorder import first_order
+from halfcar_isd.vehicles.mck import MCK
 
 S, D, In = hc.Spring, hc.Damper, hc.Inerter
 W = np.array([1e-3, 0.1, 1.0, 5.0, 20.0, 80.0, 400.0, 3e3])

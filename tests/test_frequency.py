@@ -10,12 +10,12 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 import halfcar_isd as hc
-import halfcar_isd.frequency as fq
-from halfcar_isd.elements import Damper, Spring
-from halfcar_isd.frequency import Admittance, admittance_matrix, frf_peak
-from halfcar_isd.mck import MCK
-from halfcar_isd.params import HalfCarParams
-from halfcar_isd.vehicle import HalfCar, paper_model
+import halfcar_isd.analysis.frequency as fq
+from halfcar_isd.analysis.frequency import Admittance, admittance_matrix, frf_peak
+from halfcar_isd.networks.elements import Damper, Spring
+from halfcar_isd.vehicles.cars import HalfCar, paper_model
+from halfcar_isd.vehicles.mck import MCK
+from halfcar_isd.vehicles.params import HalfCarParams
 
 
 def sdof(m=1.0, c=0.1, k=1.0):
@@ -193,7 +193,7 @@ def test_half_car_peak_vs_dense_search(kw, inp, out):
 
 
 def test_lightly_damped_half_car_is_really_lightly_damped():
-    from halfcar_isd.modes import modes
+    from halfcar_isd.analysis.modal import modes
 
     assert modes(paper_model(c=15.0)).damping.min() < 0.005
 
@@ -271,7 +271,7 @@ def test_values_beyond_the_computation_are_refused(strut, match):
     """Issue 16: QuarterCar(..., Spring(1e200) | Damper(1e200)) gave frf_peak (0.0, 0.0)
     with numpy overflow warnings only. The model refuses such values with the parameter
     named, for struts written in Python, parsed (parse_strut) or read from files."""
-    from halfcar_isd.paramfile import parse_strut
+    from halfcar_isd.vehicles.paramfile import parse_strut
 
     net = parse_strut(strut)
     with pytest.raises(ValueError, match=match):
@@ -313,7 +313,7 @@ def test_balancing_is_exact_for_a_huge_dynamic_range():
     A[-1, :] = -(10.0 ** r.uniform(-44, 45, n))                 # a companion-like matrix
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        Ab, s = fq._balance(A)
+        Ab, s = fq.balance(A)
     assert np.all(np.isfinite(s)) and np.all(s > 0)
     assert np.array_equal(np.log2(s), np.round(np.log2(s)))          # powers of 2
     assert np.array_equal(Ab, (A / s[:, None]) * s[None, :])          # exact similarity

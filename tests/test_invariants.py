@@ -1,4 +1,4 @@
-"""Physical invariants of DESIGN.md section 2, plus property-based network checks."""
+"""Physical invariants of the models (docs/modelling.rst), plus property-based network checks."""
 
 import numpy as np
 import pytest
@@ -135,5 +135,5 @@ def _interconnection_equals_mck(front, rear):
     w = np.geomspace(0.3, 200.0, 40)
     assert_frf_close(frf_ss(sys, w), mck.frf(w), rtol=1e-9)
     # minimal: states = rigid (8) + dynamic order of each strut's remainder
-    order = sum(hc.realize.foster_split(s).order for s in (front, rear))
+    order = sum(hc.networks.foster.foster_split(s).order for s in (front, rear))
     assert sys.nstates == 8 + order

@@ -5,9 +5,9 @@ import pytest
 
 import halfcar_isd as hc
 from halfcar_isd import layouts
-from halfcar_isd.optimize import optimize_layout
-from halfcar_isd.pareto import pareto_front
-from halfcar_isd.study import layout_study
+from halfcar_isd.design.optimize import optimize_layout
+from halfcar_isd.design.pareto import pareto_front
+from halfcar_isd.design.study import layout_study
 
 VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
 ROAD = hc.ISORoad(Gd0=1e-4)

@@ -1,4 +1,4 @@
-"""File output: atomic writes (halfcar_isd.atomic), ResponseMap CSV checks, ComparisonTable CSV."""
+"""File output: atomic writes (``halfcar_isd._base.atomic``), map and comparison CSV checks."""
 
 import errno
 import hashlib
@@ -11,8 +11,8 @@ import stat
 import numpy as np
 import pytest
 
-import halfcar_isd.atomic as atomic
-from halfcar_isd.atomic import (
+import halfcar_isd._base.atomic as atomic
+from halfcar_isd._base.atomic import (
     AtomicBatch,
     FileTooLargeError,
     NotRegularFileError,
@@ -23,9 +23,9 @@ from halfcar_isd.atomic import (
     read_regular,
     write_text_atomic,
 )
-from halfcar_isd.compare import ComparisonTable
-from halfcar_isd.sweep import ResponseMap, response_map
-from halfcar_isd.vehicle import paper_model
+from halfcar_isd.analysis.comparison import ComparisonTable
+from halfcar_isd.analysis.sweep import ResponseMap, response_map
+from halfcar_isd.vehicles.cars import paper_model
 
 
 def umask():

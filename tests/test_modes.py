@@ -12,7 +12,7 @@ import pytest
 from helpers import assert_sets_close
 
 import halfcar_isd as hc
-from halfcar_isd.modes import REPEAT_RTOL, _localise
+from halfcar_isd.analysis.modal import REPEAT_RTOL, _localise
 
 K1, C1, KT, MU, MS, LF = 22e3, 1100.0, 200e3, 50.0, 700.0, 1.25
 

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd.netsearch import (
+from halfcar_isd.design.netsearch import (
     NetworkBuild,
     count_networks,
     enumerate_networks,
     network_expression,
     search_layouts,
 )
-from halfcar_isd.optimize import optimize_layout
+from halfcar_isd.design.optimize import optimize_layout
 
 VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
 ROAD = hc.ISORoad(Gd0=1e-4)
@@ -131,7 +131,7 @@ def test_search_settings_are_checked_before_any_task():
 
 
 def test_an_infinite_objective_is_refused_up_front_and_a_network_task_counts_it():
-    from halfcar_isd.netsearch import _search_task
+    from halfcar_isd.design.netsearch import _search_task
 
     with pytest.raises(ValueError, match=r"objective 'zs': the RMS of 'zs' is infinite"):
         search_layouts(2, vehicle=VEH, road=ROAD, speed=25.0, objective="zs", progress=False)

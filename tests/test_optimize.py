@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd.optimize import VERIFY_RTOL, optimize_layout
+from halfcar_isd.design.optimize import VERIFY_RTOL, optimize_layout
 
 VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
 ROAD = hc.ISORoad(Gd0=1e-4)
@@ -62,7 +62,7 @@ def test_issue_example_series_inerter_and_improvement():
 
 def test_verification_local_refinement_does_not_improve():
     res = optimize_layout("parallel_inerter", VEH, ROAD, V, fixed={"k": 40e3}, seed=2)
-    from halfcar_isd.optimize import LayoutBuild, _compass, _problem
+    from halfcar_isd.design.optimize import LayoutBuild, _compass, _problem
 
     prob = _problem(LayoutBuild(VEH, "parallel_inerter"), ROAD, V, "body_acc",
                     {"k": 40e3}, None, None, None)
@@ -125,8 +125,8 @@ def test_argument_errors():
 def test_layout_build_and_study_tasks_pickle():
     import pickle
 
-    from halfcar_isd.optimize import LayoutBuild
-    from halfcar_isd.study import _study_task
+    from halfcar_isd.design.optimize import LayoutBuild
+    from halfcar_isd.design.study import _study_task
 
     b = pickle.loads(pickle.dumps(LayoutBuild(hc.HalfCarParams(), "paper_isd",
                                               "conventional")))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd.paramfile import ParamFileError, load_params, paper_setup, parse_strut
+from halfcar_isd.vehicles.paramfile import ParamFileError, load_params, paper_setup, parse_strut
 
 PAPER_STRUT = "Spring(22e3) | ((Spring(10e3) | Damper(1100)) + Inerter(220))"
 

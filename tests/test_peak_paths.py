@@ -1,6 +1,6 @@
 """Which path the exact FRF peak search takes, and what the costly paths cost.
 
-The peak engine (``halfcar_isd.frequency``) solves a point from its poles and residues
+The peak engine (``halfcar_isd.analysis.frequency``) solves a point from its poles and residues
 unless the modal form cannot be trusted; then it searches by direct solves of the
 model (``_peak_direct``). These tests pin the path (by counting ``_peak_direct`` calls
 and the frequencies its evaluators are asked for, never by wall-clock time) and check
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-import halfcar_isd.frequency as fq
+import halfcar_isd.analysis.frequency as fq
 
 
 class Count:

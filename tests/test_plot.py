@@ -8,10 +8,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from halfcar_isd.paper_fig2 import paper_figure2, paper_figure2_maps
-from halfcar_isd.plot import plot_frf, plot_response_map
-from halfcar_isd.sweep import response_map
-from halfcar_isd.vehicle import paper_model
+from halfcar_isd.analysis.plot import plot_frf, plot_response_map
+from halfcar_isd.analysis.sweep import response_map
+from halfcar_isd.paper.fig2 import paper_figure2, paper_figure2_maps
+from halfcar_isd.vehicles.cars import paper_model
 
 
 @pytest.fixture(autouse=True)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd import report
-from halfcar_isd.atomic import AtomicBatch
-from halfcar_isd.paramfile import paper_setup
+from halfcar_isd._base.atomic import AtomicBatch
+from halfcar_isd.paper import report
+from halfcar_isd.vehicles.paramfile import paper_setup
 
 ROADS = (hc.ISORoad("B"), hc.WhiteNoiseRoad(0.01, 0.01))
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import halfcar_isd as hc
-from halfcar_isd.response import default_dt, rms, road_response
-from halfcar_isd.road import Bump, ISORoad, SampledProfile, WhiteNoiseRoad
+from halfcar_isd.analysis.response import default_dt, rms, road_response
+from halfcar_isd.roads.road import Bump, ISORoad, SampledProfile, WhiteNoiseRoad
 
 V = 40 / 3.6
 

@@ -1,4 +1,4 @@
-"""Batched exact RMS (halfcar_isd.rmsmap) against per-point stochastic_rms."""
+"""Batched exact RMS (halfcar_isd.analysis.rmsmap) against per-point stochastic_rms."""
 
 import functools
 import pickle
@@ -9,7 +9,7 @@ import pytest
 
 import halfcar_isd as hc
 from halfcar_isd import layouts
-from halfcar_isd.rmsmap import _rms_chunk, rms_map, rms_points
+from halfcar_isd.analysis.rmsmap import _rms_chunk, rms_map, rms_points
 
 VEH = hc.QuarterCarParams(ms=250, mu=35, kt=150e3)
 ROAD = hc.ISORoad(Gd0=1e-4)
@@ -195,7 +195,7 @@ def test_rms_map_plot_label():
 def test_modal_guard_refuses_defective_and_matches_scipy_lyapunov():
     import scipy.linalg
 
-    from halfcar_isd.rmsmap import _modal_variances
+    from halfcar_isd.analysis.rmsmap import _modal_variances
 
     # H(s) = C (sI - A)^-1 B + D with D = C A^-1 B (zero DC gain), one road channel
     def case(A):
@@ -300,7 +300,7 @@ def test_the_rms_memory_estimate_bounds_the_measured_peak():
     """The working-memory estimate of a chunk is not below what it really allocates."""
     import tracemalloc
 
-    from halfcar_isd.sweep import _RMS_BYTES, _working
+    from halfcar_isd.analysis.grid import RMS_BYTES, working_memory
 
     build = functools.partial(_hc, hc.HalfCarParams(), "series_inerter", k=60e3)
     pts = {"c": np.geomspace(3e2, 1e4, 512), "b": np.geomspace(5, 1e3, 512)}
@@ -313,4 +313,4 @@ def test_the_rms_memory_estimate_bounds_the_measured_peak():
     finally:
         tracemalloc.stop()
     n = build(c=1e3, b=10.0).matrices().ndof                # W_k states in the constants
-    assert peak <= 8 * 512 * len(outs) + _working(512, n, _RMS_BYTES), peak
+    assert peak <= 8 * 512 * len(outs) + working_memory(512, n, RMS_BYTES), peak

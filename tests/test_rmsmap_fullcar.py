@@ -1,4 +1,4 @@
-"""Batched exact RMS of full cars on two-track roads (halfcar_isd.rmsmap) against
+"""Batched exact RMS of full cars on two-track roads (halfcar_isd.analysis.rmsmap) against
 per-point stochastic_rms (the sum/difference channel method, quadrature where it needs)."""
 
 import functools
@@ -9,7 +9,7 @@ import pytest
 
 import halfcar_isd as hc
 from halfcar_isd import layouts
-from halfcar_isd.rmsmap import rms_map, rms_points
+from halfcar_isd.analysis.rmsmap import rms_map, rms_points
 
 ISO = hc.ISORoad("B")
 SPEED = 20.0

@@ -8,8 +8,8 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-import halfcar_isd.road as road_module
-from halfcar_isd.road import (
+import halfcar_isd.roads.road as road_module
+from halfcar_isd.roads.road import (
     ISO_CLASSES,
     Bump,
     ISORoad,

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from halfcar_isd.elements import Damper, Inerter, Spring
-from halfcar_isd.frequency import frf_peak
-from halfcar_isd.params import HalfCarParams
-from halfcar_isd.sweep import ResponseMap, _Progress, response_map
-from halfcar_isd.vehicle import HalfCar, paper_model
+from halfcar_isd.analysis.frequency import frf_peak
+from halfcar_isd.analysis.sweep import Progress, ResponseMap, response_map
+from halfcar_isd.networks.elements import Damper, Inerter, Spring
+from halfcar_isd.vehicles.cars import HalfCar, paper_model
+from halfcar_isd.vehicles.params import HalfCarParams
 
 KS = np.linspace(20e3, 100e3, 9)
 BS = np.linspace(20.0, 220.0, 7)
@@ -134,12 +134,12 @@ def test_argmin_and_repr(map1):
 
 def test_progress_bar():
     buf = io.StringIO()
-    bar = _Progress("map", enabled=True, stream=buf)
+    bar = Progress("map", enabled=True, stream=buf)
     bar(1, 2)
     bar(2, 2)
     assert "map [" in buf.getvalue() and "100.0%" in buf.getvalue()
     buf = io.StringIO()
-    bar = _Progress("map", enabled=None, after=1e9, stream=buf)   # fast map: silent
+    bar = Progress("map", enabled=None, after=1e9, stream=buf)   # fast map: silent
     bar(1, 2)
     bar(2, 2)
     assert buf.getvalue() == ""
@@ -204,8 +204,8 @@ def test_a_map_over_the_memory_budget_is_refused_before_allocating():
     (max_memory, default 2 GiB) and the same message form."""
     import tracemalloc
 
-    from halfcar_isd._validate import MAX_MEMORY
-    from halfcar_isd.response import MAX_MEMORY as ROAD_BUDGET
+    from halfcar_isd._base.validate import MAX_MEMORY
+    from halfcar_isd.analysis.response import MAX_MEMORY as ROAD_BUDGET
 
     assert ROAD_BUDGET == MAX_MEMORY == 2 * 2**30           # one budget, one place
     huge = dict(x=("k1", np.linspace(2e4, 1e5, 100000)), y=("b", np.linspace(20, 220, 100000)),
@@ -247,7 +247,7 @@ def test_the_map_memory_estimate_bounds_the_measured_peak():
     really allocates (numpy's allocations, traced)."""
     import tracemalloc
 
-    from halfcar_isd.sweep import _FRF_BYTES, _working
+    from halfcar_isd.analysis.grid import FRF_BYTES, working_memory
 
     x, y = np.linspace(2e4, 1e5, 60), np.linspace(20, 220, 12)
     response_map(paper_model, x=("k1", x[:3]), y=("b", y[:2]), fixed={"c": 1100.0})
@@ -257,7 +257,7 @@ def test_the_map_memory_estimate_bounds_the_measured_peak():
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    estimate = 32 * x.size * y.size + _working(360, 6, _FRF_BYTES)
+    estimate = 32 * x.size * y.size + working_memory(360, 6, FRF_BYTES)
     assert peak <= estimate, (peak, estimate)
 
 

@@ -7,7 +7,7 @@ import pytest
 import scipy.integrate
 
 import halfcar_isd as hc
-from halfcar_isd.twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
+from halfcar_isd.roads.twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
 
 ISO = hc.ISORoad("B")
 

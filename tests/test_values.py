@@ -114,7 +114,7 @@ def test_network_module_does_not_import_elements():
     import ast
     import inspect
 
-    import halfcar_isd.network as net
+    import halfcar_isd.networks.oneport as net
 
     tree = ast.parse(inspect.getsource(net))
     imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}

@@ -5,7 +5,7 @@ Run from the repository root:  MPLBACKEND=Agg python docs/scripts/make_road_figu
 
 from pathlib import Path
 
-from halfcar_isd.paper_fig3 import paper_figure3, paper_table2
+from halfcar_isd.paper.fig3 import paper_figure3, paper_table2
 
 out = Path(__file__).resolve().parents[1] / "_static"
 out.mkdir(exist_ok=True)

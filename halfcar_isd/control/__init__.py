@@ -11,11 +11,11 @@ nonlinear system (the clipped semi-active damper) with named signals, accepted b
 :func:`halfcar_isd.plot_frf`.
 """
 
+from ..analysis.nonlinear import Simulation, simulate
 from .h2 import H2Design, h2
 from .lqr import LQRDesign, lqr
 from .passivity import PassiveFit, admittance_values, is_positive_real, passive_fit
 from .relative import RelativePlant, close_loop, relative_plant
-from .simulate import Simulation, simulate
 from .skyhook import groundhook, semi_active_skyhook, skyhook
 from .tradeoff import DesignSweep, TradeOff, design_sweep, tradeoff
 

@@ -8,7 +8,7 @@ import warnings
 import control as ct
 import numpy as np
 
-from ..road import Road
+from ..roads.road import Road
 
 
 def parse_weights(plant, weights):
@@ -41,7 +41,7 @@ def parse_weights(plant, weights):
 
 
 def check_road(road, speed):
-    from ..response import _check_scalar
+    from .._base.validate import check_scalar
 
     if road is None:
         if speed is not None:
@@ -51,7 +51,7 @@ def check_road(road, speed):
         raise TypeError(f"road must be a Road (e.g. ISORoad('B')); got {type(road).__name__}")
     if speed is None:
         raise TypeError("a road needs speed= (m/s)")
-    return road, _check_scalar("speed", speed, "m/s", positive=True)
+    return road, check_scalar("speed", speed, "m/s", positive=True)
 
 
 class LinearDesign:

@@ -176,8 +176,8 @@ def h2(model, weights, measurements, noise, road, speed, name="H2"):
     >>> d.controller.input_labels, d.controller.nstates
     (['defl', 'body_acc'], 4)
     """
-    from ..road import ISORoad
-    from ..twotrack import TwoTrackRoad
+    from ..roads.road import ISORoad
+    from ..roads.twotrack import TwoTrackRoad
 
     road, speed = check_road(road, speed)
     iso = road.road if isinstance(road, TwoTrackRoad) else road

@@ -236,8 +236,8 @@ class LQRDesign(LinearDesign):
     def riccati_cost(self):
         r"""Optimal cost :math:`q\,\mathrm{tr}(B_w^T X B_w)` on independent white road
         velocities of the road's intensity :math:`q` (ISO, waviness 2)."""
-        from ..road import ISORoad
-        from ..twotrack import TwoTrackRoad
+        from ..roads.road import ISORoad
+        from ..roads.twotrack import TwoTrackRoad
 
         iso = self.road.road if isinstance(self.road, TwoTrackRoad) else self.road
         if not isinstance(iso, ISORoad) or iso.waviness != 2.0:

@@ -11,7 +11,7 @@ of a network of springs, dampers and inerters, Smith 2002). A real rational
 3. :math:`\mathrm{Re}\,Y(j\omega) \ge 0` for every :math:`\omega`.
 
 Networks
-    A :class:`~halfcar_isd.network.OnePort` is a series-parallel connection of springs,
+    A :class:`~halfcar_isd.OnePort` is a series-parallel connection of springs,
     dampers and inerters with non-negative values: positive real by construction (sums
     of positive-real functions and reciprocals of positive-real functions are positive
     real). No numerics decides it.
@@ -53,7 +53,7 @@ import control as ct
 import numpy as np
 import scipy.optimize
 
-from .. import _exact as ex
+from .._base import exact as ex
 
 __all__ = ["PassiveFit", "admittance_values", "is_positive_real", "passive_fit"]
 
@@ -196,7 +196,7 @@ def _negative_band(Qx, lo, start=None):
 
 def _from_network(Y):
     """True for an unchanged :meth:`OnePort.admittance` result."""
-    from ..network import OnePort
+    from ..networks.oneport import OnePort
 
     net = getattr(Y, "network", None)
     saved = getattr(Y, "_network_coefficients", None)
@@ -217,7 +217,7 @@ def is_positive_real(Y, rtol=None, explain=False):
     Y : control.TransferFunction or OnePort or (num, den)
         Force per relative velocity, N s/m (e.g.
         :meth:`~halfcar_isd.control._design.LinearDesign.equivalent_admittance`); a
-        OnePort, or its unchanged :meth:`~halfcar_isd.network.OnePort.admittance`, is
+        OnePort, or its unchanged :meth:`~halfcar_isd.networks.oneport.OnePort.admittance`, is
         positive real by construction;
         ``(num, den)`` coefficient sequences, highest power first, of floats, ints or
         :class:`fractions.Fraction` (exact rationals are taken as they are).
@@ -242,7 +242,7 @@ def is_positive_real(Y, rtol=None, explain=False):
     >>> is_positive_real(([1, 5e-8], [1, -5e-8]), explain=True)     # pole at +5e-8
     (False, 'pole in the right half plane (exact Routh test; computed pole 5e-08)')
     """
-    from ..network import OnePort
+    from ..networks.oneport import OnePort
 
     if rtol is not None:
         warnings.warn("is_positive_real: rtol is ignored (the decision is exact)",
@@ -273,8 +273,8 @@ def admittance_values(net, s):
     >>> complex(admittance_values(hc.Spring(1e4) | hc.Damper(500.0), 2j))
     (500-5000j)
     """
-    from ..elements import Damper, Inerter, Spring
-    from ..network import Parallel, Series
+    from ..networks.elements import Damper, Inerter, Spring
+    from ..networks.oneport import Parallel, Series
 
     s = np.asarray(s, complex)
     if isinstance(net, Spring):
@@ -337,7 +337,7 @@ def passive_fit(Y, layouts=None, omega=None, *, starts=4, seed=0):
     Y : control.TransferFunction or OnePort or callable
         Target admittance (N s/m); a callable is evaluated as ``Y(1j * omega)``.
     layouts : sequence of LayoutInfo or str, optional
-        Catalogue entries (:func:`halfcar_isd.layouts.catalogue`, the default) or names.
+        Catalogue entries (:func:`halfcar_isd.networks.layouts.catalogue`, the default) or names.
     omega : array_like, optional
         Band, rad/s (default: 100 points from 1 to 100 rad/s, log spaced).
     starts : int
@@ -358,8 +358,8 @@ def passive_fit(Y, layouts=None, omega=None, *, starts=4, seed=0):
     >>> fit.layout, round(fit.params['b'], 3), fit.error < 1e-8
     ('parallel_inerter', 80.0, True)
     """
-    from .. import layouts as L
-    from ..network import OnePort
+    from ..networks import layouts as L
+    from ..networks.oneport import OnePort
 
     w = np.geomspace(1.0, 100.0, 100) if omega is None else np.asarray(omega, float)
     if w.ndim != 1 or w.size < 2 or np.any(~np.isfinite(w)) or np.any(w <= 0):

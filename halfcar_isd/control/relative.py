@@ -6,7 +6,7 @@ push against the road height itself (the quarter car's DC gain from road to defl
 becomes 1.13 with the naive LQR gain: infinite RMS deflection and force on an ISO road).
 
 Coordinates
-    The vehicle's exact first-order form (:func:`halfcar_isd.firstorder.first_order` of
+    The vehicle's exact first-order form (:func:`halfcar_isd.vehicles.firstorder.first_order` of
     its :math:`M, C, K` model), :math:`\dot x = A x + B_r z_r + B_l l + B_u u`,
     :math:`y = C x + D_r z_r + D_l l + D_u u` (:math:`z_r` road displacements,
     :math:`l` loads ``F_s``, ``M_s``, :math:`u` actuator forces ``Fa``), is written in
@@ -41,6 +41,7 @@ Closed loops
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import control as ct
@@ -111,9 +112,9 @@ class RelativePlant:
         return -self.T
 
     def axle_of(self, actuator):
-        """The :class:`~halfcar_isd.plant.Axle` (strut, body point, wheel) that the
+        """The :class:`~halfcar_isd.vehicles.spec.Axle` (strut, body point, wheel) that the
         actuator ``actuator`` (``Fa``, ``Fa_f``, ``Fa_fl``, ``Fa_<wheel>``) acts across."""
-        for a in self.model.plant().axles:
+        for a in self.model.spec().axles:
             if f"Fa{a.sfx}" == actuator:
                 return a
         raise ValueError(f"unknown actuator {actuator!r}; actuators: "
@@ -122,7 +123,7 @@ class RelativePlant:
     @property
     def dofs(self):
         """The model's coordinates (rigid ones first, then inner strut nodes)."""
-        return tuple(self.model.plant().dofs)
+        return tuple(self.model.spec().dofs)
 
     @property
     def actuator_names(self):
@@ -231,10 +232,10 @@ def relative_plant(model):
     >>> [round(float(v), 12) for v in p.T[2:, 0]]     # static state per unit road height
     [1.0, 1.0]
     """
-    from ..firstorder import first_order
+    from ..vehicles.firstorder import first_order
 
     if not (callable(getattr(model, "matrices", None)) and hasattr(model, "is_scalar")
-            and callable(getattr(model, "plant", None))):
+            and callable(getattr(model, "spec", None))):
         raise TypeError(f"model must be a vehicle model (QuarterCar, HalfCar, FullCar or a "
                         f"built Vehicle); got {type(model).__name__}")
     if not model.is_scalar:
@@ -330,7 +331,9 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
         (``<controller>_x<i>``). Attribute ``wheelbase`` (m); for full cars and built
         vehicles also ``road_layout()`` (and ``track_widths()``), so that
         :func:`halfcar_isd.stochastic_rms` and :func:`halfcar_isd.road_response` place
-        the road inputs as for the model.
+        the road inputs as for the model; ``exact_rms(road, speed, weighting=None,
+        outputs=None)``, the loop's exact RMS (:func:`closed_loop_rms`), which
+        :func:`halfcar_isd.compare` uses.
 
     Raises
     ------
@@ -398,6 +401,8 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     # road-velocity form (module docstring): the same A and outputs, B_v = [-T; 0]
     sys.road_velocity_input = np.vstack([-T, np.zeros((nk, T.shape[1]))])
     sys.zero_dc_outputs = tuple(plant.zero_dc()) + tuple(acts)
+    # the loop's own exact RMS (what compare() and the designs call)
+    sys.exact_rms = functools.partial(closed_loop_rms, sys)
     return sys
 
 
@@ -457,9 +462,9 @@ def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
     and any system without that form, go to :func:`halfcar_isd.stochastic_rms`.
     ``outputs`` (names) limits the computation to those.
     """
-    from ..road import ISORoad
-    from ..stochastic import stochastic_rms
-    from ..twotrack import TwoTrackRoad
+    from ..analysis.stochastic import stochastic_rms
+    from ..roads.road import ISORoad
+    from ..roads.twotrack import TwoTrackRoad
 
     names = list(sys.output_labels)
     if outputs is not None:
@@ -481,9 +486,9 @@ def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
     if not exact:
         return stochastic_rms(sys, road, speed, weighting=weighting,
                               outputs=None if outputs is None else wanted)
-    from ..response import _check_scalar
+    from .._base.validate import check_scalar
 
-    speed = _check_scalar("speed", speed, "m/s", positive=True)
+    speed = check_scalar("speed", speed, "m/s", positive=True)
     zero = [i for i, nm in enumerate(names) if nm in sys.zero_dc_outputs and nm in wanted]
     rest = [i for i, nm in enumerate(names) if i not in zero and nm in wanted]
     A, C = np.asarray(sys.A, float), np.asarray(sys.C, float)

@@ -61,7 +61,7 @@ def _velocity_signal(plant, i):
     """Measured signal of the absolute velocity of coordinate ``i``: the model's velocity
     output (``body_vel``, ``pitch_vel``, ``roll_vel``, ``<coord>_vel``) where it has one,
     else the rate ``<coord>_dot`` of the coordinate's displacement output."""
-    for name, j in plant.model.plant().vel_outputs:
+    for name, j in plant.model.spec().vel_outputs:
         if j == i:
             return name
     return f"{plant.dofs[i]}_dot"
@@ -71,7 +71,7 @@ def _body_rows(plant):
     r"""Measured signals and the matrix giving the body-point velocities from them.
 
     The body point of each strut moves :math:`g^T q` over the rigid coordinates
-    (:attr:`~halfcar_isd.plant.Axle.g_body`: 1 for a quarter car, :math:`(1, l_f)` and
+    (:attr:`~halfcar_isd.vehicles.spec.Axle.g_body`: 1 for a quarter car, :math:`(1, l_f)` and
     :math:`(1, -l_r)` on ``zs``, ``theta`` for a half car, with the roll lever arms on a
     full car), so its velocity is :math:`g^T \dot q`.
     """

@@ -11,7 +11,7 @@ optionally :func:`halfcar_isd.frf_peak`).
 
 and draws body acceleration against front deflection (or tire load) for the LQR family,
 beside the points of passive catalogue layouts on the same vehicle and, optionally,
-their optimised Pareto fronts (:func:`halfcar_isd.pareto.pareto_front`). Every LQR
+their optimised Pareto fronts (:func:`halfcar_isd.pareto_front`). Every LQR
 point is Pareto-optimal among linear state feedbacks for its weights; a passive layout
 is a particular (dynamic, passive) feedback of the relative velocity, so its points lie
 on or above the LQR curve only where the LQR's own weights match its trade-off — the
@@ -88,7 +88,7 @@ def design_sweep(build, values, road, speed, peaks=(), omega_max=100.0):
     >>> bool(sw.rms['body_acc'][2] < sw.rms['body_acc'][0])
     True
     """
-    from ..frequency import frf_peak
+    from ..analysis.frequency import frf_peak
     from .relative import closed_loop_rms
 
     road, speed = check_road(road, speed)
@@ -122,7 +122,7 @@ class TradeOff:
     passive : dict
         Layout name -> exact RMS dict of the passive vehicle.
     fronts : dict
-        Layout name -> :class:`~halfcar_isd.pareto.ParetoFront` (with ``fronts=``).
+        Layout name -> :class:`~halfcar_isd.ParetoFront` (with ``fronts=``).
     """
 
     x: str
@@ -205,9 +205,9 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
     >>> t.x, t.y, len(t.weights), list(t.passive)
     ('defl', 'body_acc', 5, ['quarter_car', 'paper_isd'])
     """
-    from .. import layouts as L
-    from ..stochastic import stochastic_rms
-    from ..vehicle import HalfCar, QuarterCar
+    from ..analysis.stochastic import stochastic_rms
+    from ..networks import layouts as L
+    from ..vehicles.cars import HalfCar, QuarterCar
     from .lqr import lqr
 
     road, speed = check_road(road, speed)
@@ -249,7 +249,7 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
     if fronts:
         if not quarter:
             raise ValueError("fronts= is available for quarter cars only")
-        from ..pareto import pareto_front
+        from ..design.pareto import pareto_front
 
         for name in fronts:
             fr[name] = pareto_front(name, model.params, road, speed,

@@ -1,0 +1,177 @@
+r"""The :math:`\omega \to 0` limit of an FRF whose stiffness matrix is singular.
+
+A body left without static support (struts of zero static stiffness such as
+``Spring(k) + Inerter(b)``) or a strut node held only by dampers and inerters makes
+:math:`K` singular: :math:`H(i\omega) = r(s)\,Z(s)^{-1} f(s) + d_d + s\,d_v` with
+:math:`Z(s) = K + sC + s^2M`, :math:`f = b_k + s\,b_c`, :math:`r = c_d + s\,c_v + s^2 c_a`
+(:math:`s = i\omega`) may then tend to a finite value, to zero or to infinity. In
+floating point the null space of :math:`K` is only known to rounding (a sum like
+``(k1 + k2) - k1 - k2`` need not vanish), which acts as a spring of about
+``eps * ||K||``: a creep with a time constant of years, whose FRF at any
+representable small frequency says nothing about the exact limit.
+
+:func:`static_limit` computes the limit of the exact structure instead:
+
+1. **Deflation.** :math:`K = Q\,\mathrm{diag}(\lambda)\,Q^T`; eigenvalues below
+   :data:`TOL` times the largest are exact zeros (coordinates ``n``, the rest ``r``).
+   Inside ``n`` the basis is rotated to the eigenvectors of :math:`C_{nn}`; directions
+   with a rounding-level damping eigenvalue are *free* (``u``: :math:`Cu = 0` exactly,
+   since :math:`C` is positive semi-definite), the others *damped* (``d``). Input and
+   output components along ``n`` at rounding level (below :data:`TOL` of the vector:
+   what the rotation smears into them) are exact zeros.
+2. **Scaling.** With :math:`x_d = y_d / s`, :math:`x_u = y_u / s^2`, the columns of
+   :math:`Z(s)` become :math:`Z'(s) = Z_0 + sZ_1 + s^2Z_2` with
+   :math:`Z_0 = [K_{\cdot r}\;C_{\cdot d}\;M_{\cdot u}]`,
+   :math:`Z_1 = [C_{\cdot r}\;M_{\cdot d}\;0]`, :math:`Z_2 = [M_{\cdot r}\;0\;0]`.
+   :math:`Z_0` is block upper triangular with the regular diagonal blocks
+   :math:`K_{rr}, C_{dd}, M_{uu}`, so :math:`x' = Z'^{-1}f` is analytic at 0:
+   :math:`Z_0x'_0 = f_0`, :math:`Z_0x'_1 = f_1 - Z_1x'_0`,
+   :math:`Z_0x'_2 = -Z_1x'_1 - Z_2x'_0` (block back-substitution: an exactly zero force
+   on a free direction gives an exactly zero response there).
+3. **Laurent coefficients.** :math:`H(s) = \sum_m h_m s^m` with
+   :math:`h_m = \sum_{k + j = m} R_k\,x'_j`, :math:`R_k` the coefficients of
+   :math:`r(s)\,\mathrm{diag}(1, s^{-1}, s^{-2})`. The limit is infinite when
+   :math:`h_{-2}` or :math:`h_{-1}` is above the rounding level of its terms, else
+   :math:`h_0`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["TOL", "static_limit"]
+
+#: relative level below which eigenvalues of K (and of C on K's null space) are zero;
+#: the same as the rank decisions of :mod:`halfcar_isd.vehicles.firstorder`
+TOL = 1e-12
+_EPS = np.finfo(float).eps
+
+
+def _clean(v, null):
+    """Components along the null space at rounding level of the vector are exactly 0."""
+    v = v.copy()
+    tiny = null & (np.abs(v) <= TOL * max(float(np.abs(v).max()), 1e-300))
+    v[tiny] = 0.0
+    return v
+
+
+def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv):
+    """Exact :math:`\\lim_{\\omega\\to 0} H(i\\omega)` of one channel (see the module notes).
+
+    Parameters
+    ----------
+    M, C, K : ndarray, shape (n, n)
+        Mass, damping and stiffness matrices of one model.
+    bk, bc : ndarray, shape (n,)
+        Force per unit input and per unit input rate.
+    cd, cv, ca : ndarray, shape (n,)
+        Output row on displacements, velocities and accelerations.
+    dd, dv : float
+        Feedthrough of the input and of its rate.
+
+    Returns
+    -------
+    complex or None
+        The limit (``inf`` when :math:`|H|` grows without bound as :math:`\\omega \\to 0`),
+        or ``None`` when ``K`` is regular (the ordinary static solve applies) or a
+        diagonal block is singular (a coordinate held by nothing).
+
+    Examples
+    --------
+    A body on a spring in series with a damper floats: it follows the road exactly as
+    :math:`\\omega \\to 0`, and a constant force on it makes it drift.
+
+    >>> import warnings
+    >>> import halfcar_isd as hc
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore")          # "not statically supported"
+    ...     car = hc.QuarterCar(hc.QuarterCarParams(), hc.Spring(2e4) + hc.Damper(1e3))
+    >>> m = car.matrices()
+    >>> def limit(inp, out):
+    ...     i, o = m.inputs.index(inp), m.outputs.index(out)
+    ...     return static_limit(m.M, m.C, m.K, m.Bk[:, i], m.Bc[:, i], m.Cd[o], m.Cv[o],
+    ...                         m.Ca[o], m.Dd[o, i], m.Dv[o, i])
+    >>> limit("zr", "zs"), limit("F_s", "zs")
+    ((1+0j), (inf+0j))
+    """
+    M, C, K = (np.asarray(x, float) for x in (M, C, K))
+    lam, Q = np.linalg.eigh(K)
+    kmax = float(np.abs(lam).max()) if lam.size else 0.0
+    null = np.abs(lam) <= TOL * max(kmax, 1e-300)
+    if not null.any():
+        return None
+    nidx = np.flatnonzero(null)
+    Ct = Q.T @ C @ Q
+    mu, P = np.linalg.eigh(Ct[np.ix_(nidx, nidx)])
+    Q[:, nidx] = Q[:, nidx] @ P
+    cmax = max(float(np.abs(C).max()) if C.size else 0.0, 1e-300)
+    free = np.zeros(lam.size, bool)
+    free[nidx] = np.abs(mu) <= TOL * cmax
+    r = np.flatnonzero(~null)
+    d = np.flatnonzero(null & ~free)
+    u = np.flatnonzero(free)
+    Mt, Ct = Q.T @ M @ Q, Q.T @ C @ Q
+    Ct[free, :] = 0.0
+    Ct[:, free] = 0.0
+    lam = np.where(null, 0.0, lam)
+    f0, f1 = _clean(Q.T @ bk, null), _clean(Q.T @ bc, null)
+    c0, c1, c2 = (_clean(np.asarray(x, float) @ Q, null) for x in (cd, cv, ca))
+    order = np.concatenate([r, d, u])
+    nr, nd = r.size, d.size
+    # Z' = Z0 + s Z1 + s^2 Z2 in the order [r, d, u]; Z0 block upper triangular
+    Kt = np.diag(lam)
+    Mo, Co, Ko = (X[np.ix_(order, order)] for X in (Mt, Ct, Kt))
+    Z0 = np.concatenate([Ko[:, :nr], Co[:, nr:nr + nd], Mo[:, nr + nd:]], axis=1)
+    Z1 = np.concatenate([Co[:, :nr], Mo[:, nr:nr + nd], np.zeros_like(Mo[:, nr + nd:])],
+                        axis=1)
+    Z2 = np.concatenate([Mo[:, :nr], np.zeros_like(Mo[:, nr:])], axis=1)
+    blocks = [slice(0, nr), slice(nr, nr + nd), slice(nr + nd, order.size)]
+    for b in blocks:
+        D = Z0[b, b]
+        if D.size and np.linalg.cond(D) > 1e13:
+            return None
+
+    def solve(rhs):
+        """Z0 x = rhs by block back-substitution (exact zeros stay exact)."""
+        x = np.zeros(order.size, complex)
+        for b in reversed(blocks):
+            if b.stop == b.start:
+                continue
+            rest = rhs[b] - Z0[b, b.stop:] @ x[b.stop:]
+            if np.any(rest != 0):
+                x[b] = np.linalg.solve(Z0[b, b], rest)
+        return x
+
+    f0, f1 = f0[order].astype(complex), f1[order].astype(complex)
+    x0 = solve(f0)
+    x1 = solve(f1 - Z1 @ x0)
+    x2 = solve(-(Z1 @ x1) - Z2 @ x0)
+    xs = (x0, x1, x2)
+    # R_k: coefficients of r(s) diag(1, 1/s, 1/s^2); row coefficient c_j of s^j on group
+    # g (exponent e_g) lands at k = j - e_g
+    rows = [c[order] for c in (c0, c1, c2)]
+    expo = np.concatenate([np.zeros(nr, int), np.ones(nd, int), np.full(u.size, 2)])
+
+    def R(k):
+        out = np.zeros(order.size)
+        for j, c in enumerate(rows):
+            sel = expo == j - k
+            out[sel] = c[sel]
+        return out
+
+    def coeff(m):
+        val, size = 0j, 0.0
+        for k in range(-2, 3):
+            j = m - k
+            if 0 <= j < len(xs):
+                t = R(k) * xs[j]
+                val += t.sum()
+                size += float(np.abs(t).sum())
+        return val, size
+
+    for m in (-2, -1):
+        v, size = coeff(m)
+        if abs(v) > 1e3 * _EPS * size:
+            return complex(np.inf)
+    h0, _ = coeff(0)
+    return complex(h0 + dd)

@@ -1,0 +1,154 @@
+r"""Road simulation of python-control nonlinear closed loops, RMS with its sampling error.
+
+The road is realised and sampled exactly as :func:`halfcar_isd.road_response` does
+(front at :math:`x = vt`, rear at :math:`x = vt - L`), and the system is integrated by
+:func:`control.input_output_response` (``scipy.integrate.solve_ivp``, RK45 with the
+step bounded by ``dt``, scipy's default tolerances; the inputs are interpolated linearly
+between the samples). Integration error, measured on the paper's half car with the
+clipped skyhook damper (10 s of ISO B at 40 km/h): the RMS values differ from a run with
+``rtol=1e-7, atol=1e-10`` (ten times slower) by less than 5e-4 relative, far below the
+sampling error of such a record.
+
+Sampling error
+    A finite record gives an estimate of the stationary RMS. The record after ``skip``
+    is cut into :math:`n_b` blocks (default 10) of equal length, much longer than the
+    correlation time of the responses; with block mean squares :math:`m_b`, the
+    estimate :math:`\hat\sigma^2 = \bar m` has standard error
+    :math:`s = \mathrm{std}(m_b)/\sqrt{n_b}` (batch means), and the RMS the relative
+    standard error :math:`s / (2\hat\sigma^2)` (first order), reported as
+    :attr:`Simulation.stderr` (one sigma, absolute, in the output's unit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+__all__ = ["Simulation", "simulate"]
+
+
+@dataclass
+class Simulation:
+    """Result of :func:`simulate`.
+
+    Attributes
+    ----------
+    response : control.TimeResponseData
+    rms : dict
+        Output -> RMS over ``t >= skip`` (mean of the squared samples).
+    stderr : dict
+        Output -> one-sigma sampling error of that RMS (batch means).
+    skip : float
+    """
+
+    response: object
+    rms: dict
+    stderr: dict
+    skip: float
+
+
+def _batch_rms(t, Y, skip, blocks):
+    keep = t >= skip
+    Y = Y[:, keep]
+    n = Y.shape[1] // blocks
+    if n < 2:
+        raise ValueError(f"the record after skip = {skip:g} s is too short for {blocks} "
+                         "blocks")
+    ms = np.mean(Y * Y, axis=1)
+    mb = np.mean((Y[:, : n * blocks] ** 2).reshape(Y.shape[0], blocks, n), axis=2)
+    se = np.std(mb, axis=1, ddof=1) / np.sqrt(blocks)
+    rms = np.sqrt(ms)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        err = np.where(rms > 0, se / (2 * rms), 0.0)
+    return rms, err
+
+
+def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks=10,
+             x0="static"):
+    r"""Drive a (nonlinear) python-control system over a road; RMS with sampling error.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem
+        Road inputs ``zr`` or ``zr_f``, ``zr_r`` (other inputs held at zero), e.g.
+        :func:`~halfcar_isd.control.semi_active_skyhook`; attribute ``wheelbase`` (m) for
+        two road inputs, or ``road_layout()`` (full cars, built vehicles: the road
+        positions and tracks of every road input).
+    road : Road or Profile
+        A :class:`~halfcar_isd.TwoTrackRoad` (or its profile) for a system with left
+        and right road inputs.
+    speed, duration : float
+        m/s, s.
+    seed : int, optional
+        Road realisation.
+    dt : float, optional
+        Output sample time and largest integration step, s (default: the
+        :func:`~halfcar_isd.default_dt` of the system's stiffest linear bound, or 1 ms).
+    skip : float
+        Start transient left out of the RMS, s.
+    blocks : int
+        Number of batches of the sampling-error estimate.
+    x0 : {'static'} or array_like
+        ``'static'``: the static equilibrium on the initial road heights (of the
+        ``linear_bounds[0]`` system when present, else zero).
+
+    Returns
+    -------
+    Simulation
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc, halfcar_isd.control as hcc
+    >>> semi = hcc.semi_active_skyhook(hc.QuarterCar(hc.QuarterCarParams(),
+    ...                                              hc.conventional()), 300.0, 3000.0)
+    >>> res = hcc.simulate(semi, hc.ISORoad('B'), 40 / 3.6, 4.0, seed=1, skip=0.5, blocks=4)
+    >>> bool(0 < res.stderr['body_acc'] < res.rms['body_acc'])
+    True
+    """
+    from .response import (
+        _check_run_arguments,
+        _road_inputs,
+        _road_samples,
+        _RoadPlant,
+        _time_grid,
+        _two_track_layout,
+        default_dt,
+    )
+
+    if not isinstance(sys, ct.NonlinearIOSystem):
+        raise TypeError(f"sys must be a python-control system; got {type(sys).__name__}")
+    args = _check_run_arguments(road, speed, duration, seed, dt, False, None)
+    E = np.zeros((sys.noutputs, sys.ninputs))
+    two = _two_track_layout(sys, list(sys.input_labels), None)
+    if two:                       # a full car: left and right tracks (road_layout())
+        span = max(x for _, x, _ in two) - min(x for _, x, _ in two)
+        plant = _RoadPlant(sys, two[0][0], None, span, E, two)
+    else:
+        front, rear, L = _road_inputs(sys.input_labels, sys, None)
+        plant = _RoadPlant(sys, front, rear, L, E)
+    bounds = getattr(sys, "linear_bounds", None)
+    ref = bounds[-1] if bounds else None
+    if args.dt is None:
+        step = default_dt(ref) if ref is not None else 1e-3
+        n = int(np.ceil(args.duration / step - 1e-9)) + 1
+        step = args.duration / (n - 1)
+    else:
+        n, step = _time_grid(ref if ref is not None else sys, road, args)
+    U = _road_samples(sys, plant, road, args, n, step)
+    t = np.linspace(0.0, args.duration, n)
+    if isinstance(x0, str) and x0 == "static":
+        if bounds:
+            s0 = bounds[0]
+            X0 = -np.linalg.solve(s0.A, s0.B @ U[:, 0])[: sys.nstates]
+        else:
+            X0 = np.zeros(sys.nstates)
+    else:
+        X0 = np.asarray(x0, float)
+    resp = ct.input_output_response(sys, t, U, X0, solve_ivp_method="RK45",
+                                    solve_ivp_kwargs={"max_step": step})
+    rms, err = _batch_rms(t, np.atleast_2d(np.asarray(resp.outputs)), skip, blocks)
+    names = list(sys.output_labels)
+    return Simulation(resp, dict(zip(names, map(float, rms), strict=True)),
+                      dict(zip(names, map(float, err), strict=True)), skip)

@@ -1,0 +1,186 @@
+r"""Primitive suspension elements: springs, dampers, inerters and tires.
+
+Each element is a validated two-terminal one-port (see :mod:`halfcar_isd.networks.oneport`).
+Values are SI: stiffness in N/m, damping in N s/m, inertance in kg. Values may be
+numpy arrays; they broadcast in the direct ``M, C, K`` assembly
+(:func:`halfcar_isd.vehicles.mck.assemble`), while state-space systems need scalars.
+
+The inerter (Smith, 2002) is the ideal two-terminal device with
+
+.. math:: F = b\,(\ddot x_1 - \ddot x_2),
+
+so that its admittance :math:`Y(s) = b s` is the mechanical dual of a capacitor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._base.frozen import readonly
+from .._base.validate import check_value
+from .oneport import OnePort, Parallel
+
+__all__ = ["Damper", "Element", "Inerter", "Spring", "Tire"]
+
+
+def _fmt(v):
+    return f"{v:g}" if np.ndim(v) == 0 else repr(np.asarray(v))
+
+
+class Element(OnePort):
+    """A primitive element with one non-negative value (base class).
+
+    Subclasses set :attr:`kind` (the matrix the element enters in the direct
+    ``M, C, K`` assembly), :attr:`symbol`, :attr:`label` and :attr:`unit`, which
+    the validation messages use.
+    """
+
+    __slots__ = ("value",)
+    is_element = True
+    kind = "?"          #: matrix the element enters: 'K', 'C' or 'M'
+    symbol = "?"        #: keyword of the value
+    label = "?"         #: words used in messages
+    unit = "?"          #: SI unit of the value
+
+    def __init__(self, value):
+        self._set(value=readonly(check_value(f"{self.label} {self.symbol}", value, self.unit)))
+
+    def _args(self):
+        return (self.value,)
+
+    def leaves(self):
+        yield self
+
+    @property
+    def is_open(self):
+        """True when the element transmits no force (value 0 everywhere)."""
+        return not np.any(self.value)
+
+    def simplify(self):
+        self._require_scalar("simplify()")
+        return None if self.is_open else self
+
+    def static_stiffness(self):
+        # only a spring carries a static load; a damper creeps, an inerter has no
+        # stiffness at all (lim s->0 of s*Y(s) is 0 for c and b*s)
+        return self.value if self.kind == "K" else 0.0 * self.value
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.symbol}={_fmt(self.value)})"
+
+
+class Spring(Element):
+    r"""Linear spring, :math:`F = k\,(x_1 - x_2)`, :math:`Y(s) = k/s`.
+
+    Parameters
+    ----------
+    k : float or array_like
+        Stiffness, N/m, ``>= 0`` (0 is an open connection).
+
+    Examples
+    --------
+    >>> Spring(22e3)
+    Spring(k=22000)
+    >>> Spring(k=-5)
+    Traceback (most recent call last):
+    ...
+    ValueError: stiffness k must be >= 0 N/m; got -5
+    """
+
+    __slots__ = ()
+    kind, symbol, label, unit = "K", "k", "stiffness", "N/m"
+
+    def __init__(self, k):
+        super().__init__(k)
+
+    @property
+    def k(self):
+        """Stiffness, N/m."""
+        return self.value
+
+
+class Damper(Element):
+    r"""Linear viscous damper, :math:`F = c\,(\dot x_1 - \dot x_2)`, :math:`Y(s) = c`.
+
+    Parameters
+    ----------
+    c : float or array_like
+        Damping coefficient, N s/m, ``>= 0``.
+
+    Examples
+    --------
+    >>> Damper(1100)
+    Damper(c=1100)
+    """
+
+    __slots__ = ()
+    kind, symbol, label, unit = "C", "c", "damping", "N s/m"
+
+    def __init__(self, c):
+        super().__init__(c)
+
+    @property
+    def c(self):
+        """Damping coefficient, N s/m."""
+        return self.value
+
+
+class Inerter(Element):
+    r"""Ideal inerter, :math:`F = b\,(\ddot x_1 - \ddot x_2)`, :math:`Y(s) = b s`.
+
+    Parameters
+    ----------
+    b : float or array_like
+        Inertance, kg, ``>= 0``.
+
+    Examples
+    --------
+    >>> Inerter(220)
+    Inerter(b=220)
+    """
+
+    __slots__ = ()
+    kind, symbol, label, unit = "M", "b", "inertance", "kg"
+
+    def __init__(self, b):
+        super().__init__(b)
+
+    @property
+    def b(self):
+        """Inertance, kg."""
+        return self.value
+
+
+class Tire(Parallel):
+    r"""Point-contact tire: a spring ``k`` in parallel with a damper ``c``.
+
+    :math:`F = k\,(x_1 - x_2) + c\,(\dot x_1 - \dot x_2)`, :math:`Y(s) = k/s + c`.
+
+    Parameters
+    ----------
+    k : float or array_like
+        Vertical tire stiffness, N/m.
+    c : float or array_like, optional
+        Tire damping, N s/m (default 0).
+
+    Examples
+    --------
+    >>> Tire(200e3)
+    Tire(k=200000, c=0)
+    >>> Tire(200e3).admittance().num_array[0, 0]
+    array([200000.])
+    """
+
+    __slots__ = ("c", "k")
+    _atomic = True
+
+    def __init__(self, k, c=0.0):
+        spring, damper = Spring(k), Damper(c)
+        super().__init__(spring, damper)
+        self._set(k=spring.value, c=damper.value)
+
+    def _args(self):
+        return (self.k, self.c)
+
+    def __repr__(self):
+        return f"Tire(k={_fmt(self.k)}, c={_fmt(self.c)})"

@@ -1,0 +1,851 @@
+r"""The reproduction report: one folder that tells the whole story of the paper.
+
+:func:`run` computes everything the report states (modes, FRFs with their invariant
+points, both Fig. 2 maps with the paper's claims checked one by one, Table 2 beside
+the paper's values, Fig. 3); :func:`write` puts into one folder
+
+* ``report.md`` and a self-contained ``report.html`` (figures embedded as data URIs,
+  opens offline),
+* ``figure2_map1.csv``, ``figure2_map2.csv``, ``figure2.png``,
+  ``figure2_log_contour.png``, ``table2.md``, ``table2.csv``, ``figure3.png``,
+  ``modes.csv``, ``modes.png``, ``frf.png``, ``frf.csv``,
+* ``manifest.json``: every file with its SHA-256, the package and dependency versions
+  and the options of the run.
+
+Every number in the report is computed by the run that writes it (nothing is copied
+from an earlier run, nothing is tuned to the paper). All files go through one
+:class:`~halfcar_isd._base.atomic.AtomicBatch`: a run that fails leaves an earlier report
+exactly as it was. ``halfcar-isd reproduce`` is the command-line front end.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime
+import hashlib
+import html
+import json
+import platform
+import re
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["ARTEFACTS", "Claim", "Reproduction", "run", "write"]
+
+#: every file :func:`write` puts into the folder
+ARTEFACTS = ("figure2_map1.csv", "figure2_map2.csv", "figure2.png", "figure2_log_contour.png",
+             "table2.md", "table2.csv", "figure3.png", "modes.csv", "modes.png", "frf.png",
+             "frf.csv", "report.md", "report.html", "manifest.json")
+#: ``--conventional`` choice -> layout names
+CONVENTIONAL_CHOICES = {"same-static": ("conventional",),
+                        "rigid-inerter": ("conventional_rigid",),
+                        "both": ("conventional", "conventional_rigid")}
+_OUTPUTS = ("body_acc", "pitch_acc", "defl_f", "tire_f")
+#: significance threshold used to read the paper's qualitative claims, %
+SIGNIFICANT = 10.0
+
+
+@dataclass
+class Claim:
+    """One statement of the paper, checked against the run.
+
+    Attributes
+    ----------
+    source : str
+        Where the paper says it.
+    statement : str
+        The claim, in the paper's words (shortened).
+    holds : bool or None
+        The verdict (``None``: cannot be decided with the information the paper gives).
+    evidence : str
+        The numbers of this run behind the verdict and the criterion used.
+    """
+
+    source: str
+    statement: str
+    holds: bool | None
+    evidence: str
+
+    @property
+    def verdict(self):
+        return {True: "holds", False: "does not hold", None: "undecided"}[self.holds]
+
+
+@dataclass
+class Reproduction:
+    """Everything one run of :func:`run` computed (the report is written from this)."""
+
+    options: dict
+    setup: object
+    models: dict
+    modes: dict
+    frf: dict
+    invariants: list
+    peaks: dict
+    maps: tuple
+    claims: list
+    table: object
+    fig3_road: object
+    fig3_conventional: str
+    figures: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+
+class _Stages:
+    """Progress over the stages of a run: a tqdm bar on a terminal, else nothing."""
+
+    def __init__(self, names, enabled=None, log=None):
+        self.names, self.log = list(names), log
+        self.bar = None
+        tty = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+        if enabled is None:
+            enabled = tty
+        if enabled and tty:
+            try:
+                from tqdm.auto import tqdm
+            except ImportError:
+                tqdm = None
+            if tqdm is not None:
+                self.bar = tqdm(total=len(self.names), desc="reproduce", unit="stage",
+                                leave=False, file=sys.stderr)
+        self.t0 = time.perf_counter()
+        self.timings = {}
+
+    def start(self, name):
+        self.current, self.t_start = name, time.perf_counter()
+        if self.bar is not None:
+            self.bar.set_postfix_str(name)
+        if self.log is not None:
+            self.log(f"[{len(self.timings) + 1}/{len(self.names)}] {name} ...")
+
+    def done(self):
+        self.timings[self.current] = time.perf_counter() - self.t_start
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+# -- computation -------------------------------------------------------------------------------
+def _models(setup, conventional):
+    models = {"ISD": setup.layout_model("isd")}
+    for conv in conventional:
+        models[conv] = setup.layout_model(conv)
+    return models
+
+
+def _frf(models, omega):
+    import control as ct
+
+    out = {}
+    for name, mdl in models.items():
+        sys_ = mdl.system()
+        fr = ct.frequency_response(sys_, omega, squeeze=False)
+        ins, outs = list(sys_.input_labels), list(sys_.output_labels)
+        # python-control sorts omega: keep its own frequency vector
+        out[name] = {"omega": np.asarray(fr.omega),
+                     **{o: fr.magnitude[outs.index(o), ins.index("zr_f")] for o in _OUTPUTS}}
+    return out
+
+
+def _invariants(setup, models):
+    """Invariant points of the front-road FRFs, and each model's value there.
+
+    The front wheel's equation is ``mu_f a_uf = F_f + kt_f (zr_f - zu_f)`` (``F_f``: the
+    front strut force on the wheel). At ``w1 = sqrt(kt_f / mu_f)`` the wheel terms cancel,
+    so ``F_f = -kt_f zr_f`` whatever the strut; with the rear road at rest and the same
+    wheel-hop frequency at the rear, ``F_r = 0`` likewise. The body then feels only
+    ``kt_f zr_f``: ``|body_acc / zr_f| = kt_f / ms`` and ``|pitch_acc / zr_f| = kt_f lf /
+    js`` for every strut. With ``js = ms lf lr`` (the axles decouple into quarter cars,
+    front sprung mass ``ms_f = ms lr / L``) the deflection is invariant too, at
+    ``w2 = sqrt(kt_f / (ms_f + mu_f))``: ``|defl_f / zr_f| = (ms_f + mu_f) / ms_f``.
+    The values of the models at those points are evaluated, not assumed: their spread
+    measures how exact the invariance is for this car.
+    """
+    import control as ct
+
+    p = setup.params
+    L = p.lf + p.lr
+    ms_f = p.ms * p.lr / L
+    w1 = float(np.sqrt(p.kt_f / p.mu_f))
+    w2 = float(np.sqrt(p.kt_f / (ms_f + p.mu_f)))
+    decoupled = bool(np.isclose(p.js, p.ms * p.lf * p.lr, rtol=1e-12))
+    same_hop = bool(np.isclose(p.kt_f / p.mu_f, p.kt_r / p.mu_r, rtol=1e-12))
+    theory = {"body_acc": (w1, p.kt_f / p.ms, same_hop),
+              "pitch_acc": (w1, p.kt_f * p.lf / p.js, same_hop),
+              "defl_f": (w2, (ms_f + p.mu_f) / ms_f, decoupled)}
+    rows = []
+    for out, (w, value, exact) in theory.items():
+        vals = {}
+        for name, mdl in models.items():
+            s = mdl.system()
+            fr = ct.frequency_response(s, np.array([w]), squeeze=False)
+            vals[name] = float(fr.magnitude[list(s.output_labels).index(out),
+                                            list(s.input_labels).index("zr_f"), 0])
+        spread = (max(vals.values()) - min(vals.values())) / max(vals.values())
+        rows.append({"output": out, "omega": w, "theory": value, "values": vals,
+                     "spread": spread, "exact": exact, "decoupled": decoupled})
+    return rows
+
+
+def _peak(build, **kw):
+    from ..analysis.frequency import frf_peak
+
+    peak, w = frf_peak(build(**kw), "F_s", "zs", omega_max=50.0)
+    return peak, w
+
+
+def _claims(setup, maps, table, conventional):
+    from .fig3 import _LABELS, PAPER_TABLE2, road_words
+
+    build = setup.builder("isd")
+    vals = setup.front_layout[1] if setup.front_layout else {}
+    k1, c = float(vals.get("k1", 22e3)), float(vals.get("c", 1100.0))
+    P = {b: _peak(build, b=b)[0] for b in (20.0, 50.0, 220.0)}
+    claims = []
+    red = 100 * (P[20.0] - P[220.0]) / P[20.0]
+    m1, m2 = maps
+    falls1 = float(np.mean(m1.peak[-1] < m1.peak[0]))
+    falls2 = float(np.mean(m2.peak[-1] < m2.peak[0]))
+    claims.append(Claim(
+        "Sec. 3, Fig. 2", "Increasing the inertance considerably reduces the peaks of the "
+        "body-displacement FRF.",
+        red > SIGNIFICANT and min(falls1, falls2) >= 0.9,
+        f"at k1 = {k1 / 1e3:g} kN/m, c = {c:g} N s/m the exact peak falls from "
+        f"{P[20.0]:.4g} m/N (b = 20 kg) to {P[220.0]:.4g} m/N (b = 220 kg), {red:.1f} %; "
+        f"the peak at b = 220 kg is below that at 20 kg in {100 * falls1:.0f} % of map 1's "
+        f"k1 columns and {100 * falls2:.0f} % of map 2's c columns (criterion: > "
+        f"{SIGNIFICANT:g} % and >= 90 % of the columns)."))
+    beyond = 100 * (P[50.0] - P[220.0]) / P[50.0]
+    share = 100 * (P[20.0] - P[50.0]) / (P[20.0] - P[220.0])
+    claims.append(Claim(
+        "Sec. 3, Fig. 2", "Above 50 kg of inertance there are no further significant "
+        "reductions of the peak.",
+        beyond < SIGNIFICANT,
+        f"from b = 50 kg ({P[50.0]:.4g} m/N) to 220 kg the peak still falls by "
+        f"{beyond:.1f} %; only {share:.0f} % of the reduction from 20 to 220 kg is reached "
+        f"at 50 kg (criterion: a further reduction below {SIGNIFICANT:g} % would be "
+        f"'not significant')."))
+    jc = int(np.argmin(np.abs(m2.x - c)))
+    span_b = float(m2.peak[0, jc] / m2.peak[-1, jc])
+    row = m2.peak[-1]
+    span_c = float(np.nanmax(row) / np.nanmin(row))
+    c_lo = int(np.argmin(np.abs(m2.x - 500.0)))
+    span_c_mid = float(np.nanmax(row[c_lo:]) / np.nanmin(row[c_lo:]))
+    similar = 0.5 <= span_b / span_c_mid <= 2.0
+    claims.append(Claim(
+        "Sec. 3, Fig. 2 right", "The effect of the inertance is similar in scale to that of "
+        "the damping coefficient.",
+        similar,
+        f"map 2: varying b from 20 to 220 kg at c = {m2.x[jc]:.4g} N s/m changes the peak by "
+        f"a factor {span_b:.3g}; varying c over 500-2000 N s/m at b = 220 kg by a factor "
+        f"{span_c_mid:.3g} (over the whole 50-2000 N s/m: {span_c:.3g}, dominated by the "
+        f"nearly undamped corner). Criterion: factors within 2x of each other."))
+    j20 = 0
+    red_low = 100 * (1 - m1.peak[-1, j20] / m1.peak[0, j20])
+    claims.append(Claim(
+        "Sec. 3, Fig. 2 left", "The peaks can be reduced substantially while the stiffness "
+        "is kept low.",
+        red_low > SIGNIFICANT,
+        f"map 1 at k1 = {m1.x[j20] / 1e3:.4g} kN/m: b from {m1.y[0]:.4g} to {m1.y[-1]:.4g} kg "
+        f"lowers the peak from {m1.peak[0, j20]:.4g} to {m1.peak[-1, j20]:.4g} m/N "
+        f"({red_low:.1f} %; criterion > {SIGNIFICANT:g} %)."))
+    top = m1.peak[-1]
+    jbest = int(np.nanargmin(top))
+    gain = 100 * (1 - top[jbest] / top[0])
+    claims.append(Claim(
+        "Sec. 3, Fig. 2 left", "Stiffening the system at constant inertance is not "
+        "advantageous.",
+        gain < SIGNIFICANT,
+        f"map 1 at b = {m1.y[-1]:.4g} kg: the peak is {top[0]:.4g} m/N at k1 = "
+        f"{m1.x[0] / 1e3:.4g} kN/m, lowest ({top[jbest]:.4g} m/N, {gain:.1f} % lower) at k1 = "
+        f"{m1.x[jbest] / 1e3:.4g} kN/m and {top[-1]:.4g} m/N at {m1.x[-1] / 1e3:.4g} kN/m "
+        f"(criterion: stiffening gains less than {SIGNIFICANT:g} %). The static compliance "
+        f"1/K falls with k1, so a displacement-per-force peak can only partly reflect "
+        f"comfort."))
+    for m in _OUTPUTS:
+        parts, ok = [], []
+        for road in table.roads:
+            for conv in conventional:
+                r = table.reduction(road, conv)[m]
+                ok.append(r > 0)
+                parts.append(f"{road_words(road)}, {conv}: {r:+.1f} %")
+        holds = True if all(ok) else (False if not any(ok) else None)
+        claims.append(Claim(
+            "Sec. 3, Table 2", f"The inerter reduces the RMS {_LABELS[m].split(' (')[0]} by "
+            f"about {PAPER_TABLE2['reduction_pct'][m]:.1f} %.",
+            holds,
+            "exact reductions of this run (positive: ISD better): " + "; ".join(parts) +
+            ". Verdict 'undecided' when the sign depends on the unspecified road or "
+            "conventional suspension."))
+    return claims
+
+
+def run(setup=None, *, roads=None, conventional="both", grid=101, fig3_road=None,
+        duration=20.0, seed=1, progress=None, log=None):
+    """Compute the whole reproduction (no files are written; see :func:`write`).
+
+    Parameters
+    ----------
+    setup : CarSetup, optional
+        The car (:func:`~halfcar_isd.load_params`); default the shipped
+        ``paper.toml`` (Table 1). Its struts must be given as the ``isd`` layout, whose
+        values the conventional struts and the Fig. 2 sweeps take.
+    roads : sequence of Road, optional
+        Roads of Table 2 (default: those of :func:`~halfcar_isd.paper_table2`).
+    conventional : {'same-static', 'rigid-inerter', 'both'}
+        Conventional definition(s): ``k1 | c`` and/or ``(k1 + k2) | c``.
+    grid : int
+        Grid points per axis of the Fig. 2 maps (>= 2).
+    fig3_road : Road, optional
+        Road of Fig. 3 (default: the first of ``roads``).
+    duration, seed : float, int
+        Simulated time (s) and road realisation of Table 2's simulated column and Fig. 3.
+    progress : bool, optional
+        Progress bar on a terminal (default: when stderr is one).
+    log : callable, optional
+        Called with one line per stage (e.g. ``print``).
+
+    Returns
+    -------
+    Reproduction
+    """
+    from ..analysis.modal import modes as _modes
+    from ..vehicles.paramfile import paper_setup
+    from . import fig2 as paper_fig2
+    from . import fig3 as paper_fig3
+
+    if conventional not in CONVENTIONAL_CHOICES:
+        raise ValueError(f"conventional must be one of {', '.join(CONVENTIONAL_CHOICES)}; "
+                         f"got {conventional!r}")
+    if not (isinstance(grid, (int, np.integer)) and grid >= 2):
+        raise ValueError(f"grid must be an integer >= 2 (points per map axis); got {grid!r}")
+    setup = paper_setup() if setup is None else setup
+    if setup.front_layout is None or setup.front_layout[0] != "isd" or \
+            setup.rear_layout is None or setup.rear_layout[0] != "isd":
+        raise ValueError(f"{setup.source}: reproduce needs [front] and [rear] given as "
+                         f"layout = \"isd\" with k1, k2, c, b (the conventional struts and "
+                         f"the Fig. 2 sweeps are derived from them)")
+    conv = CONVENTIONAL_CHOICES[conventional]
+    roads = paper_fig3._default_roads() if roads is None else tuple(roads)
+    fig3_road = roads[0] if fig3_road is None else fig3_road
+    options = {"conventional": conventional, "grid": int(grid), "roads": [repr(r) for r in roads],
+               "fig3_road": repr(fig3_road), "duration_s": duration, "seed": seed,
+               "speed_kmh": paper_fig3.PAPER_SPEED * 3.6, "params": setup.source}
+    stages = _Stages(["modes and FRFs", "Fig. 2 maps", "Table 2", "claims", "Fig. 3"],
+                     progress, log)
+    try:
+        stages.start("modes and FRFs")
+        models = _models(setup, conv)
+        mds = {n: _modes(m) for n, m in models.items()}
+        frf = _frf(models, np.geomspace(0.5, 200.0, 800))
+        inv = _invariants(setup, models)
+        peaks = {n: _peak(lambda _m=m, **kw: _m) for n, m in models.items()}
+        stages.done()
+        stages.start("Fig. 2 maps")
+        maps = paper_fig2.paper_figure2_maps(n=int(grid), progress=False,
+                                             build=setup.builder("isd"))
+        stages.done()
+        stages.start("Table 2")
+        table = paper_fig3.paper_table2(roads, models=models, conventional=conv,
+                                        duration=duration, seed=seed)
+        stages.done()
+        stages.start("claims")
+        claims = _claims(setup, maps, table, conv)
+        stages.done()
+        rep = Reproduction(options, setup, models, mds, frf, inv, peaks, maps, claims, table,
+                           fig3_road, conv[0])
+        stages.start("Fig. 3")
+        if fig3_road in table.roads:
+            exact = table.values(fig3_road, conv[0])
+        else:
+            exact = paper_fig3.paper_table2([fig3_road], models=models, conventional=conv[:1],
+                                            simulate=False).values(fig3_road, conv[0])
+        rep.figures["figure3"] = paper_fig3.paper_figure3(
+            fig3_road, conventional=conv[0], models=models, duration=duration, seed=seed,
+            skip=table.skip, detail=True, exact=exact)
+        stages.done()
+    finally:
+        stages.close()
+    rep.timings = stages.timings
+    return rep
+
+
+# -- figures and tables ------------------------------------------------------------------------
+_WORDS = {"ISD": "ISD", "conventional": "conventional, same static stiffness (k1 ∥ c)",
+          "conventional_rigid": "conventional, rigid inerter ((k1 + k2) ∥ c)"}
+_OUT_WORDS = {"body_acc": "body acceleration per road (1/s^2)",
+              "pitch_acc": "pitch acceleration per road (rad/s^2/m)",
+              "defl_f": "front deflection per road (m/m)",
+              "tire_f": "front tire load per road (N/m)"}
+
+
+def frf_figure(rep):
+    """The FRF comparison (front road to four outputs) with the invariant points marked."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), layout="constrained")
+    inv = {r["output"]: r for r in rep.invariants}
+    for ax, out in zip(axes.ravel(), _OUTPUTS, strict=True):
+        for k, (name, d) in enumerate(rep.frf.items()):
+            ax.loglog(d["omega"] / (2 * np.pi), d[out], color=f"C{k}", label=_WORDS[name])
+        if out in inv:
+            r = inv[out]
+            ax.plot([r["omega"] / (2 * np.pi)], [r["theory"]], "kx", ms=10, mew=2,
+                    label=f"invariant point {r['omega'] / (2 * np.pi):.3g} Hz")
+        ax.set_title(_OUT_WORDS[out])
+        ax.set_xlabel("frequency (Hz)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="x-small")
+    fig.suptitle("Front road input zr_f: ISD against the conventional suspension(s)")
+    return fig
+
+
+def modes_figure(rep):
+    """Mode shapes of the ISD car."""
+    from ..analysis.plot import plot_modes
+
+    fig, _ = plot_modes(rep.models["ISD"], rep.modes["ISD"])
+    fig.suptitle("Mode shapes of the ISD half car (real part, largest component 1)")
+    return fig
+
+
+def _modes_rows(rep):
+    rows = []
+    for name, md in rep.modes.items():
+        for i, (f, z, d) in enumerate(zip(md.frequency, md.damping, md.dominant(),
+                                          strict=True)):
+            rows.append({"model": name, "mode": i + 1, "frequency_hz": float(f),
+                         "damping_ratio": float(z), "dominant": d})
+    return rows
+
+
+def _csv_text(rows):
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def _frf_rows(rep):
+    rows = []
+    first = next(iter(rep.frf.values()))
+    for i, w in enumerate(first["omega"]):
+        row = {"omega_rad_s": float(w), "f_hz": float(w / (2 * np.pi))}
+        for name, d in rep.frf.items():
+            for out in _OUTPUTS:
+                row[f"{name}:{out}"] = float(d[out][i])
+        rows.append(row)
+    return rows
+
+
+# -- the report text ---------------------------------------------------------------------------
+def _versions():
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for pkg in ("halfcar_isd", "control", "numpy", "scipy", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def _md_table(head, rows, align=None):
+    align = align or ["---"] + ["---:"] * (len(head) - 1)
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(align) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _sections(rep):
+    """The report as (title, markdown body) sections."""
+    from ..vehicles.params import HalfCarParams
+    from .fig3 import PAPER_TABLE2, road_words
+
+    p = rep.setup.params
+    secs = []
+    units = {f.name: f.metadata["unit"] for f in HalfCarParams.__dataclass_fields__.values()}
+    labels = {f.name: f.metadata["label"] for f in HalfCarParams.__dataclass_fields__.values()}
+    rows = [[labels[n], f"`{n}`", f"{getattr(p, n):g}", units[n]]
+            for n in HalfCarParams.field_names()]
+    body = [f"Parameters from `{rep.setup.source}` (SI units).", "",
+            _md_table(["parameter", "field", "value", "unit"], rows, ["---", "---", "---:", "---"]),
+            "", f"Front strut: `{rep.setup.front}`", "", f"Rear strut: `{rep.setup.rear}`", "",
+            "The paper does not define its \"conventional\" suspension. This run compares with "
+            + " and ".join(f"**{_WORDS[c]}**" for c in rep.models if c != "ISD") + "."]
+    secs.append(("Table 1: the car", "\n".join(body)))
+
+    rows = []
+    for r in _modes_rows(rep):
+        rows.append([_WORDS[r["model"]], r["mode"], f"{r['frequency_hz']:.4f}",
+                     f"{r['damping_ratio']:.4f}", r["dominant"]])
+    body = ["Natural frequencies and damping ratios from the quadratic eigenproblem of "
+            "`M, C, K` (`hc.modes`). With `js = ms lf lr` the half car splits into "
+            "two independent quarter cars, so bounce and pitch (and front and rear hop) "
+            "come in equal pairs.", "",
+            _md_table(["model", "mode", "f_n (Hz)", "damping ratio", "dominant coordinate"],
+                      rows, ["---", "---:", "---:", "---:", "---"]), "",
+            "![Mode shapes of the ISD car](modes.png)", "",
+            "Exact peak of the body receptance |[Z(w)^-1]_00| (F_s to zs, 0-50 rad/s):", ""]
+    body.append(_md_table(["model", "peak (m/N)", "at (rad/s)"],
+                          [[_WORDS[n], f"{pk:.5g}", f"{w:.4g}"]
+                           for n, (pk, w) in rep.peaks.items()]))
+    secs.append(("Modes", "\n".join(body)))
+
+    rows = []
+    for r in rep.invariants:
+        rows.append([r["output"], f"{r['omega']:.4g} ({r['omega'] / (2 * np.pi):.4g} Hz)",
+                     f"{r['theory']:.6g}"] + [f"{r['values'][n]:.6g}" for n in rep.models] +
+                    [f"{r['spread']:.2e}"])
+    exact = all(r["exact"] for r in rep.invariants)
+    body = ["FRF magnitudes from the front road `zr_f` (python-control "
+            "`frequency_response`). An invariant point is a frequency at which the response "
+            "does not depend on the suspension. At the wheel-hop frequency "
+            "`w1 = sqrt(kt_f/mu_f)` the front wheel's inertia and tire forces cancel, so the "
+            "front strut force is `-kt_f zr_f` whatever the strut (and the rear one zero, "
+            "the rear road being at rest): the body acceleration is `kt_f/ms` and the pitch "
+            "acceleration `kt_f lf/js` per metre of road. With `js = ms lf lr` the axles "
+            "decouple and the front deflection is `(ms_f + mu_f)/ms_f` at "
+            "`w2 = sqrt(kt_f/(ms_f + mu_f))`, `ms_f = ms lr/L`. The values below are each "
+            "model's computed FRF there" + (" (the theory is exact for this car)." if exact
+                                             else "; the theory is only approximate for this "
+                                             "car (unequal wheel-hop frequencies or js != "
+                                             "ms lf lr), as the spread shows."), "",
+            _md_table(["output", "w (rad/s)", "theory"] + [_WORDS[n] for n in rep.models] +
+                      ["relative spread"],
+                      rows), "", "![FRF comparison](frf.png)", "",
+            "Tire load has no invariant point of this kind."]
+    secs.append(("Frequency responses and invariant points", "\n".join(body)))
+
+    m1, m2 = rep.maps
+    b1, b2 = m1.argmin(), m2.argmin()
+    body = [f"Exact FRF peaks of |[Z(w)^-1]_00| over 0-50 rad/s on {len(m1.x)} x {len(m1.y)} "
+            f"grids (`halfcar_isd.response_map`). Map 1: k1 x b at c = "
+            f"{m1.fixed.get('c', 1100):g} N s/m; map 2: c x b at k1 = "
+            f"{m2.fixed.get('k1', 22e3) / 1e3:g} kN/m.", "",
+            f"* map 1: peaks {np.nanmin(m1.peak):.4g} to {np.nanmax(m1.peak):.4g} m/N, minimum "
+            f"at k1 = {b1['k1'] / 1e3:.4g} kN/m, b = {b1['b']:.4g} kg "
+            f"({b1['peak']:.4g} m/N at {b1['omega_peak']:.3g} rad/s)",
+            f"* map 2: peaks {np.nanmin(m2.peak):.4g} to {np.nanmax(m2.peak):.4g} m/N, minimum "
+            f"at c = {b2['c']:.4g} N s/m, b = {b2['b']:.4g} kg "
+            f"({b2['peak']:.4g} m/N at {b2['omega_peak']:.3g} rad/s)", "",
+            "![Fig. 2 as surfaces, as in the paper (logarithmic magnitude scale: the peaks "
+            "span three decades)](figure2.png)", "",
+            "![Fig. 2, log-scaled contours](figure2_log_contour.png)", "",
+            f"The paper's claims, checked one by one (\"significant\" read as more than "
+            f"{SIGNIFICANT:g} %):", ""]
+    rows = [[c.source, c.statement, f"**{c.verdict}**", c.evidence] for c in rep.claims
+            if "Fig. 2" in c.source]
+    body.append(_md_table(["where", "claim", "verdict", "evidence from this run"], rows,
+                          ["---"] * 4))
+    secs.append(("Fig. 2: response maps and the paper's claims", "\n".join(body)))
+
+    t = rep.table
+    body = ["Exact expected RMS (`stochastic_rms`: Lyapunov / spectral quadrature) and the "
+            f"RMS of one {t.duration:g} s simulation (`road_response`, seed {t.seed}), at "
+            f"{t.speed * 3.6:g} km/h, beside the paper's values.", "", t.to_markdown(), "",
+            "Why the numbers cannot match the paper's: the paper gives neither its road "
+            "(\"white Gaussian noise\" of unknown intensity, sample time and duration) nor "
+            "its conventional suspension. The RMS values scale linearly with the road "
+            "intensity; the reductions do not, but they depend on the road's spectrum "
+            "(white displacement vs ISO 8608), on the sample time of a white-noise road "
+            "and on which conventional strut is compared, and change sign between "
+            "those choices. Nothing here is tuned to the paper. Per metric:", ""]
+    rows = [[c.statement, f"**{c.verdict}**", c.evidence] for c in rep.claims
+            if "Table 2" in c.source]
+    body.append(_md_table(["claim", "verdict", "evidence from this run"], rows, ["---"] * 3))
+    body += ["", "Paper's values for reference: " + "; ".join(
+        f"{m}: ISD {PAPER_TABLE2['ISD'][m]:g}, conventional {PAPER_TABLE2['conventional'][m]:g}"
+        for m in _OUTPUTS) + " (SI, tire load in N)."]
+    secs.append(("Table 2: RMS on a random road", "\n".join(body)))
+
+    road, conv = rep.fig3_road, rep.fig3_conventional
+    sim = t.values(road, conv, "simulated") if road in t.roads and t._has_sim(road) else None
+    fr = rep.figures["figure3"].rms
+    rows = []
+    for m in _OUTPUTS:
+        ex = t.values(road, conv)
+        rows.append([m, f"{fr['ISD'][m]:.5g}",
+                     f"{sim['ISD'][m]:.5g}" if sim else "-", f"{ex['ISD'][m]:.5g}",
+                     f"{100 * (fr['ISD'][m] / ex['ISD'][m] - 1):+.1f}",
+                     f"{fr[conv][m]:.5g}", f"{ex[conv][m]:.5g}",
+                     f"{100 * (fr[conv][m] / ex[conv][m] - 1):+.1f}"])
+    body = [f"Time histories of both cars on one realisation of the {road_words(road)} "
+            f"(seed {t.seed}), with zoomed traces and power spectral densities, where the "
+            "few-percent difference is visible.", "", "![Fig. 3](figure3.png)", "",
+            "RMS of the plotted traces against Table 2 (same road, seed, duration and "
+            "skipped start, so equal to Table 2's simulated column), and against the exact "
+            "expected RMS: the difference is the sampling error of one finite run.", "",
+            _md_table(["metric", "Fig. 3 ISD", "Table 2 ISD sim.", "ISD exact",
+                       "ISD sim. vs exact %", f"Fig. 3 {conv}", f"{conv} exact",
+                       f"{conv} sim. vs exact %"], rows)]
+    secs.append(("Fig. 3: time histories", "\n".join(body)))
+    return secs
+
+
+def _toc(secs):
+    return "\n".join(f"{i}. [{title}](#{_anchor(title)})" for i, (title, _) in
+                     enumerate(secs, start=1))
+
+
+def _anchor(title):
+    return re.sub(r"[^a-z0-9 -]", "", title.lower()).strip().replace(" ", "-")
+
+
+def report_markdown(rep, files=None):
+    """The report (markdown text)."""
+    from .fig3 import road_words
+
+    secs = _sections(rep)
+    v = _versions()
+    head = ["# Reproduction of \"Use of the inerter device in automotive suspensions: "
+            "parametric study\"", "",
+            f"Written by halfcar_isd {v['halfcar_isd']} (python-control {v['control']}, numpy "
+            f"{v['numpy']}, scipy {v['scipy']}, matplotlib {v['matplotlib']}, Python "
+            f"{v['python']}) on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} "
+            f"UTC. Options: " + ", ".join(f"{k} = {val}" for k, val in rep.options.items()
+                                          if k not in ("roads", "fig3_road")) +
+            f"; Fig. 3 road: {road_words(rep.fig3_road)}.", "",
+            "Every number below was computed by this run. The paper's equations of motion "
+            "(eq. 2-7) are used as they stand; its state matrix (eq. 11) is garbled and is "
+            "derived from M, C, K instead.", "", "## Contents", "", _toc(secs), ""]
+    out = head
+    for i, (title, body) in enumerate(secs, start=1):
+        out += [f"## {i}. {title}", "", body, ""]
+    if files:
+        out += ["## Files", "", "See `manifest.json` for the SHA-256 of each: " +
+                ", ".join(f"`{f}`" for f in files) + ".", ""]
+    return "\n".join(out)
+
+
+def report_toc(rep):
+    """The table of contents of the report (list of section titles)."""
+    return [t for t, _ in _sections(rep)]
+
+
+def _inline(text):
+    text = html.escape(text, quote=False)
+    text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
+    text = re.sub(r"`(.+?)`", r"<code>\1</code>", text)
+    return re.sub(r"\[(.+?)\]\((#.+?)\)", r'<a href="\2">\1</a>', text)
+
+
+def markdown_to_html(md, images, title="report"):
+    """A small converter for the report's own markdown (headings, lists, tables, images).
+
+    ``images`` maps a file name to PNG bytes, embedded as data URIs so that the page is
+    self-contained.
+    """
+    out, table, lst = [], None, None
+
+    def flush():
+        nonlocal table, lst
+        if table is not None:
+            head, *rows = table
+            out.append('<div class="wide"><table><thead><tr>' +
+                       "".join(f"<th>{_inline(c)}</th>" for c in head) + "</tr></thead><tbody>")
+            for r in rows:
+                out.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>")
+            out.append("</tbody></table></div>")
+            table = None
+        if lst is not None:
+            tag = lst[0]
+            out.append(f"<{tag}>" + "".join(f"<li>{_inline(i)}</li>" for i in lst[1:]) +
+                       f"</{tag}>")
+            lst = None
+
+    for line in md.splitlines():
+        s = line.strip()
+        if s.startswith("|"):
+            cells = [c.strip() for c in s.strip("|").split(" | ")]
+            if re.fullmatch(r"\|[-:| ]+\|", s):     # the header separator
+                continue
+            table = (table or []) + [cells]
+            continue
+        if re.match(r"^(\* |\d+\. )", s):
+            tag = "ul" if s.startswith("* ") else "ol"
+            if lst is None or lst[0] != tag:
+                flush()
+                lst = [tag]
+            lst.append(re.sub(r"^(\* |\d+\. )", "", s))
+            continue
+        flush()
+        if not s:
+            continue
+        m = re.match(r"^(#+) (.*)", s)
+        img = re.match(r"^!\[(.*)\]\((.+)\)$", s)
+        if m:
+            level, text = len(m.group(1)), m.group(2)
+            anchor = _anchor(re.sub(r"^\d+\. ", "", text))
+            out.append(f'<h{level} id="{anchor}">{_inline(text)}</h{level}>')
+        elif img:
+            alt, src = img.groups()
+            data = images.get(src)
+            uri = ("data:image/png;base64," + base64.b64encode(data).decode("ascii")
+                   if data is not None else src)
+            out.append(f'<figure><img alt="{html.escape(alt)}" src="{uri}">'
+                       f"<figcaption>{html.escape(alt)}</figcaption></figure>")
+        else:
+            out.append(f"<p>{_inline(s)}</p>")
+    flush()
+    style = ("body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em;"
+             "line-height:1.4}.wide{overflow-x:auto}table{border-collapse:collapse;"
+             "font-size:90%}td,th{border:1px solid #ccc;padding:.2em .5em;vertical-align:top}"
+             "img{max-width:100%}code{background:#f4f4f4}figure{margin:1em 0}")
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>'
+            f"{html.escape(title)}</title><style>{style}</style></head><body>\n" +
+            "\n".join(out) + "\n</body></html>\n")
+
+
+def _rst_inline(text):
+    text = re.sub(r"\[(.+?)\]\((#.+?)\)", r"\1", text)
+    out = []
+    for k, part in enumerate(re.split(r"(`[^`]+`)", text)):
+        if k % 2:
+            out.append(f"`{part}`")                    # ``literal``
+            continue
+        bold = part.split("**")
+        esc = [re.sub(r"([|*\\])", r"\\\1", b) for b in bold]
+        out.append("".join(e if i % 2 == 0 else f"**{e}**" for i, e in enumerate(esc)))
+    return "".join(out)
+
+
+def markdown_to_rst(md, image_dir, underline="~"):
+    """The report's markdown as reStructuredText for Sphinx (images from ``image_dir``).
+
+    The title and the contents list are left out (Sphinx has its own); ``##`` sections
+    become sections underlined with ``underline`` (default ``~``: subsections of the
+    including page's sections), tables become ``list-table`` directives.
+    """
+    out, table = [], None
+
+    def flush():
+        nonlocal table
+        if table is not None:
+            out.append(".. list-table::\n   :header-rows: 1\n   :class: wide\n")
+            for row in table:
+                for j, cell in enumerate(row):
+                    text = _rst_inline(cell)
+                    if text[:1] in "-+*•":       # not a nested bullet list
+                        text = "\\" + text
+                    out.append(("   * - " if j == 0 else "     - ") + (text or "\\"))
+            out.append("")
+            table = None
+
+    skip = False
+    for line in md.splitlines():
+        s = line.strip()
+        if s.startswith("|"):
+            cells = [c.strip() for c in s.strip("|").split(" | ")]
+            if not re.fullmatch(r"\|[-:| ]+\|", s):     # not the header separator
+                table = (table or []) + [cells]
+            continue
+        flush()
+        if s.startswith("# "):
+            continue
+        if s.startswith("## "):
+            title = s[3:]
+            skip = title == "Contents"
+            if not skip:
+                out += [title, underline * len(title), ""]
+            continue
+        if skip:
+            continue
+        img = re.match(r"^!\[(.*)\]\((.+)\)$", s)
+        if img:
+            out += [f".. figure:: {image_dir}/{img.group(2)}", "   :width: 100%", "",
+                    f"   {_rst_inline(img.group(1))}", ""]
+        elif s.startswith("* "):
+            out.append("* " + _rst_inline(s[2:]))
+        else:
+            out.append(_rst_inline(s))
+    flush()
+    return "\n".join(out) + "\n"
+
+
+# -- writing -----------------------------------------------------------------------------------
+def write(rep, out_dir, batch, writer=None):
+    """Write every file of :data:`ARTEFACTS` for ``rep`` into the batch (see module doc).
+
+    Parameters
+    ----------
+    rep : Reproduction
+    out_dir : pathlib.Path
+        Target folder (exists, writable).
+    batch : AtomicBatch
+        The files are written to its temporary names; the caller commits.
+    writer : callable, optional
+        ``writer(batch, target, fn)`` that calls ``fn(temporary_path)`` (the command line
+        wraps errors there). Default: call it directly.
+
+    Returns
+    -------
+    dict
+        File name -> SHA-256 hex digest of its content.
+    """
+    import matplotlib.pyplot as plt
+
+    from .._base.atomic import write_text_atomic
+    from .fig2 import paper_figure2
+
+    written = {}
+
+    def put(name, fn):
+        holder = {}
+
+        def wrapped(path):
+            fn(path)
+            holder["path"] = path
+
+        if writer is None:
+            wrapped(batch.path(out_dir / name))
+        else:
+            writer(batch, out_dir / name, wrapped)
+        written[name] = holder["path"]
+
+    def put_text(name, text):
+        put(name, lambda p: write_text_atomic(p, text))
+
+    def put_fig(name, fig):
+        try:
+            put(name, lambda p: fig.savefig(p, dpi=110))
+        finally:
+            plt.close(fig)
+
+    m1, m2 = rep.maps
+    put("figure2_map1.csv", m1.to_csv)
+    put("figure2_map2.csv", m2.to_csv)
+    put_fig("figure2.png", paper_figure2(maps=rep.maps, kind="surface", log=True))
+    put_fig("figure2_log_contour.png", paper_figure2(maps=rep.maps, kind="contour", log=True))
+    put_text("table2.md", rep.table.to_markdown() + "\n")
+    put("table2.csv", rep.table.to_csv)
+    put_fig("figure3.png", rep.figures["figure3"])
+    put_text("modes.csv", _csv_text(_modes_rows(rep)))
+    put_fig("modes.png", modes_figure(rep))
+    put_fig("frf.png", frf_figure(rep))
+    put_text("frf.csv", _csv_text(_frf_rows(rep)))
+    files = [*written, "report.md", "report.html", "manifest.json"]
+    md = report_markdown(rep, files)
+    put_text("report.md", md)
+    images = {n: written[n].read_bytes() for n in written if n.endswith(".png")}
+    put_text("report.html", markdown_to_html(md, images, "halfcar_isd reproduction report"))
+    digests = {n: hashlib.sha256(p.read_bytes()).hexdigest() for n, p in written.items()}
+    manifest = {"generator": "halfcar_isd.paper.report", "created_utc":
+                datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                "versions": _versions(), "options": rep.options,
+                "timings_s": {k: round(v, 3) for k, v in rep.timings.items()},
+                "files": [{"name": n, "sha256": digests[n],
+                           "bytes": written[n].stat().st_size} for n in written]}
+    put_text("manifest.json", json.dumps(manifest, indent=2) + "\n")
+    return digests

@@ -1,0 +1,225 @@
+r"""Block interconnection of a vehicle with :func:`control.interconnect`.
+
+Blocks (all proper, so no algebraic loop reaches ``interconnect``):
+
+``masses``
+    The rigid bodies (body and wheels). Mass matrix :math:`M_0 + \sum_a b_{\infty,a}
+    d_a d_a^T` (parallel inerters of the struts couple the body point and the wheel).
+    Inputs: strut forces ``F_<a>`` (tension positive), tire forces ``Ft_<a>``, the
+    loads, actuator forces ``Fa_<a>`` and the road inputs (through tire damping).
+    Outputs: rigid coordinates, their accelerations, each axle's deflection
+    :math:`x_a = d_a^T q` and its rate, wheel displacement and velocity.
+``strut_<a>``
+    The strut's proper block from :func:`halfcar_isd.networks.foster.strut_block`.
+``tire_<a>``
+    Static block :math:`F_t = k_t (z_r - z_u) - c_t \dot z_u`; the road-velocity
+    part :math:`c_t \dot z_r` enters ``masses`` through a shifted velocity state.
+
+The result is returned as a plain :class:`control.StateSpace` with the vehicle's
+signal names.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..networks.foster import foster_split, strut_block
+
+__all__ = ["interconnect_spec", "rate_feedthrough"]
+
+
+def _mass_matrix(spec, b_infs):
+    """Rigid mass matrix plus the struts' parallel inertances on their deflections."""
+    n = spec.n_rigid
+    M = np.array(spec.mass, dtype=float)
+    for a, b in zip(spec.connections, b_infs, strict=True):
+        d = a.d_rigid(n)
+        M = M + b * np.outer(d, d)
+    return M
+
+
+def _road_velocity_gain(spec, Minv):
+    """``M^{-1} B_c``: rigid accelerations per unit road velocity (tire damping)."""
+    Bc = np.zeros((spec.n_rigid, len(spec.axles)))
+    for i, a in enumerate(spec.axles):
+        Bc[a.wheel, i] = a.ct
+    return Minv @ Bc
+
+
+def rate_feedthrough(spec, b_infs=None):
+    r"""The improper part :math:`E` of a spec: :math:`y = G(s)u + s E u`.
+
+    :math:`G` is the proper system that :func:`interconnect_spec` returns. Only tire
+    damping produces :math:`E`: the dynamic tire load contains :math:`c_t \dot z_r`, and
+    with a parallel inerter (a coupled mass matrix) the body accelerations get
+    :math:`[M^{-1} B_c]\dot z_r` as well. Rows follow ``spec.outputs``, columns
+    ``spec.inputs``; all zero without tire damping.
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+    b_infs : sequence of float, optional
+        Parallel inertance of each network of ``spec.connections`` (default: from its
+        Foster split).
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, n_inputs)
+
+    Examples
+    --------
+    >>> import halfcar_isd as hc
+    >>> E = rate_feedthrough(hc.paper_model(ct_f=300.0).spec())
+    >>> float(E[8, 0]), float(abs(E).sum())       # tire_f per unit road velocity zr_f
+    (300.0, 300.0)
+    """
+    if b_infs is None:
+        b_infs = [foster_split(a.strut).b_inf for a in spec.connections]
+    MiBc = _road_velocity_gain(spec, np.linalg.inv(_mass_matrix(spec, b_infs)))
+    outs, ins = spec.outputs, spec.inputs
+    E = np.zeros((len(outs), len(ins)))
+    for name, dof in spec.acc_outputs:
+        E[outs.index(name), : len(spec.axles)] = MiBc[dof]
+    for name, order, g in spec.point_outputs:
+        if order == 2:
+            E[outs.index(name), : len(spec.axles)] = np.asarray(g, float) @ MiBc
+    for i, a in enumerate(spec.axles):
+        E[outs.index(f"tire{a.sfx}"), i] = a.ct
+    return E
+
+
+def _masses_block(spec, b_infs):
+    import control as ct
+
+    n = spec.n_rigid
+    conns = spec.connections
+    ds = [a.d_rigid(n) for a in conns]
+    Minv = np.linalg.inv(_mass_matrix(spec, b_infs))
+    na = len(spec.axles)
+    # generalized force per block input
+    cols, names = [], []
+    for a, d in zip(conns, ds, strict=True):
+        cols.append(-d)
+        names.append(f"F{a.sfx}")
+    for a in spec.axles:
+        e = np.zeros(n)
+        e[a.wheel] = 1.0
+        cols.append(e)
+        names.append(f"Ft{a.sfx}")
+    for lname, gen in spec.loads:
+        cols.append(np.asarray(gen, float))
+        names.append(lname)
+    for a, d in zip(spec.axles, ds[:na], strict=True):
+        cols.append(d)
+        names.append(f"Fa{a.sfx}")
+    G = np.column_stack(cols)
+    names += [f"zr{a.sfx}" for a in spec.axles]
+    MiBc = _road_velocity_gain(spec, Minv)
+    nf = G.shape[1]
+    # states x = [w; q], w = qdot - Minv Bc zr:  q' = w + MiBc zr,  w' = Minv G f
+    A = np.block([[np.zeros((n, n)), np.zeros((n, n))], [np.eye(n), np.zeros((n, n))]])
+    B = np.block([[Minv @ G, np.zeros((n, na))], [np.zeros((n, nf)), MiBc]])
+    rows_C, rows_D, outs = [], [], []
+
+    def add(name, cz, cw, dzr=None, df=None):
+        outs.append(name)
+        rows_C.append(np.concatenate([cw, cz]))
+        rows_D.append(np.concatenate([np.zeros(nf) if df is None else df,
+                                      np.zeros(na) if dzr is None else dzr]))
+
+    eye = np.eye(n)
+    for name, dof in spec.disp_outputs:
+        add(name, eye[dof], np.zeros(n))
+    for name, dof in spec.acc_outputs:
+        add(name, np.zeros(n), np.zeros(n), df=(Minv @ G)[dof])
+    for a, d in zip(spec.axles, ds[:na], strict=True):
+        add(f"x{a.sfx}", d, np.zeros(n))
+        add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
+        add(f"zw{a.sfx}", eye[a.wheel], np.zeros(n))
+        add(f"vw{a.sfx}", np.zeros(n), eye[a.wheel], dzr=MiBc[a.wheel])
+    for a, d in zip(spec.links, ds[na:], strict=True):
+        add(f"x{a.sfx}", d, np.zeros(n))
+        add(f"v{a.sfx}", np.zeros(n), d, dzr=d @ MiBc)
+    for name, dof in spec.vel_outputs:                 # qdot = w + MiBc zr
+        add(name, np.zeros(n), eye[dof], dzr=MiBc[dof])
+    for name, order, g in spec.point_outputs:
+        g = np.asarray(g, dtype=float)
+        if order == 0:
+            add(name, g, np.zeros(n))
+        elif order == 1:
+            add(name, np.zeros(n), g, dzr=g @ MiBc)
+        else:
+            add(name, np.zeros(n), np.zeros(n), df=g @ (Minv @ G))
+    states = [f"{q}_dot" for q in spec.dofs] + list(spec.dofs)
+    sys = ct.ss(A, B, np.array(rows_C), np.array(rows_D), inputs=names, outputs=outs,
+                states=states, name="masses")
+    return sys
+
+
+def _tire_block(axle):
+    import control as ct
+
+    D = np.array([[-axle.kt, -axle.ct, axle.kt]])
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((1, 0)), D,
+                 inputs=["zu", "vu", "zr"], outputs=["Ft"], name=f"tire{axle.sfx}")
+
+
+def interconnect_spec(spec, name=None):
+    """Assemble a :class:`~halfcar_isd.vehicles.spec.VehicleSpec` with :func:`control.interconnect`.
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+        Scalar-valued description.
+    name : str, optional
+        Name of the returned system.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``spec.inputs``, outputs ``spec.outputs``; states named
+        ``<dof>_dot``, ``<dof>`` for the masses and ``strut_<a>_x<i>`` for struts.
+        With tire damping the improper road-velocity term :func:`rate_feedthrough` is
+        not part of it (the vehicle models' ``system()`` warns about that).
+    """
+    import control as ct
+
+    blocks, b_infs = [], []
+    for a in spec.connections:
+        blk, b_inf = strut_block(a.strut, f"strut{a.sfx}")
+        blocks.append(blk)
+        b_infs.append(b_inf)
+    masses = _masses_block(spec, b_infs)
+    tires = [_tire_block(a) for a in spec.axles]
+    conns = []
+    for a in spec.connections:
+        s = a.sfx
+        conns += [[f"strut{s}.x", f"masses.x{s}"], [f"strut{s}.v", f"masses.v{s}"],
+                  [f"masses.F{s}", f"strut{s}.F"]]
+    for a in spec.axles:
+        s, t = a.sfx, f"tire{a.sfx}"
+        conns += [
+            [f"{t}.zu", f"masses.zw{s}"], [f"{t}.vu", f"masses.vw{s}"],
+            [f"masses.Ft{s}", f"{t}.Ft"],
+        ]
+    inplist, inputs = [], list(spec.inputs)
+    for a in spec.axles:
+        inplist.append([f"masses.zr{a.sfx}", f"tire{a.sfx}.zr"])
+    inplist += [[f"masses.{n}"] for n, _ in spec.loads]
+    inplist += [[f"masses.Fa{a.sfx}"] for a in spec.axles]
+    outlist = ([f"masses.{n}" for n, _ in spec.disp_outputs]
+               + [f"masses.{n}" for n, _ in spec.acc_outputs]
+               + [f"masses.x{a.sfx}" for a in spec.axles]
+               + [f"tire{a.sfx}.Ft" for a in spec.axles]
+               + [f"masses.{n}" for n, _ in spec.vel_outputs]
+               + [f"masses.{n}" for n, _, _ in spec.point_outputs])
+    # an empty list would be read as one empty connection (a vehicle of free bodies
+    # without struts or tires has nothing to connect): False means "none"
+    sys = ct.interconnect([masses, *blocks, *tires], connections=conns or False,
+                          inplist=inplist, outlist=outlist, inputs=inputs,
+                          outputs=list(spec.outputs), name=name)
+    states = list(masses.state_labels)
+    for blk in blocks:
+        states += [f"{blk.name}_{x}" for x in blk.state_labels]
+    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=list(spec.outputs),
+                 states=states, name=name)

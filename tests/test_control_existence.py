@@ -15,7 +15,7 @@ import pytest
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
-from halfcar_isd.control._design import eigen_radii
+from halfcar_isd.control._linear_design import eigen_radii
 
 ROAD, V = hc.ISORoad("B"), 40 / 3.6
 QW = {"body_acc": 1.0, "defl": 1e4, "tire": 1e-5, "Fa": 1e-8}

@@ -12,12 +12,12 @@ nonlinear system (the clipped semi-active damper) with named signals, accepted b
 """
 
 from ..analysis.nonlinear import Simulation, simulate
-from .h2 import H2Design, h2
-from .lqr import LQRDesign, lqr
+from .h2_design import H2Design, h2
+from .lqr_design import LQRDesign, lqr
 from .passivity import PassiveFit, admittance_values, is_positive_real, passive_fit
 from .relative import RelativePlant, close_loop, relative_plant
-from .skyhook import groundhook, semi_active_skyhook, skyhook
-from .tradeoff import DesignSweep, TradeOff, design_sweep, tradeoff
+from .skyhook_laws import groundhook, semi_active_skyhook, skyhook
+from .tradeoffs import DesignSweep, TradeOff, design_sweep, tradeoff
 
 __all__ = ["DesignSweep", "H2Design", "LQRDesign", "PassiveFit", "RelativePlant", "Simulation",
            "TradeOff", "admittance_values", "close_loop", "design_sweep", "groundhook", "h2",

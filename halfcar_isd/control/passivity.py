@@ -54,6 +54,7 @@ import numpy as np
 import scipy.optimize
 
 from .._base import exact as ex
+from .._base.tolerances import PASSIVE_FIT_TOL
 
 __all__ = ["PassiveFit", "admittance_values", "is_positive_real", "passive_fit"]
 
@@ -216,7 +217,7 @@ def is_positive_real(Y, rtol=None, explain=False):
     ----------
     Y : control.TransferFunction or OnePort or (num, den)
         Force per relative velocity, N s/m (e.g.
-        :meth:`~halfcar_isd.control._design.LinearDesign.equivalent_admittance`); a
+        :meth:`~halfcar_isd.control._linear_design.LinearDesign.equivalent_admittance`); a
         OnePort, or its unchanged :meth:`~halfcar_isd.networks.oneport.OnePort.admittance`, is
         positive real by construction;
         ``(num, den)`` coefficient sequences, highest power first, of floats, ints or
@@ -398,7 +399,8 @@ def passive_fit(Y, layouts=None, omega=None, *, starts=4, seed=0):
         best = None
         for x0 in x0s:
             sol = scipy.optimize.least_squares(resid, x0, bounds=(lo, hi), x_scale=1.0,
-                                               xtol=1e-14, ftol=1e-14, gtol=1e-14)
+                                               xtol=PASSIVE_FIT_TOL, ftol=PASSIVE_FIT_TOL,
+                                               gtol=PASSIVE_FIT_TOL)
             if best is None or sol.cost < best.cost:
                 best = sol
         err = float(np.sqrt(2 * best.cost / w.size))

@@ -47,6 +47,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._base.tolerances import FLOOR, LOOP_COND_MAX, STATIC_STATE_RTOL, ZERO_DC_RTOL
+
 __all__ = ["RelativePlant", "close_loop", "closed_loop_rms", "relative_plant"]
 
 
@@ -135,11 +137,11 @@ class RelativePlant:
         """Road input names (``zr`` or ``zr_f``, ``zr_r``)."""
         return tuple(self.inputs[i] for i in self.road)
 
-    def zero_dc(self, tol=1e-9):
+    def zero_dc(self, tol=ZERO_DC_RTOL):
         """Names of the outputs with zero DC gain from the road (weightable/measurable)."""
         scale = np.abs(self.C).max(axis=1) * np.abs(self.T).max() + np.abs(
             self.D[:, list(self.road)]).max(axis=1)
-        ok = np.all(np.abs(self.dc) <= tol * np.maximum(scale, 1e-300)[:, None], axis=1)
+        ok = np.all(np.abs(self.dc) <= tol * np.maximum(scale, FLOOR)[:, None], axis=1)
         return tuple(n for n, k in zip(self.outputs, ok, strict=True) if k)
 
     def signal_rows(self, names):
@@ -268,7 +270,7 @@ def relative_plant(model):
                          "equilibrium on the road") from None
     # exact zeros where the static state has none (the velocities): a rounding-level entry
     # would give a velocity feedback a spurious road-displacement feedthrough
-    T[np.abs(T) <= 1e-12 * np.abs(T).max()] = 0.0
+    T[np.abs(T) <= STATIC_STATE_RTOL * np.abs(T).max()] = 0.0
     dc = C @ T + D[:, list(road)]
     layout, tracks = (), ()
     if callable(getattr(model, "road_layout", None)):
@@ -365,7 +367,7 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     Cm, Dmu, Dml = plant.signal_rows(meas)
     na, nm, nk, n = len(acts), len(meas), Ak.shape[0], plant.A.shape[0]
     W = np.eye(na) - Dk @ Dmu
-    if np.linalg.cond(W) > 1e12:
+    if np.linalg.cond(W) > LOOP_COND_MAX:
         raise ValueError("ill-posed loop: the controller's feedthrough cancels the "
                          "measurements' dependence on the actuator force (I - Dk Dmu singular)")
     Wi = np.linalg.inv(W)
@@ -406,7 +408,7 @@ def close_loop(plant, controller, *, noise=False, name="closed_loop"):
     return sys
 
 
-def _axle_columns(Bv, layout, names):
+def _axle_columns(layout, names):
     """Road-velocity columns grouped per axle position: ``[(x, [(col, side), ...]), ...]``
     sorted front to back."""
     xs = {}
@@ -506,7 +508,7 @@ def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
                                   wheelbase=sys.wheelbase if two and not layout else None))
     if zero:
         if two_track:
-            axles = _axle_columns(Bv, layout, list(sys.input_labels))
+            axles = _axle_columns(layout, list(sys.input_labels))
             if len(axles) > 2 or any(len(c) != 2 for _, c in axles):
                 return stochastic_rms(sys, road, speed, outputs=wanted)
             g = road.constant

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._design import check_road
+from ._linear_design import check_road
 
 __all__ = ["DesignSweep", "TradeOff", "design_sweep", "tradeoff"]
 
@@ -208,7 +208,7 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
     from ..analysis.stochastic import stochastic_rms
     from ..networks import layouts as L
     from ..vehicles.cars import HalfCar, QuarterCar
-    from .lqr import lqr
+    from .lqr_design import lqr
 
     road, speed = check_road(road, speed)
     if not isinstance(model, (QuarterCar, HalfCar)):

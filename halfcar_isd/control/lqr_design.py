@@ -34,7 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._design import LinearDesign, certify_stable, check_road, parse_weights
+from .._base.tolerances import EPS, FLOOR, RICCATI_RANK_FACTOR, RTILDE_SINGULAR_RTOL
+from ._linear_design import LinearDesign, certify_stable, check_road, parse_weights
 from .relative import _static_controller, close_loop, relative_plant
 
 __all__ = ["LQRDesign", "lqr", "lqr_gain"]
@@ -88,25 +89,24 @@ def riccati_obstruction(A, B, Q, R, N):
     the axis is unobservable through :math:`\bar Q`: the weighted signals can then be
     held small while that mode stays undamped). "On the axis" is decided to rounding:
     an eigenvalue whose real part is within its rounding radius
-    (:func:`~halfcar_isd.control._design.eigen_radii`) counts, since no stabilising
+    (:func:`~halfcar_isd.control._linear_design.eigen_radii`) counts, since no stabilising
     solution can be certified there.
 
     Returns ``None`` or ``(kind, detail)``: ``kind`` is ``'unreachable'`` (a mode of
     :math:`A` not certified stable that :math:`B` does not reach, detail: the mode) or
     ``'axis'`` (detail: ``(eigenvalues, radii, Qbar_vanishes)``).
     """
-    from ._design import eigen_radii
+    from ._linear_design import eigen_radii
 
     n = A.shape[0]
-    eps = np.finfo(float).eps
     lam, rad = eigen_radii(A)
     size = np.linalg.norm(np.hstack([A, B]), "fro")
     for mu, r in zip(lam, rad, strict=True):
         if mu.real + r < 0:
             continue
         smin = np.linalg.svd(np.hstack([A - mu * np.eye(n), B]), compute_uv=False)[-1]
-        if smin <= 1e3 * n * eps * size:
-            return "unreachable", (mu, smin, size * eps)
+        if smin <= RICCATI_RANK_FACTOR * n * EPS * size:
+            return "unreachable", (mu, smin, size * EPS)
     Ri = np.linalg.inv(R)
     Abar = A - B @ Ri @ N.T
     Qbar = Q - N @ Ri @ N.T
@@ -116,8 +116,8 @@ def riccati_obstruction(A, B, Q, R, N):
     on = np.abs(lam.real) <= rad
     if not np.any(on):
         return None
-    zero_q = np.linalg.norm(Qbar, 2) <= 1e3 * n * eps * max(
-        np.linalg.norm(Q, 2), np.linalg.norm(N @ Ri @ N.T, 2), 1e-300)
+    zero_q = np.linalg.norm(Qbar, 2) <= RICCATI_RANK_FACTOR * n * EPS * max(
+        np.linalg.norm(Q, 2), np.linalg.norm(N @ Ri @ N.T, 2), FLOOR)
     return "axis", (lam[on], rad[on], bool(zero_q))
 
 
@@ -173,7 +173,7 @@ def lqr_gain(plant, weights, what="LQR"):
     Q = Cz.T @ Wz @ Cz
     N = Cz.T @ Wz @ Dz
     Rt = np.diag(r * sc) + Dz.T @ Wz @ Dz
-    if np.linalg.eigvalsh(Rt)[0] <= 1e-14 * max(np.abs(Rt).max(), 1e-300):
+    if np.linalg.eigvalsh(Rt)[0] <= RTILDE_SINGULAR_RTOL * max(np.abs(Rt).max(), FLOOR):
         acts = list(plant.actuator_names)
         bare = [a for j, a in enumerate(acts) if r[j] == 0 and not np.any(Dz[:, j])]
         if bare or (not np.any(r) and np.linalg.matrix_rank(Dz) < len(acts)):
@@ -186,7 +186,7 @@ def lqr_gain(plant, weights, what="LQR"):
         check_riccati_conditions(plant, Q, Rt, N, what)
     except ValueError as err:
         span = _span(weights)
-        if span is not None and span[0] > 1 / np.finfo(float).eps:
+        if span is not None and span[0] > 1 / EPS:
             raise ValueError(f"{err}. Note: {_span_text(weights)}, so the smaller weights "
                              "count as zero") from None
         raise
@@ -221,7 +221,7 @@ class LQRDesign(LinearDesign):
     Q, R, N : ndarray
         State-form weights (:math:`R` is :math:`\\tilde R = R + D_z^T W D_z`).
     closed_loop, controller, plant, rms, cost
-        See :class:`~halfcar_isd.control._design.LinearDesign`.
+        See :class:`~halfcar_isd.control._linear_design.LinearDesign`.
     """
 
     def __init__(self, plant, K, X, QRN, weights, road, speed, name):

@@ -82,7 +82,7 @@ def _body_rows(plant):
 
 
 def _certify(cl, what, advice):
-    from ._design import certify_stable
+    from ._linear_design import certify_stable
 
     certify_stable(cl.A, what, advice)
     return cl
@@ -120,7 +120,7 @@ def skyhook(model, c_sky, name="skyhook"):
     ValueError
         The loop is not certified asymptotically stable: every closed-loop pole must lie
         left of the imaginary axis by more than its rounding radius
-        (:func:`~halfcar_isd.control._design.certify_stable`). Skyhook damping is
+        (:func:`~halfcar_isd.control._linear_design.certify_stable`). Skyhook damping is
         dissipative, so this happens only for a mode no damper reaches or a ``c_sky``
         too large for floating point (``1e300``).
 

@@ -11,7 +11,7 @@ shaping filter is the integrator :math:`z_r = w/s`, already absorbed by the rela
 coordinates), two-sided intensity :math:`W = q I`, :math:`q = 2\pi^2 n_0^2 G_d(n_0) v`,
 front and rear taken as independent in the design, and :math:`n` white measurement noise
 of intensity :math:`V = \mathrm{diag}(v_i)`. The cost is the LQR's
-(:mod:`halfcar_isd.control.lqr`), :math:`J = E[x^TQx + 2x^TNu + u^T\tilde R u]`.
+(:mod:`halfcar_isd.control.lqr_design`), :math:`J = E[x^TQx + 2x^TNu + u^T\tilde R u]`.
 
 Separation (no slycot: both equations by :func:`scipy.linalg.solve_continuous_are`)
 
@@ -44,8 +44,8 @@ import numbers
 import numpy as np
 import scipy.linalg
 
-from ._design import LinearDesign, certify_stable, check_road
-from .lqr import _axis_text, lqr_gain, riccati_obstruction
+from ._linear_design import LinearDesign, certify_stable, check_road
+from .lqr_design import _axis_text, lqr_gain, riccati_obstruction
 from .relative import close_loop, relative_plant
 
 __all__ = ["H2Design", "h2"]

@@ -8,6 +8,13 @@ import warnings
 import control as ct
 import numpy as np
 
+from .._base.tolerances import (
+    CANCEL_RTOL,
+    EIGEN_RADIUS_FACTOR,
+    EPS,
+    INFINITE_ZERO_RATIO,
+    REAL_IF_CLOSE_EPS,
+)
 from ..roads.road import Road
 
 
@@ -171,7 +178,8 @@ class LinearDesign:
         -------
         control.TransferFunction
             Input ``v`` (m/s), output ``F`` (N); common factors cancelled
-            (:func:`control.minreal`, tolerance 1e-9 relative).
+            (pole/zero pairs closer than 1e-7 relative, ``CANCEL_RTOL`` of
+            :mod:`halfcar_isd._base.tolerances`).
         """
         acts = list(self.plant.actuator_names)
         quarter = acts == ["Fa"]
@@ -203,7 +211,8 @@ def _zpk(g):
     """Finite zeros of a SISO state-space channel (the poles are shared)."""
     z = np.asarray(ct.zeros(g), complex)
     scale = max(1.0, float(np.max(np.abs(np.linalg.eigvals(g.A)), initial=0.0)))
-    return z[np.isfinite(z) & (np.abs(z) < 1e7 * scale)]   # the rest are infinite zeros
+    # the rest are infinite zeros
+    return z[np.isfinite(z) & (np.abs(z) < INFINITE_ZERO_RATIO * scale)]
 
 
 def _ratio_tf(gF, gd):
@@ -221,12 +230,12 @@ def _ratio_tf(gF, gd):
     if hd == 0:
         raise ValueError("the deflection does not respond to this excitation")
     kappa = -hF / (s0 * hd) * s0 * np.prod(s0 - zd) / np.prod(s0 - zF)
-    num = np.real_if_close(kappa * np.poly(zF), tol=1e6)
-    den = np.real_if_close(np.polymul(np.poly(zd), [1.0, 0.0]), tol=1e6)
+    num = np.real_if_close(kappa * np.poly(zF), tol=REAL_IF_CLOSE_EPS)
+    den = np.real_if_close(np.polymul(np.poly(zd), [1.0, 0.0]), tol=REAL_IF_CLOSE_EPS)
     return _cancel(ct.tf(np.real(num), np.real(den)))
 
 
-def _cancel(G, rtol=1e-7):
+def _cancel(G, rtol=CANCEL_RTOL):
     """Cancel pole/zero pairs of a SISO transfer function closer than ``rtol`` (relative)."""
     num = np.trim_zeros(np.atleast_1d(np.asarray(G.num_array[0, 0], float)), "f")
     den = np.trim_zeros(np.atleast_1d(np.asarray(G.den_array[0, 0], float)), "f")
@@ -285,7 +294,7 @@ def eigen_radii(A):
         kappa = np.where(np.isfinite(kappa), kappa, np.inf)
         top = float(np.max(np.abs(Ab)))
         size = top * np.linalg.norm(Ab / top, "fro") if top > 0 else 0.0
-        radius = 10 * n * np.finfo(float).eps * size * kappa
+        radius = EIGEN_RADIUS_FACTOR * n * EPS * size * kappa
         radius = np.where(np.isnan(radius), np.inf, radius)
     return lam, radius
 

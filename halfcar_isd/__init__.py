@@ -38,7 +38,7 @@ from .roads.road import (
     WhiteNoiseRoad,
 )
 from .roads.twotrack import TwoTrackProfile, TwoTrackRoad, isotropic_coherence
-from .vehicles.builder import RigidBody, Vehicle, VehicleModel
+from .vehicles.builder import RigidBody, Vehicle, VehicleBuilder, VehicleModel
 from .vehicles.cars import HalfCar, QuarterCar, half_car, paper_model, quarter_car
 from .vehicles.fullcar import FullCar, full_car
 from .vehicles.mck import MCK
@@ -88,6 +88,7 @@ __all__ = [
     "TwoTrackProfile",
     "TwoTrackRoad",
     "Vehicle",
+    "VehicleBuilder",
     "VehicleModel",
     "WhiteNoiseRoad",
     "admittance_matrix",

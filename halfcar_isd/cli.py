@@ -27,6 +27,7 @@ traceback); no subcommand prints the help and exits with status 2.
 from __future__ import annotations
 
 import argparse
+import functools
 import pathlib
 import signal
 import sys
@@ -287,6 +288,12 @@ def reproduce(out_dir, stream=None, *, params=None, roads=None, conventional="bo
     return 0
 
 
+def _cmd_reproduce(args, out):
+    roads = None if args.road is None else [_road(r) for r in args.road]
+    return reproduce(args.out, out, params=args.params, roads=roads,
+                     conventional=args.conventional, grid=args.grid, quiet=args.quiet)
+
+
 # -- modes -------------------------------------------------------------------------------------
 def _cmd_modes(args, out):
     from .analysis.modal import modes
@@ -525,33 +532,25 @@ class _Parser(argparse.ArgumentParser):
                      f"'{self.prog} --help')\n")
 
 
-def _parser():
-    from . import __version__
+_DEBUG = dict(action="store_true", help="on an error, show the full traceback")
 
-    parser = _Parser(
-        prog="halfcar-isd",
-        description="Inerter-spring-damper half-car toolbox on python-control: reproduce "
-                    "the source paper with a report, or compute modes, FRFs, response maps "
-                    "and road responses of a car described by a TOML parameter file. SI "
-                    "units throughout (N/m, N s/m, kg, m, rad, s).",
-        epilog="Run 'halfcar-isd COMMAND --help' for the options of a command.")
-    parser.add_argument("--version", action="version",
-                        version=f"halfcar-isd {__version__} (halfcar_isd {__version__})")
-    debug = dict(action="store_true", help="on an error, show the full traceback")
-    parser.add_argument("--debug", default=False, **debug)
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    def add(name, help, description):
-        p = sub.add_parser(name, help=help, description=description)
-        # SUPPRESS: a subcommand's default must not undo ``halfcar-isd --debug reproduce``
-        p.add_argument("--debug", default=argparse.SUPPRESS, **debug)
-        return p
+def _add_command(sub, name, help, description):
+    """A subcommand parser with its own ``--debug``."""
+    p = sub.add_parser(name, help=help, description=description)
+    # SUPPRESS: a subcommand's default must not undo ``halfcar-isd --debug reproduce``
+    p.add_argument("--debug", default=argparse.SUPPRESS, **_DEBUG)
+    return p
 
-    def params(p):
-        p.add_argument("--params", metavar="FILE", default=None,
-                       help="car parameter file (TOML: [vehicle], [front], [rear]); default "
-                            "the shipped paper.toml (Table 1 of the paper)")
 
+def _add_params(p):
+    p.add_argument("--params", metavar="FILE", default=None,
+                   help="car parameter file (TOML: [vehicle], [front], [rear]); default "
+                        "the shipped paper.toml (Table 1 of the paper)")
+
+
+def _reproduce_parser(add):
+    """The ``reproduce`` subcommand."""
     rep = add("reproduce", "reproduce the paper into one folder with a report",
               "Reproduce 'Use of the inerter device in automotive suspensions: parametric "
               "study': modes, FRFs with invariant points, both Fig. 2 response maps with the "
@@ -561,7 +560,7 @@ def _parser():
               "the same folder: the files are replaced only once all are complete.")
     rep.add_argument("--out", default="results",
                      help="output folder, created if missing (default: results)")
-    params(rep)
+    _add_params(rep)
     rep.add_argument("--road", nargs="+", metavar="ROAD", default=None,
                      help="road(s) of Table 2 and Fig. 3 (the first): iso:CLASS (ISO 8608, "
                           "A-H), iso:Gd0=VALUE (m^3), white:STD[:DT] (white-noise road "
@@ -576,10 +575,13 @@ def _parser():
     rep.add_argument("--quiet", action="store_true",
                      help="print nothing but errors")
 
+
+def _modes_parser(add):
+    """The ``modes`` subcommand."""
     md = add("modes", "natural frequencies, damping ratios and mode shapes",
              "Modes of the car from the quadratic eigenproblem of M, C, K: natural "
              "frequency (Hz), damping ratio and dominant coordinate of each mode.")
-    params(md)
+    _add_params(md)
     md.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
                     help=_LAYOUT_HELP + " (default: isd conventional)")
     md.add_argument("--csv", metavar="FILE", help="write the modes table as CSV ('-': to "
@@ -587,10 +589,13 @@ def _parser():
     md.add_argument("--plot", metavar="FILE",
                     help="draw the mode shapes of the first layout (PNG, PDF, SVG)")
 
+
+def _frf_parser(add):
+    """The ``frf`` subcommand."""
     fr = add("frf", "FRF magnitudes of one or more layouts",
              "Frequency-response magnitudes |output/input| of the car with one or more "
              "layouts (python-control frequency_response), on a logarithmic grid.")
-    params(fr)
+    _add_params(fr)
     fr.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
                     help=_LAYOUT_HELP + " (default: isd conventional)")
     fr.add_argument("--input", default="zr_f",
@@ -612,11 +617,14 @@ def _parser():
                     help="write magnitude (output units per input unit) and phase (rad) as "
                          "CSV ('-': to standard output)")
 
+
+def _map_parser(add):
+    """The ``map`` subcommand."""
     mp = add("map", "FRF-peak response map over two parameters",
              "Exact peak of |output/input| over [omega-min, omega-max] for every point of a "
              "grid of two parameters (the paper's Fig. 2 with the defaults --x "
              "k1=20e3:100e3:41 --y b=20:220:41 --fixed c=1100).")
-    params(mp)
+    _add_params(mp)
     mp.add_argument("--layout", choices=_LAYOUTS[1:], default="isd",
                     help="layout whose values are swept (default isd); " + _LAYOUT_HELP)
     mp.add_argument("--x", default="k1=20e3:100e3:41", metavar="NAME=START:STOP:COUNT",
@@ -643,11 +651,14 @@ def _parser():
                     help="compute the map on a Dask scheduler at ADDRESS (needs dask)")
     mp.add_argument("--quiet", action="store_true", help="no progress bar")
 
+
+def _road_parser(add):
+    """The ``road`` subcommand."""
     rd = add("road", "RMS on a random road, simulated and exact",
              "Simulate the car with one or more layouts on one road realisation "
              "(python-control forced_response) and tabulate the RMS of every output, with "
              "the % change against the last layout; --exact adds the exact expected RMS.")
-    params(rd)
+    _add_params(rd)
     rd.add_argument("--layout", nargs="+", choices=_LAYOUTS, default=["isd", "conventional"],
                     help=_LAYOUT_HELP + " (default: isd conventional; the last is the "
                                         "baseline)")
@@ -667,7 +678,35 @@ def _parser():
     rd.add_argument("--plot", metavar="FILE", help="write the time histories")
     rd.add_argument("--table", metavar="FILE", help="write the RMS table as CSV ('-': to "
                                                     "standard output)")
+
+
+def _parser():
+    from . import __version__
+
+    parser = _Parser(
+        prog="halfcar-isd",
+        description="Inerter-spring-damper half-car toolbox on python-control: reproduce "
+                    "the source paper with a report, or compute modes, FRFs, response maps "
+                    "and road responses of a car described by a TOML parameter file. SI "
+                    "units throughout (N/m, N s/m, kg, m, rad, s).",
+        epilog="Run 'halfcar-isd COMMAND --help' for the options of a command.")
+    parser.add_argument("--version", action="version",
+                        version=f"halfcar-isd {__version__} (halfcar_isd {__version__})")
+    parser.add_argument("--debug", default=False, **_DEBUG)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    add = functools.partial(_add_command, sub)
+    _reproduce_parser(add)
+    _modes_parser(add)
+    _frf_parser(add)
+    _map_parser(add)
+    _road_parser(add)
     return parser
+
+
+def _commands():
+    """Subcommand name -> its function ``f(args, out)`` (looked up when called)."""
+    return {"reproduce": _cmd_reproduce, "modes": _cmd_modes, "frf": _cmd_frf,
+            "map": _cmd_map, "road": _cmd_road}
 
 
 def _one_line(err):
@@ -715,14 +754,9 @@ def main(argv=None):
     if handle_term:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        if args.command == "reproduce":
-            roads = None if args.road is None else [_road(r) for r in args.road]
-            return reproduce(args.out, params=args.params, roads=roads,
-                             conventional=args.conventional, grid=args.grid,
-                             quiet=args.quiet)
         # with a CSV on standard output, the summary goes to standard error
         data_out = STDOUT in (getattr(args, "csv", None), getattr(args, "table", None))
-        return globals()[f"_cmd_{args.command}"](args, sys.stderr if data_out else sys.stdout)
+        return _commands()[args.command](args, sys.stderr if data_out else sys.stdout)
     except KeyboardInterrupt:
         _report("interrupted", debug)
         return 130

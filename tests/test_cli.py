@@ -564,3 +564,17 @@ def test_params_that_are_not_regular_files_are_one_line(tmp_path, capsys):
         assert cli.main(["modes", "--params", str(path)]) == 2
         line = one_error_line(capsys.readouterr().err)
         assert line.startswith("halfcar-isd: error: --params: ") and words in line, line
+
+
+def test_installed_metadata_version_is_the_package_version(capsys):
+    from importlib import metadata
+
+    import halfcar_isd
+
+    try:
+        installed = metadata.version("halfcar_isd")
+    except metadata.PackageNotFoundError:
+        pytest.skip("halfcar_isd is not installed (only importable from the source tree)")
+    assert installed == halfcar_isd.__version__
+    assert cli.main(["--version"]) == 0
+    assert halfcar_isd.__version__ in capsys.readouterr().out

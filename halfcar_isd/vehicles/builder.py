@@ -11,10 +11,10 @@ A vehicle is
 * one-port networks (:class:`~halfcar_isd.OnePort`) connecting any two points:
   body to wheel (a strut), body to body (a seat, a trailer hitch), wheel to wheel;
 * anti-roll bars: a network on the twist ``(x_left - x_right) / track`` of two
-  deflections (:meth:`Vehicle.antiroll`);
+  deflections (:meth:`VehicleBuilder.antiroll`);
 * loads (a force at a point) and actuators (a force pair between two points).
 
-:meth:`Vehicle.build` turns the description into a :class:`VehicleModel`, an immutable
+:meth:`VehicleBuilder.build` turns the description into a :class:`VehicleModel`, an immutable
 model with the same methods as :class:`~halfcar_isd.HalfCar` (``system()``,
 ``matrices()``, and it works with :func:`~halfcar_isd.modes`,
 :func:`~halfcar_isd.frf_peak`, :func:`~halfcar_isd.stochastic_rms`).
@@ -32,8 +32,8 @@ Coordinates and signals
 
     inputs: ``zr_*``; ``F_s`` (vertical force on the main body), ``M_pitch`` (on
     ``theta``), ``M_roll`` (on ``phi``), ``M_<rot>`` (other rotations), ``F_B`` and
-    ``M_<rot>_B`` for other bodies, then :meth:`Vehicle.load` and
-    :meth:`Vehicle.actuator` inputs; ``Fa_*``.
+    ``M_<rot>_B`` for other bodies, then :meth:`VehicleBuilder.load` and
+    :meth:`VehicleBuilder.actuator` inputs; ``Fa_*``.
     outputs: every coordinate; the accelerations of the body coordinates (``body_acc``,
     ``pitch_acc``, ``roll_acc``, ``<coord>_acc``); ``defl_*``, ``tire_*`` of the axles;
     the body velocities (``body_vel``, ``pitch_vel``, ``roll_vel``, ``<coord>_vel``);
@@ -50,7 +50,7 @@ from ..networks.oneport import OnePort
 from .base import ModelBase, check_magnitudes, check_name, static_support_warning
 from .spec import Axle, Link, VehicleSpec
 
-__all__ = ["RigidBody", "Vehicle", "VehicleModel"]
+__all__ = ["RigidBody", "Vehicle", "VehicleBuilder", "VehicleModel"]
 
 _MAIN = "body"
 _ACC = {"zs": "body_acc", "theta": "pitch_acc", "phi": "roll_acc"}
@@ -107,7 +107,7 @@ class RigidBody(Frozen):
         return f"RigidBody(mass={self.mass!r}{extra})"
 
 
-class Vehicle:
+class VehicleBuilder:
     """Mutable construction object; :meth:`build` returns an immutable model.
 
     Parameters
@@ -125,10 +125,11 @@ class Vehicle:
     Examples
     --------
     >>> import halfcar_isd as hc
-    >>> veh = hc.Vehicle(bodies={'body': hc.RigidBody(mass=700, inertia={'theta': 1400})},
-    ...                  points={'front': ('body', {'zs': 1, 'theta': 1.2}),
-    ...                          'rear': ('body', {'zs': 1, 'theta': -1.5})},
-    ...                  wheels={'f': 40, 'r': 45})
+    >>> veh = hc.VehicleBuilder(
+    ...     bodies={'body': hc.RigidBody(mass=700, inertia={'theta': 1400})},
+    ...     points={'front': ('body', {'zs': 1, 'theta': 1.2}),
+    ...             'rear': ('body', {'zs': 1, 'theta': -1.5})},
+    ...     wheels={'f': 40, 'r': 45})
     >>> _ = veh.connect('front', 'wheel_f', hc.paper_isd()).connect('rear', 'wheel_r',
     ...                                                             hc.paper_isd())
     >>> _ = veh.tire('f', kt=150e3).tire('r', kt=150e3)
@@ -329,8 +330,12 @@ class Vehicle:
         )
 
 
+#: the former name of :class:`VehicleBuilder` (``hc.Vehicle``), kept working
+Vehicle = VehicleBuilder
+
+
 class VehicleModel(ModelBase):
-    """An immutable vehicle built by :class:`Vehicle` (see the module docstring).
+    """An immutable vehicle built by :class:`VehicleBuilder` (see the module docstring).
 
     Equal and hashed by value, picklable; ``system()``, ``matrices()``, ``spec()``.
 
@@ -339,8 +344,9 @@ class VehicleModel(ModelBase):
     A quarter car with a seat and a driver:
 
     >>> import halfcar_isd as hc
-    >>> veh = hc.Vehicle(bodies={'body': hc.RigidBody(350), 'driver': hc.RigidBody(75)},
-    ...                  points={'seat': ('body', {'zs': 1})}, wheels={'w': 50})
+    >>> veh = hc.VehicleBuilder(
+    ...     bodies={'body': hc.RigidBody(350), 'driver': hc.RigidBody(75)},
+    ...     points={'seat': ('body', {'zs': 1})}, wheels={'w': 50})
     >>> _ = veh.connect('body', 'wheel_w', hc.conventional()).tire('w', kt=200e3)
     >>> _ = veh.connect('seat', 'driver', hc.Spring(3e4) | hc.Damper(800), name='seat')
     >>> model = veh.build()
@@ -383,15 +389,15 @@ class VehicleModel(ModelBase):
         return self._spec
 
     def road_layout(self):
-        """Road inputs as ``(name, x, side)`` (see :meth:`Vehicle.tire`).
+        """Road inputs as ``(name, x, side)`` (see :meth:`VehicleBuilder.tire`).
 
         Examples
         --------
         >>> import halfcar_isd as hc
-        >>> veh = hc.Vehicle({'body': hc.RigidBody(700, {'theta': 1000})},
-        ...                  points={'f': ('body', {'zs': 1, 'theta': 1.2}),
-        ...                          'r': ('body', {'zs': 1, 'theta': -1.5})},
-        ...                  wheels={'f': 40, 'r': 40})
+        >>> veh = hc.VehicleBuilder({'body': hc.RigidBody(700, {'theta': 1000})},
+        ...                         points={'f': ('body', {'zs': 1, 'theta': 1.2}),
+        ...                                 'r': ('body', {'zs': 1, 'theta': -1.5})},
+        ...                         wheels={'f': 40, 'r': 40})
         >>> _ = veh.connect('f', 'wheel_f', hc.conventional()).tire('f', 2e5)
         >>> _ = veh.connect('r', 'wheel_r', hc.conventional()).tire('r', 2e5)
         >>> veh.build().road_layout()
@@ -410,7 +416,8 @@ class VehicleModel(ModelBase):
         return tuple((f"zr_{w}", float(top - arms[w]) if x is None else x, side)
                      for w, (_, _, x, side) in self.tires)
 
-    def _make_spec(self):
+    def _coordinates(self):
+        """Coordinates: names, ``(body, coordinate) -> index``, masses, rigid count, wheels."""
         dofs, body_coord = [], {}
         masses = []
         for bname, body in self.bodies:
@@ -430,11 +437,11 @@ class VehicleModel(ModelBase):
             masses.append(m)
         if len(set(dofs)) != len(dofs):
             raise ValueError(f"coordinate names collide: {dofs}")
-        n = len(dofs)
-        coefs = {p: (b, dict(co)) for p, b, co in self.points}
-        vals = [np.asarray(v, float) for _, (_, co) in coefs.items() for v in co.values()]
-        shape = np.broadcast_shapes(*(np.shape(m) for m in masses), *(v.shape for v in vals))
+        return dofs, body_coord, masses, n_body, wheel_index
 
+    @staticmethod
+    def _point_vector(coefs, body_coord, wheel_index, shape, n):
+        """``vec(point)``: the point's displacement over the coordinates (``shape + (n,)``)."""
         def vec(point):
             g = np.zeros(shape + (n,))
             if point.startswith("wheel_") and point[6:] in wheel_index:
@@ -447,13 +454,13 @@ class VehicleModel(ModelBase):
                 g[..., body_coord[(point, "zs")]] = 1.0
             return g
 
+        return vec
+
+    def _axles(self, vec, wheel_index):
+        """Each tired wheel's first connection to a non-wheel point; the indices used."""
         def is_wheel(point):
             return point.startswith("wheel_") and point[6:] in wheel_index
 
-        mass = np.zeros(shape + (n, n))
-        for i, m in enumerate(masses):
-            mass[..., i, i] = m
-        # axles: each tired wheel's first connection to a non-wheel point
         axles, used = [], set()
         for wname, (kt, ct_, _, _) in self.tires:
             wp = f"wheel_{wname}"
@@ -469,6 +476,10 @@ class VehicleModel(ModelBase):
             else:
                 raise ValueError(f"wheel {wname!r} has a tire but no connection to a body "
                                  f"point (connect(point, {wp!r}, strut))")
+        return axles, used
+
+    def _links(self, vec, used):
+        """The other connections and the anti-roll bars as links, with their outputs."""
         links, point_outputs, count = [], [], 0
         for k, (a, b, net, lname) in enumerate(self.connections):
             if k in used:
@@ -484,6 +495,10 @@ class VehicleModel(ModelBase):
         if len(set(lnames)) != len(lnames):
             raise ValueError(f"link and anti-roll bar names collide: {lnames}")
         point_outputs += [(f"point_acc_{p}", 2, vec(p)) for p, _, _ in self.points]
+        return links, point_outputs
+
+    def _loads(self, vec, body_coord, n, axles):
+        """Force inputs: one per body coordinate, then the loads and actuators."""
         eye = np.eye(n)
         loads = []
         for (bname, c), i in body_coord.items():
@@ -500,6 +515,21 @@ class VehicleModel(ModelBase):
         names = [nm for nm, _ in loads] + [f"zr_{a.name}" for a in axles]
         if len(set(names)) != len(names):
             raise ValueError(f"input names collide: {names}")
+        return loads
+
+    def _make_spec(self):
+        dofs, body_coord, masses, n_body, wheel_index = self._coordinates()
+        n = len(dofs)
+        coefs = {p: (b, dict(co)) for p, b, co in self.points}
+        vals = [np.asarray(v, float) for _, (_, co) in coefs.items() for v in co.values()]
+        shape = np.broadcast_shapes(*(np.shape(m) for m in masses), *(v.shape for v in vals))
+        vec = self._point_vector(coefs, body_coord, wheel_index, shape, n)
+        mass = np.zeros(shape + (n, n))
+        for i, m in enumerate(masses):
+            mass[..., i, i] = m
+        axles, used = self._axles(vec, wheel_index)
+        links, point_outputs = self._links(vec, used)
+        loads = self._loads(vec, body_coord, n, axles)
         rigid_names = [dofs[i] for i in range(n_body)]
 
         def label(table, d, suffix):

@@ -18,6 +18,7 @@ import time
 import traceback
 import warnings
 from itertools import islice
+from typing import Any
 
 from .._base.notes import chunk_failed
 
@@ -290,7 +291,7 @@ def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=No
     return None if results is None else [results[i] for i in range(len(results))]
 
 
-_CLIENTS = {}     # address -> the Client this module connected (reused: one per address)
+_CLIENTS: dict[str, Any] = {}  # address -> the Client this module connected (one per address)
 
 
 def _connected(address):

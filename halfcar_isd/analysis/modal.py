@@ -91,17 +91,19 @@ import numpy as np
 import scipy.linalg
 from scipy.sparse.csgraph import connected_components
 
+from .._base.tolerances import (
+    MODE_INFINITE,
+    MODE_NULL_RTOL,
+    MODE_RANK_TOL,
+    MODE_TIE_RTOL,
+    MODE_ZERO_RTOL,
+    REPEAT_RTOL,
+)
 from ..vehicles.base import ModelBase
 from ..vehicles.mck import MCK
 
 __all__ = ["REPEAT_RTOL", "Dropped", "Modes", "modes"]
 
-#: Relative tolerance under which eigenvalues count as repeated (grouped).
-REPEAT_RTOL = 1e-6
-_NULL_RTOL = 10 * REPEAT_RTOL   # singular values of Q(lambda) counted as zero in a group
-_ZERO_RTOL = 1e-9               # |lambda| below this (times the largest) is a zero eigenvalue
-_INFINITE = 1e12                # |lambda| above this (1/s) is an infinite eigenvalue
-_RANK_TOL = 1e-6                # rigid rows span an eigenspace if sigma_min exceeds this
 
 
 @dataclass(frozen=True)
@@ -281,13 +283,13 @@ def _maxvol(U, g):
     if math.comb(p, g) <= 20000:
         combos = np.array(list(itertools.combinations(range(p), g)))
         vol = np.abs(np.linalg.det(U[combos]))
-        return combos[np.flatnonzero(vol >= vol.max() * (1 - 1e-9))[0]]
+        return combos[np.flatnonzero(vol >= vol.max() * (1 - MODE_TIE_RTOL))[0]]
     # large: pivoted QR, then swaps until no coefficient exceeds 1 (a local maximum)
     S = np.sort(scipy.linalg.qr(U.conj().T, pivoting=True, mode="economic")[2][:g])
     for _ in range(10 * p):
         Z = np.abs(U @ np.linalg.inv(U[S]))
         i, j = np.unravel_index(np.argmax(Z), Z.shape)
-        if Z[i, j] <= 1 + 1e-9:
+        if Z[i, j] <= 1 + MODE_TIE_RTOL:
             break
         S[j] = i
         S = np.sort(S)
@@ -301,7 +303,7 @@ def _localise(B, weights, n_rigid):
     the chosen coordinates.
     """
     n, g = B.shape
-    if g <= n_rigid and np.linalg.svd(B[:n_rigid], compute_uv=False)[-1] > _RANK_TOL:
+    if g <= n_rigid and np.linalg.svd(B[:n_rigid], compute_uv=False)[-1] > MODE_RANK_TOL:
         rows, U = np.arange(n_rigid), weights[:n_rigid, None] * B[:n_rigid]
     else:   # the rigid coordinates do not span it: plain amplitudes of all coordinates
         rows, U = np.arange(n), B
@@ -320,7 +322,7 @@ def _null_space(Q, g_max, tol):
 def _label(phi, weights, n_rigid):
     """Index of the coordinate a single mode is named after (kinetic energy, rigid first)."""
     rigid = np.abs(phi[:n_rigid])
-    if rigid.size and rigid.max() > _RANK_TOL * np.abs(phi).max():
+    if rigid.size and rigid.max() > MODE_RANK_TOL * np.abs(phi).max():
         return int(np.argmax(weights[:n_rigid] ** 2 * rigid**2))
     return int(np.argmax(np.abs(phi)))
 
@@ -329,7 +331,7 @@ def _normalise(phi):
     """Scale each column to a largest component of 1 (ties: the first, so that a
     symmetric shape does not flip sign under rounding)."""
     mag = np.abs(phi)
-    first = np.argmax(mag >= (1 - 1e-9) * mag.max(axis=0, initial=0.0), axis=0)
+    first = np.argmax(mag >= (1 - MODE_TIE_RTOL) * mag.max(axis=0, initial=0.0), axis=0)
     big = phi[first, np.arange(phi.shape[1])]
     return phi / np.where(big == 0, 1.0, big)
 
@@ -403,7 +405,7 @@ def _analyse(lam, vec, pencil, weights, n_rigid, dofs, dropped):
         Q, scale = pencil(mean)
         # a cluster of spread d leaves singular values up to about 2 d scale on its space
         spread = np.abs(lam[g] - mean).max() / abs(mean)
-        B = _null_space(Q, g.size, max(_NULL_RTOL, 4 * spread) * scale)
+        B = _null_space(Q, g.size, max(MODE_NULL_RTOL, 4 * spread) * scale)
         Phi, sel = _localise(B, weights, n_rigid)
         Phi = _normalise(Phi)
         if is_real:
@@ -437,7 +439,7 @@ def _modes_mck(mck):
     lam, vec = scipy.linalg.eig(A, E)
     vec = vec[:n]
     dropped = []
-    finite = np.isfinite(lam) & (np.abs(lam) < _INFINITE)
+    finite = np.isfinite(lam) & (np.abs(lam) < MODE_INFINITE)
     if np.any(~finite):
         massless = [mck.dofs[i] for i in range(n) if not np.any(M[i])]
         s = "s" if len(massless) != 1 else ""
@@ -448,11 +450,11 @@ def _modes_mck(mck):
                   "dynamics, no vibration)")
         note = f"{count} infinite eigenvalue{'s' if count != 1 else ''} left out: {reason}"
         dropped.append(Dropped("infinite", count, tuple(massless), reason, note))
-    zero = finite & (np.abs(lam) < _ZERO_RTOL * max(np.abs(lam[finite]).max(initial=1.0), 1.0))
+    zero = finite & (np.abs(lam) < MODE_ZERO_RTOL * max(np.abs(lam[finite]).max(initial=1.0), 1.0))
     if np.any(zero):
         # lambda = 0: (K) phi = 0, the directions that move without any static force
         norm_k = max(np.linalg.norm(K, 2), 1.0)
-        null_dirs = _null_space(K, int(np.count_nonzero(zero)), _ZERO_RTOL * norm_k).real
+        null_dirs = _null_space(K, int(np.count_nonzero(zero)), MODE_ZERO_RTOL * norm_k).real
         dropped.extend(_drift(vec[:, zero], null_dirs, weights, nr, mck.dofs, False))
     norm_m, norm_c, norm_k = (np.linalg.norm(x, 2) for x in (M, C, K))
 
@@ -475,11 +477,11 @@ def _modes_statespace(sys):
         return _analyse(np.zeros(0, complex), np.zeros((0, 0), complex), None, weights, 0,
                         dofs, [])
     lam, vec = scipy.linalg.eig(A)
-    zero = np.abs(lam) < _ZERO_RTOL * max(np.abs(lam).max(), 1.0)
+    zero = np.abs(lam) < MODE_ZERO_RTOL * max(np.abs(lam).max(), 1.0)
     dropped = []
     norm_a = max(np.linalg.norm(A, 2), 1.0)
     if np.any(zero):
-        null_dirs = _null_space(A, int(np.count_nonzero(zero)), _ZERO_RTOL * norm_a).real
+        null_dirs = _null_space(A, int(np.count_nonzero(zero)), MODE_ZERO_RTOL * norm_a).real
         dropped = _drift(vec[:, zero], null_dirs, weights, n, dofs, True)
 
     def pencil(lmb):

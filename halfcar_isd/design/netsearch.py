@@ -41,6 +41,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._base.tolerances import STATIC_DEPENDENCE_ATOL
 from .._base.validate import check_scalar
 from ..distributed.dispatch import map_tasks
 from ..networks import layouts as _layouts
@@ -203,7 +204,7 @@ def _static_springs(net):
     for i in range(nk):
         v = np.ones(nk)
         v[i] = 2.0
-        if abs(_static(net, iter(v)) - base) > 1e-12:
+        if abs(_static(net, iter(v)) - base) > STATIC_DEPENDENCE_ATOL:
             dep.append(i)
     return dep
 

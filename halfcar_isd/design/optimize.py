@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
+from .._base.tolerances import ON_BOUND_DECADES, POLISH_FTOL, SCREEN_RTOL, VERIFY_RTOL
 from ..analysis.rmsmap import MODAL_RTOL, rms_points
 from ..distributed.dispatch import session
 from ..networks import layouts as _layouts
@@ -54,12 +55,7 @@ from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 __all__ = ["SCREEN_RTOL", "VERIFY_RTOL", "LayoutBuild", "OptimizeResult", "optimize_layout"]
 
-#: A local refinement may not improve the optimum by more than this (relative).
-VERIFY_RTOL = 1e-6
-#: Accepted estimated error of modal variances while screening populations.
-SCREEN_RTOL = 1e-3
 _PENALTY = 1e3
-_ON_BOUND = 1e-4          # decades
 
 
 class LayoutBuild:
@@ -513,7 +509,7 @@ def _polish(prob, z0, h=1e-5):
         res = scipy.optimize.minimize(fun, z0, jac=True, method="SLSQP",
                                       bounds=list(zip(prob.lo, prob.hi, strict=True)),
                                       constraints=cons,
-                                      options={"maxiter": 200, "ftol": 1e-14})
+                                      options={"maxiter": 200, "ftol": POLISH_FTOL})
         z = np.clip(res.x, prob.lo, prob.hi)
     except (ValueError, np.linalg.LinAlgError):
         return z0
@@ -687,9 +683,9 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
     params = {p: float(params[p]) for p in build.parameters}
     on_bound = {}
     for i, nm in enumerate(prob.names):
-        if z[i] - prob.lo[i] <= _ON_BOUND:
+        if z[i] - prob.lo[i] <= ON_BOUND_DECADES:
             on_bound[nm] = "lower"
-        elif prob.hi[i] - z[i] <= _ON_BOUND:
+        elif prob.hi[i] - z[i] <= ON_BOUND_DECADES:
             on_bound[nm] = "upper"
     metrics = {m: float(met[m][0]) for m in prob.metrics}
     ctx = {"build": build, "road": road, "speed": float(speed),

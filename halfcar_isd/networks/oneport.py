@@ -35,6 +35,7 @@ import math
 import numpy as np
 
 from .._base.frozen import Frozen
+from .._base.tolerances import TINY
 
 __all__ = ["OnePort", "Parallel", "Series"]
 
@@ -135,7 +136,7 @@ def _float_coefficients(num, den):
                 f = float(x)
             except OverflowError:
                 f = math.inf
-            if c != 0 and not (np.finfo(float).tiny <= abs(f) < math.inf):
+            if c != 0 and not (TINY <= abs(f) < math.inf):
                 raise ValueError(
                     f"the admittance's coefficients (den monic) span beyond the float range "
                     f"(a coefficient of about 10^{_log10(x):.0f}); its transfer function "

@@ -49,10 +49,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FirstOrder", "first_order"]
+from .._base.tolerances import (
+    CONDENSE_RESIDUAL_RTOL,
+    DRIFT_SV_EPS,
+    EPS,
+    MCK_PIVOT_RTOL,
+    MCK_RANK_RTOL,
+    TINY,
+)
 
-#: relative tolerance of the rank decisions (eigenvalues of M, C, K below tol * max)
-TOL = 1e-12
+__all__ = ["FirstOrder", "first_order"]
 
 
 @dataclass(frozen=True)
@@ -93,7 +99,7 @@ def _T(x):
 
 def _scale(X):
     """Largest absolute entry per batch item, at least the smallest normal float."""
-    return np.maximum(np.abs(X).max(axis=(-1, -2)), np.finfo(float).tiny)
+    return np.maximum(np.abs(X).max(axis=(-1, -2)), TINY)
 
 
 def _groups(keys):
@@ -107,21 +113,22 @@ def _groups(keys):
 def _definite(X):
     """True when every matrix of the batch is clearly positive definite.
 
-    A Cholesky factorisation that succeeds with a pivot :math:`L_{ii}^2` above ``TOL``
-    times the largest diagonal entry; a rounding-level pivot (an exactly singular
-    matrix can factor with a tiny positive one) sends the batch to the eigen-analysis.
+    A Cholesky factorisation that succeeds with a pivot :math:`L_{ii}^2` above
+    :data:`~halfcar_isd._base.tolerances.MCK_PIVOT_RTOL` times the largest diagonal
+    entry; a rounding-level pivot (an exactly singular matrix can factor with a tiny
+    positive one) sends the batch to the eigen-analysis.
     """
     try:
         L = np.linalg.cholesky(X)
     except np.linalg.LinAlgError:
         return False
     piv = np.diagonal(L, axis1=-2, axis2=-1) ** 2
-    return bool(np.all(piv.min(axis=-1) > 1e3 * TOL * np.diagonal(X, axis1=-2,
+    return bool(np.all(piv.min(axis=-1) > MCK_PIVOT_RTOL * np.diagonal(X, axis1=-2,
                                                                   axis2=-1).max(axis=-1)))
 
 
 def _null_count(eigvals, scale):
-    return np.sum(eigvals <= TOL * scale[:, None], axis=1)
+    return np.sum(eigvals <= MCK_RANK_RTOL * scale[:, None], axis=1)
 
 
 def first_order(mck):
@@ -218,13 +225,14 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
         Kao, Ba = Kt[..., no:, :no], Bk[..., no:, :]
         rhs = np.concatenate([Kao, Ba], axis=-1)
         ev = np.linalg.eigvalsh(Kaa)
-        if np.any(ev[:, 0] <= TOL * _scale(K)):
+        if np.any(ev[:, 0] <= MCK_RANK_RTOL * _scale(K)):
             # a coordinate with neither mass, damping nor stiffness: harmless only when it
             # is also decoupled (an open branch of a grid point, e.g. Spring(0) + Spring(0)),
             # then the pseudo-inverse condenses exactly
-            X = np.linalg.pinv(Kaa, rcond=1e3 * TOL) @ rhs
+            X = np.linalg.pinv(Kaa, rcond=MCK_PIVOT_RTOL) @ rhs
             resid = np.abs(Kaa @ X - rhs).max(axis=(-1, -2))
-            if np.any(resid > 1e-9 * np.maximum(np.abs(rhs).max(axis=(-1, -2)), _scale(K))):
+            if np.any(resid > CONDENSE_RESIDUAL_RTOL * np.maximum(
+                    np.abs(rhs).max(axis=(-1, -2)), _scale(K))):
                 raise ValueError(
                     "a strut node has neither mass, damping nor stiffness (it is held by "
                     "nothing): the network is not a well-posed mechanical system")
@@ -270,7 +278,7 @@ def _drift(Ko, Cd):
         Wn = W[i][:, : nk[i]]
         _, s, Vh = np.linalg.svd(Cd[i] @ Wn)
         s = np.concatenate([s, np.zeros(Wn.shape[1] - s.size)])
-        quiet = Wn @ Vh.T[:, s <= 1e3 * np.finfo(float).eps * cscale[i]]
+        quiet = Wn @ Vh.T[:, s <= DRIFT_SV_EPS * EPS * cscale[i]]
         if quiet.shape[1] == 0:
             continue
         # orthonormal basis: the drift directions first, then their complement

@@ -95,7 +95,12 @@ class Link:
         return self.network
 
     def d_rigid(self, n_rigid):
-        """Relative displacement vector ``g_a - g_b`` over the rigid coordinates."""
+        """Relative displacement vector ``g_a - g_b`` over the rigid coordinates.
+
+        ``n_rigid`` is not needed here (``g_a`` and ``g_b`` have that length already):
+        the signature is :meth:`Axle.d_rigid`'s, since the assemblies call it on every
+        connection of :attr:`VehicleSpec.connections` alike.
+        """
         ga, gb = np.asarray(self.g_a, dtype=float), np.asarray(self.g_b, dtype=float)
         return ga - gb
 

@@ -13,7 +13,7 @@ import sys
 import tempfile
 
 from halfcar_isd import cli
-from halfcar_isd.paper.report import markdown_to_rst
+from halfcar_isd.paper.markup import markdown_to_rst
 
 DOCS = pathlib.Path(__file__).resolve().parents[1]
 KEEP = (".png", ".md", ".csv", ".json")

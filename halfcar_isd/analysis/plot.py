@@ -106,31 +106,16 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
     ('3d', 'c (N s/m)', 'b (kg)')
     """
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter, MaxNLocator
+    from matplotlib.ticker import FuncFormatter
 
     if kind not in ("surface", "contour", "frequency"):
         raise ValueError(f"kind must be 'surface', 'contour' or 'frequency'; got {kind!r}")
-    for name, v in (("vmin", vmin), ("vmax", vmax)):
-        if v is not None and not (np.isfinite(v) and (v > 0 or (v == 0 and not log))):
-            raise ValueError(f"{name} must be a finite number {'> 0' if log else '>= 0'} "
-                             f"in the map's units; got {v!r}")
-    if vmin is not None and vmax is not None and not vmin < vmax:
-        raise ValueError(f"vmin must be < vmax; got vmin={vmin!r}, vmax={vmax!r}")
+    _check_limits(vmin, vmax, log)
     sx, _ = _param_unit(m.x_name)
     sy, _ = _param_unit(m.y_name)
     X, Y = np.meshgrid(m.x * sx, m.y * sy)
     unit = _ratio_unit(m.output, m.input)
-    if kind == "frequency":
-        scale = 1 / (2 * np.pi) if Hz else 1.0
-        Z = np.where(np.isfinite(m.peak), m.omega_peak * scale, np.nan)
-        zlabel = f"frequency of the peak ({'Hz' if Hz else 'rad/s'})"
-        log = False
-    else:
-        Z = np.where(np.isfinite(m.peak), m.peak, np.nan)
-        zlabel = f"peak |{m.output}/{m.input}|" + (f" ({unit})" if unit else "")
-        if m.input == "road":              # an RMS map (halfcar_isd.rms_map)
-            u = SIGNAL_UNITS.get(m.output, "")
-            zlabel = f"RMS {m.output}" + (f" ({u})" if u else "")
+    Z, zlabel, log = _map_values(m, kind, Hz, unit, log)
     lo = np.nanmin(Z) if vmin is None else vmin
     hi = np.nanmax(Z) if vmax is None else vmax
     if log:
@@ -142,60 +127,109 @@ def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log
         fig = plt.figure(figsize=(6.4, 4.8))
         ax = fig.add_subplot(111, projection="3d" if kind == "surface" else None)
     fmt = FuncFormatter(_log_ticks) if log else None
-    mappable = None
     if kind == "surface":
-        if getattr(ax, "name", "") != "3d":
-            raise ValueError("kind='surface' needs a 3-D axes (projection='3d')")
-        span = hi - lo if hi > lo else 1.0
-        floor = lo - 0.25 * span
-        if not log:
-            floor = max(floor, 0.0)      # a magnitude axis does not go below zero
-        mappable = ax.plot_surface(X, Y, np.clip(Z, None, hi), cmap=cmap, vmin=lo, vmax=hi,
-                                   rstride=1, cstride=1, linewidth=0.1, edgecolor="k",
-                                   alpha=0.9, antialiased=True)
-        if len(m.x) > 1 and len(m.y) > 1 and hi > lo:
-            ax.contour(X, Y, Z, levels=np.linspace(lo, hi, levels), zdir="z", offset=floor,
-                       cmap=cmap, vmin=lo, vmax=hi)
-        ax.set_zlim(floor, hi)
-        ax.set_zlabel(zlabel)
-        if fmt is not None:
-            ax.zaxis.set_major_formatter(fmt)
-            ax.zaxis.set_major_locator(MaxNLocator(nbins=4, integer=hi - lo >= 2))
+        mappable = _draw_surface(ax, m, X, Y, Z, lo, hi, cmap, levels, zlabel, fmt, log)
     else:
-        if len(m.x) > 1 and len(m.y) > 1:
-            lv = np.linspace(lo, hi, levels + 1) if hi > lo else levels
-            mappable = ax.contourf(X, Y, np.clip(Z, lo, hi), levels=lv, cmap=cmap)
-            ax.contour(X, Y, Z, levels=mappable.levels, colors="k", linewidths=0.4)
-        else:
-            mappable = ax.scatter(X.ravel(), Y.ravel(), c=Z.ravel(), cmap=cmap, vmin=lo,
-                                  vmax=hi)
+        mappable = _draw_contours(ax, m, X, Y, Z, lo, hi, cmap, levels)
     if colorbar and mappable is not None:
-        cb = ax.figure.colorbar(mappable, ax=ax, label=zlabel, shrink=0.75 if kind == "surface"
-                                else 1.0, pad=0.2 if kind == "surface" else 0.05)
-        if fmt is not None:
-            cb.locator = MaxNLocator(nbins=6, integer=hi - lo >= 2)
-            cb.formatter = fmt
-            cb.update_ticks()
+        _colorbar(ax, mappable, zlabel, kind, fmt, lo, hi)
     finite = np.isfinite(m.peak)
     if mark_min and np.any(finite) and kind != "frequency":
-        i, j = np.unravel_index(np.nanargmin(np.where(finite, m.peak, np.nan)), m.shape)
-        sxu, ux = _param_unit(m.x_name)
-        syu, uy = _param_unit(m.y_name)
-        label = (f"minimum {m.peak[i, j]:.4g}" + (f" {unit}" if unit else "") +
-                 f" at {m.x_name} = {m.x[j] * sxu:.4g} {ux}, {m.y_name} = {m.y[i] * syu:.4g} "
-                 f"{uy}").replace("  ", " ")
-        if kind == "surface":
-            ax.scatter([X[i, j]], [Y[i, j]], [Z[i, j]], color="red", marker="*", s=120,
-                       depthshade=False, zorder=10, label=label)
-        else:
-            ax.plot([X[i, j]], [Y[i, j]], "r*", markersize=12, label=label)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize="small",
-                  frameon=False)
+        _mark_minimum(ax, m, X, Y, Z, kind, unit, finite)
     ax.set_xlabel(_axis_label(m.x_name))
     ax.set_ylabel(_axis_label(m.y_name))
     if title is not None:
         ax.set_title(title)
     return ax
+
+
+def _check_limits(vmin, vmax, log):
+    for name, v in (("vmin", vmin), ("vmax", vmax)):
+        if v is not None and not (np.isfinite(v) and (v > 0 or (v == 0 and not log))):
+            raise ValueError(f"{name} must be a finite number {'> 0' if log else '>= 0'} "
+                             f"in the map's units; got {v!r}")
+    if vmin is not None and vmax is not None and not vmin < vmax:
+        raise ValueError(f"vmin must be < vmax; got vmin={vmin!r}, vmax={vmax!r}")
+
+
+def _map_values(m, kind, Hz, unit, log):
+    """The plotted values (NaN where the peak is infinite), their label, the log flag."""
+    if kind == "frequency":
+        scale = 1 / (2 * np.pi) if Hz else 1.0
+        Z = np.where(np.isfinite(m.peak), m.omega_peak * scale, np.nan)
+        zlabel = f"frequency of the peak ({'Hz' if Hz else 'rad/s'})"
+        log = False
+    else:
+        Z = np.where(np.isfinite(m.peak), m.peak, np.nan)
+        zlabel = f"peak |{m.output}/{m.input}|" + (f" ({unit})" if unit else "")
+        if m.input == "road":              # an RMS map (halfcar_isd.rms_map)
+            u = SIGNAL_UNITS.get(m.output, "")
+            zlabel = f"RMS {m.output}" + (f" ({u})" if u else "")
+    return Z, zlabel, log
+
+
+def _draw_surface(ax, m, X, Y, Z, lo, hi, cmap, levels, zlabel, fmt, log):
+    """The 3-D surface with its contours on the floor; the colour mappable."""
+    from matplotlib.ticker import MaxNLocator
+
+    if getattr(ax, "name", "") != "3d":
+        raise ValueError("kind='surface' needs a 3-D axes (projection='3d')")
+    span = hi - lo if hi > lo else 1.0
+    floor = lo - 0.25 * span
+    if not log:
+        floor = max(floor, 0.0)      # a magnitude axis does not go below zero
+    mappable = ax.plot_surface(X, Y, np.clip(Z, None, hi), cmap=cmap, vmin=lo, vmax=hi,
+                               rstride=1, cstride=1, linewidth=0.1, edgecolor="k",
+                               alpha=0.9, antialiased=True)
+    if len(m.x) > 1 and len(m.y) > 1 and hi > lo:
+        ax.contour(X, Y, Z, levels=np.linspace(lo, hi, levels), zdir="z", offset=floor,
+                   cmap=cmap, vmin=lo, vmax=hi)
+    ax.set_zlim(floor, hi)
+    ax.set_zlabel(zlabel)
+    if fmt is not None:
+        ax.zaxis.set_major_formatter(fmt)
+        ax.zaxis.set_major_locator(MaxNLocator(nbins=4, integer=hi - lo >= 2))
+    return mappable
+
+
+def _draw_contours(ax, m, X, Y, Z, lo, hi, cmap, levels):
+    """Filled contours in the plane (points for a one-row or one-column map)."""
+    if len(m.x) > 1 and len(m.y) > 1:
+        lv = np.linspace(lo, hi, levels + 1) if hi > lo else levels
+        mappable = ax.contourf(X, Y, np.clip(Z, lo, hi), levels=lv, cmap=cmap)
+        ax.contour(X, Y, Z, levels=mappable.levels, colors="k", linewidths=0.4)
+    else:
+        mappable = ax.scatter(X.ravel(), Y.ravel(), c=Z.ravel(), cmap=cmap, vmin=lo,
+                              vmax=hi)
+    return mappable
+
+
+def _colorbar(ax, mappable, zlabel, kind, fmt, lo, hi):
+    from matplotlib.ticker import MaxNLocator
+
+    cb = ax.figure.colorbar(mappable, ax=ax, label=zlabel, shrink=0.75 if kind == "surface"
+                            else 1.0, pad=0.2 if kind == "surface" else 0.05)
+    if fmt is not None:
+        cb.locator = MaxNLocator(nbins=6, integer=hi - lo >= 2)
+        cb.formatter = fmt
+        cb.update_ticks()
+
+
+def _mark_minimum(ax, m, X, Y, Z, kind, unit, finite):
+    """A red star at the grid point of the smallest peak, its value in the legend."""
+    i, j = np.unravel_index(np.nanargmin(np.where(finite, m.peak, np.nan)), m.shape)
+    sxu, ux = _param_unit(m.x_name)
+    syu, uy = _param_unit(m.y_name)
+    label = (f"minimum {m.peak[i, j]:.4g}" + (f" {unit}" if unit else "") +
+             f" at {m.x_name} = {m.x[j] * sxu:.4g} {ux}, {m.y_name} = {m.y[i] * syu:.4g} "
+             f"{uy}").replace("  ", " ")
+    if kind == "surface":
+        ax.scatter([X[i, j]], [Y[i, j]], [Z[i, j]], color="red", marker="*", s=120,
+                   depthshade=False, zorder=10, label=label)
+    else:
+        ax.plot([X[i, j]], [Y[i, j]], "r*", markersize=12, label=label)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize="small",
+              frameon=False)
 
 
 #: words for the coordinates of the vehicle models

@@ -20,20 +20,21 @@ exactly as it was. ``halfcar-isd reproduce`` is the command-line front end.
 
 from __future__ import annotations
 
-import base64
 import datetime
 import hashlib
-import html
 import json
 import platform
-import re
 import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ARTEFACTS", "Claim", "Reproduction", "run", "write"]
+from .markup import anchor, markdown_to_html, markdown_to_rst
+
+# the converters live in markup.py; reachable from here as before
+__all__ = ["ARTEFACTS", "Claim", "Reproduction", "markdown_to_html", "markdown_to_rst", "run",
+           "write"]
 
 #: every file :func:`write` puts into the folder
 ARTEFACTS = ("figure2_map1.csv", "figure2_map2.csv", "figure2.png", "figure2_log_contour.png",
@@ -201,8 +202,11 @@ def _peak(build, **kw):
 
 
 def _claims(setup, maps, table, conventional):
-    from .fig3 import _LABELS, PAPER_TABLE2, road_words
+    """The paper's claims, each checked against this run: Fig. 2's, then Table 2's."""
+    return _fig2_claims(setup, maps) + _table2_claims(table, conventional)
 
+
+def _fig2_claims(setup, maps):
     build = setup.builder("isd")
     vals = setup.front_layout[1] if setup.front_layout else {}
     k1, c = float(vals.get("k1", 22e3)), float(vals.get("c", 1100.0))
@@ -268,6 +272,13 @@ def _claims(setup, maps, table, conventional):
         f"(criterion: stiffening gains less than {SIGNIFICANT:g} %). The static compliance "
         f"1/K falls with k1, so a displacement-per-force peak can only partly reflect "
         f"comfort."))
+    return claims
+
+
+def _table2_claims(table, conventional):
+    from .fig3 import _LABELS, PAPER_TABLE2, road_words
+
+    claims = []
     for m in _OUTPUTS:
         parts, ok = [], []
         for road in table.roads:
@@ -468,13 +479,11 @@ def _md_table(head, rows, align=None):
     return "\n".join(lines)
 
 
-def _sections(rep):
-    """The report as (title, markdown body) sections."""
+def _car_section(rep):
+    """Table 1: the parameters and the struts."""
     from ..vehicles.params import HalfCarParams
-    from .fig3 import PAPER_TABLE2, road_words
 
     p = rep.setup.params
-    secs = []
     units = {f.name: f.metadata["unit"] for f in HalfCarParams.__dataclass_fields__.values()}
     labels = {f.name: f.metadata["label"] for f in HalfCarParams.__dataclass_fields__.values()}
     rows = [[labels[n], f"`{n}`", f"{getattr(p, n):g}", units[n]]
@@ -484,8 +493,11 @@ def _sections(rep):
             "", f"Front strut: `{rep.setup.front}`", "", f"Rear strut: `{rep.setup.rear}`", "",
             "The paper does not define its \"conventional\" suspension. This run compares with "
             + " and ".join(f"**{_WORDS[c]}**" for c in rep.models if c != "ISD") + "."]
-    secs.append(("Table 1: the car", "\n".join(body)))
+    return "Table 1: the car", "\n".join(body)
 
+
+def _modes_section(rep):
+    """Modes and the exact receptance peaks."""
     rows = []
     for r in _modes_rows(rep):
         rows.append([_WORDS[r["model"]], r["mode"], f"{r['frequency_hz']:.4f}",
@@ -501,8 +513,11 @@ def _sections(rep):
     body.append(_md_table(["model", "peak (m/N)", "at (rad/s)"],
                           [[_WORDS[n], f"{pk:.5g}", f"{w:.4g}"]
                            for n, (pk, w) in rep.peaks.items()]))
-    secs.append(("Modes", "\n".join(body)))
+    return "Modes", "\n".join(body)
 
+
+def _frf_section(rep):
+    """FRFs from the front road and their invariant points."""
     rows = []
     for r in rep.invariants:
         rows.append([r["output"], f"{r['omega']:.4g} ({r['omega'] / (2 * np.pi):.4g} Hz)",
@@ -526,8 +541,11 @@ def _sections(rep):
                       ["relative spread"],
                       rows), "", "![FRF comparison](frf.png)", "",
             "Tire load has no invariant point of this kind."]
-    secs.append(("Frequency responses and invariant points", "\n".join(body)))
+    return "Frequency responses and invariant points", "\n".join(body)
 
+
+def _fig2_section(rep):
+    """Fig. 2: the two maps and the paper's claims about them."""
     m1, m2 = rep.maps
     b1, b2 = m1.argmin(), m2.argmin()
     body = [f"Exact FRF peaks of |[Z(w)^-1]_00| over 0-50 rad/s on {len(m1.x)} x {len(m1.y)} "
@@ -549,7 +567,12 @@ def _sections(rep):
             if "Fig. 2" in c.source]
     body.append(_md_table(["where", "claim", "verdict", "evidence from this run"], rows,
                           ["---"] * 4))
-    secs.append(("Fig. 2: response maps and the paper's claims", "\n".join(body)))
+    return "Fig. 2: response maps and the paper's claims", "\n".join(body)
+
+
+def _table2_section(rep):
+    """Table 2: exact and simulated RMS beside the paper's values."""
+    from .fig3 import PAPER_TABLE2
 
     t = rep.table
     body = ["Exact expected RMS (`stochastic_rms`: Lyapunov / spectral quadrature) and the "
@@ -568,8 +591,14 @@ def _sections(rep):
     body += ["", "Paper's values for reference: " + "; ".join(
         f"{m}: ISD {PAPER_TABLE2['ISD'][m]:g}, conventional {PAPER_TABLE2['conventional'][m]:g}"
         for m in _OUTPUTS) + " (SI, tire load in N)."]
-    secs.append(("Table 2: RMS on a random road", "\n".join(body)))
+    return "Table 2: RMS on a random road", "\n".join(body)
 
+
+def _fig3_section(rep):
+    """Fig. 3: time histories against Table 2 and the exact RMS."""
+    from .fig3 import road_words
+
+    t = rep.table
     road, conv = rep.fig3_road, rep.fig3_conventional
     sim = t.values(road, conv, "simulated") if road in t.roads and t._has_sim(road) else None
     fr = rep.figures["figure3"].rms
@@ -590,17 +619,18 @@ def _sections(rep):
             _md_table(["metric", "Fig. 3 ISD", "Table 2 ISD sim.", "ISD exact",
                        "ISD sim. vs exact %", f"Fig. 3 {conv}", f"{conv} exact",
                        f"{conv} sim. vs exact %"], rows)]
-    secs.append(("Fig. 3: time histories", "\n".join(body)))
-    return secs
+    return "Fig. 3: time histories", "\n".join(body)
+
+
+def _sections(rep):
+    """The report as (title, markdown body) sections."""
+    return [section(rep) for section in (_car_section, _modes_section, _frf_section,
+                                          _fig2_section, _table2_section, _fig3_section)]
 
 
 def _toc(secs):
-    return "\n".join(f"{i}. [{title}](#{_anchor(title)})" for i, (title, _) in
+    return "\n".join(f"{i}. [{title}](#{anchor(title)})" for i, (title, _) in
                      enumerate(secs, start=1))
-
-
-def _anchor(title):
-    return re.sub(r"[^a-z0-9 -]", "", title.lower()).strip().replace(" ", "-")
 
 
 def report_markdown(rep, files=None):
@@ -632,146 +662,6 @@ def report_markdown(rep, files=None):
 def report_toc(rep):
     """The table of contents of the report (list of section titles)."""
     return [t for t, _ in _sections(rep)]
-
-
-def _inline(text):
-    text = html.escape(text, quote=False)
-    text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
-    text = re.sub(r"`(.+?)`", r"<code>\1</code>", text)
-    return re.sub(r"\[(.+?)\]\((#.+?)\)", r'<a href="\2">\1</a>', text)
-
-
-def markdown_to_html(md, images, title="report"):
-    """A small converter for the report's own markdown (headings, lists, tables, images).
-
-    ``images`` maps a file name to PNG bytes, embedded as data URIs so that the page is
-    self-contained.
-    """
-    out, table, lst = [], None, None
-
-    def flush():
-        nonlocal table, lst
-        if table is not None:
-            head, *rows = table
-            out.append('<div class="wide"><table><thead><tr>' +
-                       "".join(f"<th>{_inline(c)}</th>" for c in head) + "</tr></thead><tbody>")
-            for r in rows:
-                out.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>")
-            out.append("</tbody></table></div>")
-            table = None
-        if lst is not None:
-            tag = lst[0]
-            out.append(f"<{tag}>" + "".join(f"<li>{_inline(i)}</li>" for i in lst[1:]) +
-                       f"</{tag}>")
-            lst = None
-
-    for line in md.splitlines():
-        s = line.strip()
-        if s.startswith("|"):
-            cells = [c.strip() for c in s.strip("|").split(" | ")]
-            if re.fullmatch(r"\|[-:| ]+\|", s):     # the header separator
-                continue
-            table = (table or []) + [cells]
-            continue
-        if re.match(r"^(\* |\d+\. )", s):
-            tag = "ul" if s.startswith("* ") else "ol"
-            if lst is None or lst[0] != tag:
-                flush()
-                lst = [tag]
-            lst.append(re.sub(r"^(\* |\d+\. )", "", s))
-            continue
-        flush()
-        if not s:
-            continue
-        m = re.match(r"^(#+) (.*)", s)
-        img = re.match(r"^!\[(.*)\]\((.+)\)$", s)
-        if m:
-            level, text = len(m.group(1)), m.group(2)
-            anchor = _anchor(re.sub(r"^\d+\. ", "", text))
-            out.append(f'<h{level} id="{anchor}">{_inline(text)}</h{level}>')
-        elif img:
-            alt, src = img.groups()
-            data = images.get(src)
-            uri = ("data:image/png;base64," + base64.b64encode(data).decode("ascii")
-                   if data is not None else src)
-            out.append(f'<figure><img alt="{html.escape(alt)}" src="{uri}">'
-                       f"<figcaption>{html.escape(alt)}</figcaption></figure>")
-        else:
-            out.append(f"<p>{_inline(s)}</p>")
-    flush()
-    style = ("body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em;"
-             "line-height:1.4}.wide{overflow-x:auto}table{border-collapse:collapse;"
-             "font-size:90%}td,th{border:1px solid #ccc;padding:.2em .5em;vertical-align:top}"
-             "img{max-width:100%}code{background:#f4f4f4}figure{margin:1em 0}")
-    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>'
-            f"{html.escape(title)}</title><style>{style}</style></head><body>\n" +
-            "\n".join(out) + "\n</body></html>\n")
-
-
-def _rst_inline(text):
-    text = re.sub(r"\[(.+?)\]\((#.+?)\)", r"\1", text)
-    out = []
-    for k, part in enumerate(re.split(r"(`[^`]+`)", text)):
-        if k % 2:
-            out.append(f"`{part}`")                    # ``literal``
-            continue
-        bold = part.split("**")
-        esc = [re.sub(r"([|*\\])", r"\\\1", b) for b in bold]
-        out.append("".join(e if i % 2 == 0 else f"**{e}**" for i, e in enumerate(esc)))
-    return "".join(out)
-
-
-def markdown_to_rst(md, image_dir, underline="~"):
-    """The report's markdown as reStructuredText for Sphinx (images from ``image_dir``).
-
-    The title and the contents list are left out (Sphinx has its own); ``##`` sections
-    become sections underlined with ``underline`` (default ``~``: subsections of the
-    including page's sections), tables become ``list-table`` directives.
-    """
-    out, table = [], None
-
-    def flush():
-        nonlocal table
-        if table is not None:
-            out.append(".. list-table::\n   :header-rows: 1\n   :class: wide\n")
-            for row in table:
-                for j, cell in enumerate(row):
-                    text = _rst_inline(cell)
-                    if text[:1] in "-+*•":       # not a nested bullet list
-                        text = "\\" + text
-                    out.append(("   * - " if j == 0 else "     - ") + (text or "\\"))
-            out.append("")
-            table = None
-
-    skip = False
-    for line in md.splitlines():
-        s = line.strip()
-        if s.startswith("|"):
-            cells = [c.strip() for c in s.strip("|").split(" | ")]
-            if not re.fullmatch(r"\|[-:| ]+\|", s):     # not the header separator
-                table = (table or []) + [cells]
-            continue
-        flush()
-        if s.startswith("# "):
-            continue
-        if s.startswith("## "):
-            title = s[3:]
-            skip = title == "Contents"
-            if not skip:
-                out += [title, underline * len(title), ""]
-            continue
-        if skip:
-            continue
-        img = re.match(r"^!\[(.*)\]\((.+)\)$", s)
-        if img:
-            out += [f".. figure:: {image_dir}/{img.group(2)}", "   :width: 100%", "",
-                    f"   {_rst_inline(img.group(1))}", ""]
-        elif s.startswith("* "):
-            out.append("* " + _rst_inline(s[2:]))
-        else:
-            out.append(_rst_inline(s))
-    flush()
-    return "\n".join(out) + "\n"
 
 
 # -- writing -----------------------------------------------------------------------------------

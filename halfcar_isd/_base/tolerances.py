@@ -89,6 +89,10 @@ MCK_PIVOT_RTOL = 1e3 * MCK_RANK_RTOL
 #: the node is decoupled (an open branch, condensed exactly); above it, the network is
 #: not a well-posed mechanical system.
 CONDENSE_RESIDUAL_RTOL = 1e-9
+#: Invertible mass matrix (vehicles/mck.py, the paper's state form): a 1-norm condition
+#: number above this is a singular or ill-conditioned ``M`` (a massless strut node),
+#: below it an inverse accurate enough for the state matrices.
+MASS_COND_MAX = 1e14
 #: Drift directions (vehicles/firstorder.py), in units of EPS times the damping output
 #: matrix's scale: a singular value of ``Cd`` on the null space of ``K`` below this is a
 #: position nothing measures (left out), above it a measured position.

@@ -14,9 +14,13 @@ so that its admittance :math:`Y(s) = b s` is the mechanical dual of a capacitor.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._base.frozen import readonly
+from .._base.types import Value
 from .._base.validate import check_value
 from .oneport import OnePort, Parallel
 
@@ -36,36 +40,37 @@ class Element(OnePort):
     """
 
     __slots__ = ("value",)
+    value: Value        #: the element's value (SI unit :attr:`unit`), float or array
     is_element = True
     kind = "?"          #: matrix the element enters: 'K', 'C' or 'M'
     symbol = "?"        #: keyword of the value
     label = "?"         #: words used in messages
     unit = "?"          #: SI unit of the value
 
-    def __init__(self, value):
+    def __init__(self, value: ArrayLike) -> None:
         self._set(value=readonly(check_value(f"{self.label} {self.symbol}", value, self.unit)))
 
     def _args(self):
         return (self.value,)
 
-    def leaves(self):
+    def leaves(self) -> Iterator[Element]:
         yield self
 
     @property
-    def is_open(self):
+    def is_open(self) -> bool:
         """True when the element transmits no force (value 0 everywhere)."""
         return not np.any(self.value)
 
-    def simplify(self):
+    def simplify(self) -> Element | None:
         self._require_scalar("simplify()")
         return None if self.is_open else self
 
-    def static_stiffness(self):
+    def static_stiffness(self) -> Value:
         # only a spring carries a static load; a damper creeps, an inerter has no
         # stiffness at all (lim s->0 of s*Y(s) is 0 for c and b*s)
         return self.value if self.kind == "K" else 0.0 * self.value
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"{type(self).__name__}({self.symbol}={_fmt(self.value)})"
 
 
@@ -90,11 +95,11 @@ class Spring(Element):
     __slots__ = ()
     kind, symbol, label, unit = "K", "k", "stiffness", "N/m"
 
-    def __init__(self, k):
+    def __init__(self, k: ArrayLike) -> None:
         super().__init__(k)
 
     @property
-    def k(self):
+    def k(self) -> Value:
         """Stiffness, N/m."""
         return self.value
 
@@ -116,11 +121,11 @@ class Damper(Element):
     __slots__ = ()
     kind, symbol, label, unit = "C", "c", "damping", "N s/m"
 
-    def __init__(self, c):
+    def __init__(self, c: ArrayLike) -> None:
         super().__init__(c)
 
     @property
-    def c(self):
+    def c(self) -> Value:
         """Damping coefficient, N s/m."""
         return self.value
 
@@ -142,11 +147,11 @@ class Inerter(Element):
     __slots__ = ()
     kind, symbol, label, unit = "M", "b", "inertance", "kg"
 
-    def __init__(self, b):
+    def __init__(self, b: ArrayLike) -> None:
         super().__init__(b)
 
     @property
-    def b(self):
+    def b(self) -> Value:
         """Inertance, kg."""
         return self.value
 
@@ -172,9 +177,11 @@ class Tire(Parallel):
     """
 
     __slots__ = ("c", "k")
+    k: Value            #: tire stiffness, N/m
+    c: Value            #: tire damping, N s/m
     _atomic = True
 
-    def __init__(self, k, c=0.0):
+    def __init__(self, k: ArrayLike, c: ArrayLike = 0.0) -> None:
         spring, damper = Spring(k), Damper(c)
         super().__init__(spring, damper)
         self._set(k=spring.value, c=damper.value)
@@ -182,5 +189,5 @@ class Tire(Parallel):
     def _args(self):
         return (self.k, self.c)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Tire(k={_fmt(self.k)}, c={_fmt(self.c)})"

@@ -22,9 +22,15 @@ References (the keys of :attr:`LayoutInfo.reference`):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
+from numpy.typing import ArrayLike
+
+from .._base.types import Value
 from .elements import Damper, Inerter, Spring
+from .oneport import OnePort
 
 __all__ = ["LAYOUTS", "LayoutInfo", "catalogue", "conventional", "conventional_rigid",
            "damper_inerter_parallel_series_spring", "get", "inerter_damper_series_spring",
@@ -32,7 +38,8 @@ __all__ = ["LAYOUTS", "LayoutInfo", "catalogue", "conventional", "conventional_r
            "series_inerter_parallel_spring", "tuned_inerter"]
 
 
-def paper_isd(k1=22e3, k2=10e3, c=1100.0, b=220.0):
+def paper_isd(k1: ArrayLike = 22e3, k2: ArrayLike = 10e3, c: ArrayLike = 1100.0,
+              b: ArrayLike = 220.0) -> OnePort:
     r"""The paper's ISD strut: ``k1 | ((k2 | c) + b)``.
 
     Main spring ``k1`` body-to-wheel, in parallel with the branch ``k2 || c`` from
@@ -60,7 +67,7 @@ def paper_isd(k1=22e3, k2=10e3, c=1100.0, b=220.0):
     return Spring(k1) | ((Spring(k2) | Damper(c)) + Inerter(b))
 
 
-def conventional(k=22e3, c=1100.0):
+def conventional(k: ArrayLike = 22e3, c: ArrayLike = 1100.0) -> OnePort:
     """The conventional strut ``k | c`` (spring parallel to a damper).
 
     With ``k = k1`` it has the ISD strut's static stiffness (the inerter branch of
@@ -74,7 +81,7 @@ def conventional(k=22e3, c=1100.0):
     return Spring(k) | Damper(c)
 
 
-def conventional_rigid(k1=22e3, k2=10e3, c=1100.0):
+def conventional_rigid(k1: Value = 22e3, k2: Value = 10e3, c: ArrayLike = 1100.0) -> OnePort:
     """The ISD strut with the inerter made rigid: ``(k1 + k2) | c``.
 
     This is the limit ``b -> inf`` of :func:`paper_isd`.
@@ -88,14 +95,14 @@ def conventional_rigid(k1=22e3, k2=10e3, c=1100.0):
 
 
 #: Layout name -> strut factory, as accepted by ``paper_model(suspension=...)``.
-LAYOUTS = {
+LAYOUTS: dict[str, Callable[..., OnePort]] = {
     "isd": paper_isd,
     "conventional": lambda k1=22e3, c=1100.0: conventional(k1, c),
     "conventional_rigid": conventional_rigid,
 }
 
 
-def parallel_inerter(k=60e3, c=3e3, b=50.0):
+def parallel_inerter(k: ArrayLike = 60e3, c: ArrayLike = 3e3, b: ArrayLike = 50.0) -> OnePort:
     """Parallel inerter ``k | c | b``: spring, damper and inerter side by side
     (Smith & Wang 2004).
 
@@ -107,7 +114,7 @@ def parallel_inerter(k=60e3, c=3e3, b=50.0):
     return Spring(k) | Damper(c) | Inerter(b)
 
 
-def series_inerter(k=60e3, c=3e3, b=50.0):
+def series_inerter(k: ArrayLike = 60e3, c: ArrayLike = 3e3, b: ArrayLike = 50.0) -> OnePort:
     """Series inerter ``k | (c + b)``: damper in series with an inerter, parallel to ``k``
     (Smith & Wang 2004).
 
@@ -119,7 +126,7 @@ def series_inerter(k=60e3, c=3e3, b=50.0):
     return Spring(k) | (Damper(c) + Inerter(b))
 
 
-def relaxation_damper(k=60e3, k2=60e3, c=3e3):
+def relaxation_damper(k: ArrayLike = 60e3, k2: ArrayLike = 60e3, c: ArrayLike = 3e3) -> OnePort:
     """Relaxation (Maxwell) damper ``k | (c + k2)``: damper with a series spring
     (Smith & Wang 2004).
 
@@ -131,7 +138,8 @@ def relaxation_damper(k=60e3, k2=60e3, c=3e3):
     return Spring(k) | (Damper(c) + Spring(k2))
 
 
-def tuned_inerter(k=60e3, k2=60e3, c=3e3, b=50.0):
+def tuned_inerter(k: ArrayLike = 60e3, k2: ArrayLike = 60e3, c: ArrayLike = 3e3,
+                  b: ArrayLike = 50.0) -> OnePort:
     """Damper parallel to a tuned spring-inerter branch: ``k | c | (k2 + b)``
     (Hu, Chen & Smith 2014).
 
@@ -143,7 +151,8 @@ def tuned_inerter(k=60e3, k2=60e3, c=3e3, b=50.0):
     return Spring(k) | Damper(c) | (Spring(k2) + Inerter(b))
 
 
-def inerter_damper_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
+def inerter_damper_series_spring(k: ArrayLike = 60e3, k2: ArrayLike = 60e3, c: ArrayLike = 3e3,
+                                 b: ArrayLike = 50.0) -> OnePort:
     """Spring, damper and inerter all in series, parallel to ``k``: ``k | (k2 + c + b)``
     (Hu, Chen & Smith 2014).
 
@@ -155,7 +164,8 @@ def inerter_damper_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
     return Spring(k) | (Spring(k2) + Damper(c) + Inerter(b))
 
 
-def damper_inerter_parallel_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
+def damper_inerter_parallel_series_spring(k: ArrayLike = 60e3, k2: ArrayLike = 60e3,
+                                          c: ArrayLike = 3e3, b: ArrayLike = 50.0) -> OnePort:
     """Damper parallel to an inerter, the pair in series with a spring:
     ``k | ((c | b) + k2)`` (Smith & Wang 2004; Papageorgiou & Smith 2006).
 
@@ -167,7 +177,8 @@ def damper_inerter_parallel_series_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
     return Spring(k) | ((Damper(c) | Inerter(b)) + Spring(k2))
 
 
-def series_inerter_parallel_spring(k=60e3, k2=60e3, c=3e3, b=50.0):
+def series_inerter_parallel_spring(k: ArrayLike = 60e3, k2: ArrayLike = 60e3, c: ArrayLike = 3e3,
+                                   b: ArrayLike = 50.0) -> OnePort:
     """Damper in series with an inerter that has a spring in parallel:
     ``k | (c + (k2 | b))`` (Hu, Chen & Smith 2014).
 
@@ -207,17 +218,17 @@ class LayoutInfo:
     """
 
     name: str
-    factory: object
+    factory: Callable[..., OnePort]
     expression: str
-    parameters: tuple
+    parameters: tuple[str, ...]
     static: str
     reference: str
-    bounds: dict = field(default_factory=dict)
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
 
-    def __call__(self, **params):
+    def __call__(self, **params: Any) -> OnePort:
         return self.factory(**params)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"LayoutInfo({self.name!r}: {self.expression}, parameters="
                 f"{', '.join(self.parameters)}, static={self.static}, "
                 f"reference={self.reference!r})")
@@ -251,7 +262,7 @@ _CATALOGUE = (
 )
 
 
-def catalogue():
+def catalogue() -> tuple[LayoutInfo, ...]:
     """Every named layout, in order: the conventional strut first.
 
     Returns
@@ -269,7 +280,7 @@ def catalogue():
     return _CATALOGUE
 
 
-def get(name):
+def get(name: str | LayoutInfo) -> LayoutInfo:
     """The :class:`LayoutInfo` of a layout name (see :func:`catalogue`).
 
     Examples

@@ -31,13 +31,26 @@ network containing one behaves exactly as the network without it.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import numpy as np
 
 from .._base.frozen import Frozen
 from .._base.tolerances import TINY
+from .._base.types import Value
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["OnePort", "Parallel", "Series"]
+
+
+class Leaf(Protocol):
+    """What :meth:`OnePort.leaves` yields: a primitive element (spring, damper, inerter)."""
+
+    value: Value        #: the element's value, SI
+    kind: str           #: the matrix it enters: 'K', 'C' or 'M'
 
 
 # --- exact admittance: integer polynomials in s, lowest power first ----------------------
@@ -81,7 +94,7 @@ def _sum_exact(parts):
     return ex.reduce_int(num, den)
 
 
-def exact_admittance(net):
+def exact_admittance(net: OnePort) -> tuple[list[int], list[int]]:
     r"""The admittance of a network as an exact rational function in lowest terms.
 
     Every element value is a float, i.e. an exact rational; springs, dampers and
@@ -112,7 +125,7 @@ def exact_admittance(net):
     net._require_scalar("admittance()")
     if net.is_element:
         return _exact_element(net)
-    kids = [exact_admittance(c) for c in net.children]
+    kids = [exact_admittance(c) for c in cast(_Connection, net).children]
     if isinstance(net, Series):
         if any(not n for n, _ in kids):
             return [], [1]
@@ -180,27 +193,27 @@ class OnePort(Frozen):
     _atomic = False
 
     # -- algebra -----------------------------------------------------------------------------
-    def __add__(self, other):
+    def __add__(self, other: OnePort) -> Series:
         if not isinstance(other, OnePort):
             return NotImplemented
         return Series(self, other)
 
-    def __or__(self, other):
+    def __or__(self, other: OnePort) -> Parallel:
         if not isinstance(other, OnePort):
             return NotImplemented
         return Parallel(self, other)
 
     # -- structure ---------------------------------------------------------------------------
-    def leaves(self):
+    def leaves(self) -> Iterator[Leaf]:
         """Iterate over the primitive elements (springs, dampers, inerters)."""
         raise NotImplementedError
 
     @property
-    def is_scalar(self):
+    def is_scalar(self) -> bool:
         """True when every element value is a scalar (needed for state-space systems)."""
         return all(np.ndim(e.value) == 0 for e in self.leaves())
 
-    def simplify(self):
+    def simplify(self) -> OnePort | None:
         """Return an equivalent, reduced network, or ``None`` for an open connection.
 
         Zero-valued elements are removed (an open element opens its series chain and
@@ -218,7 +231,7 @@ class OnePort(Frozen):
         """
         raise NotImplementedError
 
-    def static_stiffness(self):
+    def static_stiffness(self) -> Value:
         r"""Static stiffness :math:`k_0 = \lim_{s \to 0} s\,Y(s)`, N/m.
 
         Exact by the network's structure: a spring gives ``k``, a damper or an inerter
@@ -239,7 +252,7 @@ class OnePort(Frozen):
         """
         raise NotImplementedError
 
-    def admittance(self, name=None):
+    def admittance(self, name: str | None = None) -> control.TransferFunction:
         r"""Admittance :math:`Y(s) = F(s)/V(s)` as a :class:`control.TransferFunction`.
 
         Force transmitted per unit relative velocity of the terminals (N s/m), with
@@ -299,7 +312,7 @@ class OnePort(Frozen):
         return f"({text})" if isinstance(child, (Series, Parallel)) and not _is_atomic(
             child) else text
 
-    def __str__(self):
+    def __str__(self) -> str:
         return repr(self)
 
 
@@ -309,12 +322,13 @@ def _is_atomic(obj):
 
 class _Connection(OnePort):
     __slots__ = ("children",)
+    children: tuple[OnePort, ...]   #: the connected one-ports, in order
     _symbol = "?"
 
-    def __init__(self, *children):
+    def __init__(self, *children: OnePort) -> None:
         if len(children) < 2:
             raise TypeError(f"{type(self).__name__} needs at least two one-ports")
-        flat = []
+        flat: list[OnePort] = []
         for child in children:
             if not isinstance(child, OnePort):
                 raise TypeError(
@@ -329,11 +343,11 @@ class _Connection(OnePort):
     def _args(self):
         return self.children
 
-    def leaves(self):
+    def leaves(self) -> Iterator[Leaf]:
         for child in self.children:
             yield from child.leaves()
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f" {self._symbol} ".join(self._repr_child(c) for c in self.children)
 
     def _simplified_children(self):
@@ -356,11 +370,11 @@ class Series(_Connection):
     __slots__ = ()
     _symbol = "+"
 
-    def simplify(self):
+    def simplify(self) -> OnePort | None:
         kids = self._simplified_children()
         if any(k is None for k in kids):
             return None
-        merged = []
+        merged: list[Any] = []
         for k in kids:
             prev = merged[-1] if merged else None
             if (k.is_element and prev is not None and prev.is_element
@@ -370,7 +384,7 @@ class Series(_Connection):
                 merged.append(k)
         return merged[0] if len(merged) == 1 else Series(*merged)
 
-    def static_stiffness(self):
+    def static_stiffness(self) -> Value:
         ks = np.broadcast_arrays(*(np.asarray(c.static_stiffness(), dtype=float)
                                    for c in self.children))
         zero = np.any([k == 0 for k in ks], axis=0)
@@ -395,9 +409,10 @@ class Parallel(_Connection):
     __slots__ = ()
     _symbol = "|"
 
-    def simplify(self):
+    def simplify(self) -> OnePort | None:
         kids = [k for k in self._simplified_children() if k is not None]
-        sums, others = {}, []
+        sums: dict[type, Any] = {}
+        others: list[OnePort] = []
         for k in kids:
             if type(k) in (Parallel,):
                 others.extend(k.children)
@@ -410,5 +425,5 @@ class Parallel(_Connection):
             return None
         return merged[0] if len(merged) == 1 else Parallel(*merged)
 
-    def static_stiffness(self):
+    def static_stiffness(self) -> Value:
         return sum(c.static_stiffness() for c in self.children)

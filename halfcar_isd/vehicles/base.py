@@ -13,14 +13,19 @@ from __future__ import annotations
 
 import copy
 import warnings
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._base.frozen import Frozen
+from .._base.types import FloatArray
 from ..networks.oneport import OnePort
 from .assembly import interconnect_spec, rate_feedthrough
-from .mck import assemble
-from .spec import Axle
+from .mck import MCK, assemble
+from .spec import Axle, VehicleSpec
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["MAX_STIFFNESS_SPREAD", "MAX_VALUE", "ModelBase", "check_magnitudes", "check_name",
            "check_strut", "static_support_warning"]
@@ -181,10 +186,18 @@ def static_support_warning(spec):
 class ModelBase(Frozen):
     """Common behaviour of the vehicle models (immutable values, see :mod:`._frozen`)."""
 
-    def spec(self):
+    if TYPE_CHECKING:       # set by every subclass
+        name: str           #: the model's name (the system's name)
+        params: Any         #: the model's parameter set (HalfCarParams, ...)
+
+        @property
+        def struts(self) -> tuple[OnePort | None, ...]:
+            """Every network of the model (``None``: no connection)."""
+
+    def spec(self) -> VehicleSpec:
         raise NotImplementedError
 
-    def matrices(self):
+    def matrices(self) -> MCK:
         r"""Direct :math:`M, C, K` model (the paper's eq. 2-7), see :class:`~halfcar_isd.MCK`.
 
         Array-valued parameters give stacked matrices of shape ``(*grid, n, n)``.
@@ -200,7 +213,7 @@ class ModelBase(Frozen):
         """
         return assemble(self.spec())
 
-    def system(self):
+    def system(self) -> control.StateSpace:
         """The vehicle as a named :class:`control.StateSpace`, by block interconnection.
 
         See :mod:`halfcar_isd.vehicles.assembly` (Foster split of each strut, ``ct.interconnect``).
@@ -237,7 +250,7 @@ class ModelBase(Frozen):
             object.__setattr__(self, "_system", cached)
         return copy.deepcopy(cached)
 
-    def rate_feedthrough(self):
+    def rate_feedthrough(self) -> FloatArray:
         r"""Improper road-velocity term :math:`E` omitted from :meth:`system`.
 
         The true outputs are :math:`y = G(s)u + sEu` with :math:`G` = ``system()``;
@@ -260,7 +273,7 @@ class ModelBase(Frozen):
         return cached.copy()
 
     @property
-    def is_scalar(self):
+    def is_scalar(self) -> bool:
         """True when no parameter or element value is an array."""
         p = self.params
         vals = [getattr(p, f) for f in p.field_names()]
@@ -268,11 +281,11 @@ class ModelBase(Frozen):
         return all(np.ndim(v) == 0 for v in vals) and all(s.is_scalar for s in struts)
 
     @property
-    def inputs(self):
+    def inputs(self) -> tuple[str, ...]:
         """Input signal names."""
         return self.spec().inputs
 
     @property
-    def outputs(self):
+    def outputs(self) -> tuple[str, ...]:
         """Output signal names."""
         return self.spec().outputs

@@ -29,13 +29,19 @@ A quarter car has inputs ``zr``, ``F_s``, ``Fa`` and outputs ``zs``, ``zu``,
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from .._base.validate import check_value, reject_unknown
 from ..networks.layouts import LAYOUTS
+from ..networks.oneport import OnePort
 from .base import ModelBase, check_magnitudes, check_name, check_strut, static_support_warning
 from .params import HalfCarParams, QuarterCarParams
 from .spec import Axle, VehicleSpec
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["HalfCar", "QuarterCar", "half_car", "paper_model", "quarter_car"]
 
@@ -58,7 +64,12 @@ class HalfCar(ModelBase):
     12
     """
 
-    def __init__(self, params=None, front=None, rear=None, name="half_car"):
+    params: HalfCarParams
+    front: OnePort | None
+    rear: OnePort | None
+
+    def __init__(self, params: HalfCarParams | None = None, front: OnePort | None = None,
+                 rear: OnePort | None = None, name: str = "half_car") -> None:
         params = HalfCarParams() if params is None else params
         if not isinstance(params, HalfCarParams):
             raise TypeError(f"params must be HalfCarParams; got {type(params).__name__}")
@@ -72,10 +83,10 @@ class HalfCar(ModelBase):
         return (self.params, self.front, self.rear, self.name)
 
     @property
-    def struts(self):
+    def struts(self) -> tuple[OnePort | None, ...]:
         return (self.front, self.rear)
 
-    def spec(self):
+    def spec(self) -> VehicleSpec:
         p = self.params
         ms, js = np.asarray(p.ms, float), np.asarray(p.js, float)
         shape = np.broadcast_shapes(ms.shape, js.shape, np.shape(p.mu_f), np.shape(p.mu_r))
@@ -95,7 +106,7 @@ class HalfCar(ModelBase):
             vel_outputs=(("body_vel", 0), ("pitch_vel", 1)),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"HalfCar({self.params!r}, front={self.front!r}, rear={self.rear!r})"
 
 
@@ -109,7 +120,11 @@ class QuarterCar(ModelBase):
     4
     """
 
-    def __init__(self, params=None, strut=None, name="quarter_car"):
+    params: QuarterCarParams
+    strut: OnePort | None
+
+    def __init__(self, params: QuarterCarParams | None = None, strut: OnePort | None = None,
+                 name: str = "quarter_car") -> None:
         params = QuarterCarParams() if params is None else params
         if not isinstance(params, QuarterCarParams):
             raise TypeError(f"params must be QuarterCarParams; got {type(params).__name__}")
@@ -123,10 +138,10 @@ class QuarterCar(ModelBase):
         return (self.params, self.strut, self.name)
 
     @property
-    def struts(self):
+    def struts(self) -> tuple[OnePort | None, ...]:
         return (self.strut,)
 
-    def spec(self):
+    def spec(self) -> VehicleSpec:
         p = self.params
         shape = np.broadcast_shapes(np.shape(p.ms), np.shape(p.mu))
         mass = np.zeros(shape + (2, 2))
@@ -139,11 +154,12 @@ class QuarterCar(ModelBase):
             vel_outputs=(("body_vel", 0),),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"QuarterCar({self.params!r}, strut={self.strut!r})"
 
 
-def half_car(params=None, front=None, rear=None, name="half_car"):
+def half_car(params: HalfCarParams | None = None, front: OnePort | None = None,
+             rear: OnePort | None = None, name: str = "half_car") -> control.StateSpace:
     """Half-car :class:`control.StateSpace` from parameters and two struts.
 
     Equivalent to ``HalfCar(params, front, rear, name=name).system()``; ``name`` is the
@@ -159,7 +175,8 @@ def half_car(params=None, front=None, rear=None, name="half_car"):
     return HalfCar(params, front, rear, name=name).system()
 
 
-def quarter_car(params=None, strut=None, name="quarter_car"):
+def quarter_car(params: QuarterCarParams | None = None, strut: OnePort | None = None,
+                name: str = "quarter_car") -> control.StateSpace:
     """Quarter-car :class:`control.StateSpace` from parameters and a strut.
 
     Equivalent to ``QuarterCar(params, strut, name=name).system()``.
@@ -180,7 +197,8 @@ _STRUT_KEYS = {"k1": ("main spring stiffness", "N/m"), "k2": ("secondary spring 
                "c": ("damping", "N s/m"), "b": ("inertance", "kg")}
 
 
-def paper_model(suspension="isd", *, name=None, **kwargs):
+def paper_model(suspension: str = "isd", *, name: str | None = None,
+                **kwargs: Any) -> HalfCar:
     """The paper's half car (Table 1) with the same strut on both axles.
 
     Parameters

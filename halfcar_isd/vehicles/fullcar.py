@@ -40,6 +40,8 @@ Signals
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, TypeAlias
+
 import numpy as np
 
 from ..networks.oneport import OnePort
@@ -47,11 +49,16 @@ from .base import ModelBase, check_magnitudes, check_name, static_support_warnin
 from .params import FullCarParams
 from .spec import Axle, Link, VehicleSpec
 
+if TYPE_CHECKING:
+    import control
+
 __all__ = ["CORNERS", "FullCar", "full_car"]
 
 #: Corner names, in signal order.
 CORNERS = ("fl", "fr", "rl", "rr")
 _AXLES = ("front", "rear")
+#: One network for every key, or a dict over some keys (missing keys: no network).
+Networks: TypeAlias = "OnePort | dict[str, OnePort | None] | None"
 
 
 def _check_net(net, what):
@@ -116,7 +123,12 @@ class FullCar(ModelBase):
     ('zs', 'theta', 'phi', 'zu_fl', 'zu_fr', 'zu_rl', 'zu_rr')
     """
 
-    def __init__(self, params=None, struts=None, antiroll=None, name="full_car"):
+    params: FullCarParams
+    corner_struts: dict[str, OnePort | None]    #: corner -> strut network
+    antiroll: dict[str, OnePort | None]         #: 'front'/'rear' -> anti-roll network
+
+    def __init__(self, params: FullCarParams | None = None, struts: Networks = None,
+                 antiroll: Networks = None, name: str = "full_car") -> None:
         params = FullCarParams() if params is None else params
         if not isinstance(params, FullCarParams):
             raise TypeError(f"params must be FullCarParams; got {type(params).__name__}")
@@ -130,12 +142,12 @@ class FullCar(ModelBase):
         return (self.params, dict(self.corner_struts), dict(self.antiroll), self.name)
 
     @property
-    def struts(self):
+    def struts(self) -> tuple[OnePort | None, ...]:
         """Every network: the four corners, then the front and rear anti-roll bars."""
         return tuple(self.corner_struts[c] for c in CORNERS) + tuple(
             self.antiroll[a] for a in _AXLES)
 
-    def spec(self):
+    def spec(self) -> VehicleSpec:
         p = self.params
         pts = corner_points(p)
         shape = np.broadcast_shapes(*(np.shape(getattr(p, f)) for f in
@@ -171,7 +183,7 @@ class FullCar(ModelBase):
             + tuple((f"point_vel_{c}", 1, g[c]) for c in CORNERS),
         )
 
-    def road_layout(self):
+    def road_layout(self) -> tuple[tuple[str, float, str], ...]:
         """Road inputs as ``(name, x, side)``: ``x`` m behind the front axle, side
         ``'left'``/``'right'`` (scalar parameters only).
 
@@ -184,18 +196,19 @@ class FullCar(ModelBase):
         return (("zr_fl", 0.0, "left"), ("zr_fr", 0.0, "right"), ("zr_rl", L, "left"),
                 ("zr_rr", L, "right"))
 
-    def track_widths(self):
+    def track_widths(self) -> tuple[float, float]:
         """Front and rear tracks ``(2 tf, 2 tr)``, m."""
         return (2 * float(self.params.tf), 2 * float(self.params.tr))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         parts = ", ".join(f"{c}={self.corner_struts[c]!r}" for c in CORNERS)
         bars = ", ".join(f"{a}={self.antiroll[a]!r}" for a in _AXLES
                          if self.antiroll[a] is not None)
         return f"FullCar({self.params!r}, struts=({parts}), antiroll=({bars}))"
 
 
-def full_car(params=None, struts=None, antiroll=None):
+def full_car(params: FullCarParams | None = None, struts: Networks = None,
+             antiroll: Networks = None) -> control.StateSpace:
     """Full-car :class:`control.StateSpace`; ``FullCar(params, struts, antiroll).system()``.
 
     Examples

@@ -23,12 +23,25 @@ All parameters may be numpy arrays: the matrices then have shape
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .._base.tolerances import MASS_COND_MAX
+from .._base.types import ComplexArray, FloatArray
 from ..networks.elements import Element
 from ..networks.oneport import Parallel, Series
+
+if TYPE_CHECKING:
+    import control
+
+    from .spec import VehicleSpec
+
+#: Signal names: one name, a sequence of names, or ``None`` for all.
+Names: TypeAlias = "str | Sequence[str] | None"
 
 __all__ = ["MCK", "assemble"]
 
@@ -132,24 +145,24 @@ class MCK:
     Ca: np.ndarray
     Dd: np.ndarray
     Dv: np.ndarray
-    dofs: tuple
-    inputs: tuple
-    outputs: tuple
+    dofs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
     n_rigid: int | None = None   #: the first ``n_rigid`` dofs are rigid bodies (rest: nodes)
 
     _FIELDS = ("M", "C", "K", "Bk", "Bc", "Cd", "Cv", "Ca", "Dd", "Dv")
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, ...]:
         """Grid shape (``()`` for a single model)."""
         return self.M.shape[:-2]
 
     @property
-    def size(self):
+    def size(self) -> int:
         """Number of grid points (1 for a single model)."""
         return int(np.prod(self.shape))
 
-    def take(self, flat_index):
+    def take(self, flat_index: ArrayLike) -> MCK:
         """Sub-model at flat grid indices (grid shape ``(len(flat_index),)``).
 
         The arrays of :func:`assemble` are broadcast views, so this copies only the
@@ -166,24 +179,24 @@ class MCK:
         return replace(self, **{f: getattr(self, f)[idx] for f in self._FIELDS})
 
     @property
-    def ndof(self):
+    def ndof(self) -> int:
         """Number of coordinates (rigid ones plus internal strut nodes)."""
         return len(self.dofs)
 
     @property
-    def road_inputs(self):
+    def road_inputs(self) -> tuple[str, ...]:
         """Names of the road-displacement inputs (``zr_f``, ``zr_r``; ``zr``)."""
         return tuple(n for n in self.inputs if n.startswith("zr"))
 
     @property
-    def F_road(self):
+    def F_road(self) -> FloatArray:
         r"""Road-input matrix: generalized force per unit road displacement (eq. 4).
 
         :math:`F = B_{road} [z_{rf}, z_{rr}]^T`; shape ``(..., n, n_road)``.
         """
         return self.Bk[..., : len(self.road_inputs)]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         if self.shape != ():
             return (f"MCK(grid={self.shape}, dofs={self.dofs}, inputs={self.inputs}, "
                     f"outputs={self.outputs})")
@@ -212,7 +225,7 @@ class MCK:
             idx.append(pool.index(name))
         return idx
 
-    def select(self, inputs=None, outputs=None):
+    def select(self, inputs: Names = None, outputs: Names = None) -> MCK:
         """Sub-model with only some inputs and outputs (names, or lists of names).
 
         Examples
@@ -228,7 +241,7 @@ class MCK:
             Dd=self.Dd[..., oo, :][..., ii], Dv=self.Dv[..., oo, :][..., ii],
             inputs=tuple(self.inputs[i] for i in ii), outputs=tuple(self.outputs[o] for o in oo))
 
-    def impedance(self, omega):
+    def impedance(self, omega: ArrayLike) -> ComplexArray:
         r"""Dynamic stiffness :math:`Z(\omega) = -\omega^2 M + i\omega C + K` (eq. 8).
 
         Parameters
@@ -252,7 +265,7 @@ class MCK:
         M, C, K = (x[..., None, :, :] for x in (self.M, self.C, self.K))
         return -(w**2) * M + 1j * w * C + K
 
-    def admittance(self, omega):
+    def admittance(self, omega: ArrayLike) -> ComplexArray:
         r"""Receptance (the paper's admittance matrix) :math:`Z(\omega)^{-1}` (eq. 9).
 
         Returns
@@ -272,7 +285,8 @@ class MCK:
         Z = self.impedance(w)
         return _solve(Z, np.broadcast_to(np.eye(self.ndof), Z.shape), w)
 
-    def frf(self, omega, inputs=None, outputs=None):
+    def frf(self, omega: ArrayLike, inputs: Names = None,
+            outputs: Names = None) -> ComplexArray:
         r"""Frequency responses :math:`H(i\omega)` of the selected outputs to the inputs.
 
         .. math::
@@ -307,7 +321,8 @@ class MCK:
         return (Cd + jw * Cv + jw**2 * Ca) @ X + Dd + jw * Dv
 
     # -- first-order form ---------------------------------------------------------------------
-    def state_matrices(self, warn=True, improper=False):
+    def state_matrices(self, warn: bool = True,
+                       improper: bool = False) -> tuple[FloatArray, ...]:
         r"""State-space matrices in the paper's state order (eq. 10), batched.
 
         With :math:`x = [\dot z - M^{-1}B_c u;\ z]` (the shift removes the input rate
@@ -355,7 +370,7 @@ class MCK:
             ) from None
         # 1-norm condition number: cheap (no SVD per grid point)
         cond = (np.abs(self.M).sum(-2).max(-1) * np.abs(Minv).sum(-2).max(-1))
-        if not np.all(np.isfinite(Minv)) or np.any(cond > 1e14):
+        if not np.all(np.isfinite(Minv)) or np.any(cond > MASS_COND_MAX):
             raise ValueError("the mass matrix is singular or ill-conditioned")
         MiC, MiK, MiBc = Minv @ self.C, Minv @ self.K, Minv @ self.Bc
         eye = np.broadcast_to(np.eye(n), MiC.shape)
@@ -382,7 +397,7 @@ class MCK:
             )
         return (A, B, Cmat, D, E) if improper else (A, B, Cmat, D)
 
-    def state_space(self):
+    def state_space(self) -> control.StateSpace:
         """The model as a named :class:`control.StateSpace` (scalar parameters only).
 
         States are ``<dof>_dot`` then ``<dof>`` (eq. 10).
@@ -403,7 +418,7 @@ class MCK:
                      outputs=list(self.outputs))
 
 
-def assemble(spec):
+def assemble(spec: VehicleSpec) -> MCK:
     """Assemble the direct ``M, C, K`` model of a :class:`~halfcar_isd.vehicles.spec.VehicleSpec`.
 
     Scalar strut networks are first reduced with :meth:`OnePort.simplify`, so an open
@@ -429,7 +444,7 @@ def assemble(spec):
         strut = conn.strut
         if strut is not None and strut.is_scalar:
             strut = strut.simplify()
-        edges = []
+        edges: list[Any] = []
         first = counter[0]
         if strut is not None:
             _expand(strut, top, bottom, new_node, edges)

@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 from .._base.frozen import readonly, value_key
+from .._base.types import Value
 from .._base.validate import check_value
+
+_P = TypeVar("_P", bound="_Params")
 
 __all__ = ["FullCarParams", "HalfCarParams", "QuarterCarParams"]
 
@@ -30,6 +34,9 @@ class _Params:
     Array-valued fields are stored as read-only copies, so neither the caller's array
     nor the stored one can change the parameters afterwards.
     """
+
+    if TYPE_CHECKING:       # every subclass is a dataclass
+        __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -52,7 +59,7 @@ class _Params:
     def __reduce__(self):
         return (_rebuild, (type(self), self._values()))
 
-    def replace(self, **changes):
+    def replace(self: _P, **changes: Any) -> _P:
         """Return a copy with some fields changed (validated again).
 
         Examples
@@ -70,7 +77,7 @@ class _Params:
         return dataclasses.replace(self, **changes)
 
     @classmethod
-    def field_names(cls):
+    def field_names(cls) -> tuple[str, ...]:
         """Names of the fields, in order."""
         return tuple(f.name for f in dataclasses.fields(cls))
 
@@ -106,19 +113,19 @@ class HalfCarParams(_Params):
     ValueError: sprung mass ms must be > 0 kg; got -1
     """
 
-    ms: float = _field(700.0, "sprung mass", "kg")
-    js: float = _field(1093.75, "pitch inertia", "kg m^2")
-    mu_f: float = _field(50.0, "front unsprung mass", "kg")
-    mu_r: float = _field(50.0, "rear unsprung mass", "kg")
-    kt_f: float = _field(200e3, "front tire stiffness", "N/m")
-    kt_r: float = _field(200e3, "rear tire stiffness", "N/m")
-    ct_f: float = _field(0.0, "front tire damping", "N s/m", positive=False)
-    ct_r: float = _field(0.0, "rear tire damping", "N s/m", positive=False)
-    lf: float = _field(1.25, "front axle distance", "m")
-    lr: float = _field(1.25, "rear axle distance", "m")
+    ms: Value = _field(700.0, "sprung mass", "kg")
+    js: Value = _field(1093.75, "pitch inertia", "kg m^2")
+    mu_f: Value = _field(50.0, "front unsprung mass", "kg")
+    mu_r: Value = _field(50.0, "rear unsprung mass", "kg")
+    kt_f: Value = _field(200e3, "front tire stiffness", "N/m")
+    kt_r: Value = _field(200e3, "rear tire stiffness", "N/m")
+    ct_f: Value = _field(0.0, "front tire damping", "N s/m", positive=False)
+    ct_r: Value = _field(0.0, "rear tire damping", "N s/m", positive=False)
+    lf: Value = _field(1.25, "front axle distance", "m")
+    lr: Value = _field(1.25, "rear axle distance", "m")
 
     @property
-    def wheelbase(self):
+    def wheelbase(self) -> Value:
         """Wheelbase ``lf + lr``, m."""
         return self.lf + self.lr
 
@@ -144,10 +151,10 @@ class QuarterCarParams(_Params):
     QuarterCarParams(ms=350.0, mu=50.0, kt=200000.0, ct=0.0)
     """
 
-    ms: float = _field(350.0, "sprung mass", "kg")
-    mu: float = _field(50.0, "unsprung mass", "kg")
-    kt: float = _field(200e3, "tire stiffness", "N/m")
-    ct: float = _field(0.0, "tire damping", "N s/m", positive=False)
+    ms: Value = _field(350.0, "sprung mass", "kg")
+    mu: Value = _field(50.0, "unsprung mass", "kg")
+    kt: Value = _field(200e3, "tire stiffness", "N/m")
+    ct: Value = _field(0.0, "tire damping", "N s/m", positive=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,28 +198,28 @@ class FullCarParams(_Params):
     ValueError: front half track tf must be > 0 m; got 0
     """
 
-    ms: float = _field(1400.0, "sprung mass", "kg")
-    jx: float = _field(550.0, "roll inertia", "kg m^2")
-    jy: float = _field(2187.5, "pitch inertia", "kg m^2")
-    mu_fl: float = _field(50.0, "front-left unsprung mass", "kg")
-    mu_fr: float = _field(50.0, "front-right unsprung mass", "kg")
-    mu_rl: float = _field(50.0, "rear-left unsprung mass", "kg")
-    mu_rr: float = _field(50.0, "rear-right unsprung mass", "kg")
-    kt_fl: float = _field(200e3, "front-left tire stiffness", "N/m")
-    kt_fr: float = _field(200e3, "front-right tire stiffness", "N/m")
-    kt_rl: float = _field(200e3, "rear-left tire stiffness", "N/m")
-    kt_rr: float = _field(200e3, "rear-right tire stiffness", "N/m")
-    ct_fl: float = _field(0.0, "front-left tire damping", "N s/m", positive=False)
-    ct_fr: float = _field(0.0, "front-right tire damping", "N s/m", positive=False)
-    ct_rl: float = _field(0.0, "rear-left tire damping", "N s/m", positive=False)
-    ct_rr: float = _field(0.0, "rear-right tire damping", "N s/m", positive=False)
-    lf: float = _field(1.25, "front axle distance", "m")
-    lr: float = _field(1.25, "rear axle distance", "m")
-    tf: float = _field(0.75, "front half track", "m")
-    tr: float = _field(0.75, "rear half track", "m")
+    ms: Value = _field(1400.0, "sprung mass", "kg")
+    jx: Value = _field(550.0, "roll inertia", "kg m^2")
+    jy: Value = _field(2187.5, "pitch inertia", "kg m^2")
+    mu_fl: Value = _field(50.0, "front-left unsprung mass", "kg")
+    mu_fr: Value = _field(50.0, "front-right unsprung mass", "kg")
+    mu_rl: Value = _field(50.0, "rear-left unsprung mass", "kg")
+    mu_rr: Value = _field(50.0, "rear-right unsprung mass", "kg")
+    kt_fl: Value = _field(200e3, "front-left tire stiffness", "N/m")
+    kt_fr: Value = _field(200e3, "front-right tire stiffness", "N/m")
+    kt_rl: Value = _field(200e3, "rear-left tire stiffness", "N/m")
+    kt_rr: Value = _field(200e3, "rear-right tire stiffness", "N/m")
+    ct_fl: Value = _field(0.0, "front-left tire damping", "N s/m", positive=False)
+    ct_fr: Value = _field(0.0, "front-right tire damping", "N s/m", positive=False)
+    ct_rl: Value = _field(0.0, "rear-left tire damping", "N s/m", positive=False)
+    ct_rr: Value = _field(0.0, "rear-right tire damping", "N s/m", positive=False)
+    lf: Value = _field(1.25, "front axle distance", "m")
+    lr: Value = _field(1.25, "rear axle distance", "m")
+    tf: Value = _field(0.75, "front half track", "m")
+    tr: Value = _field(0.75, "rear half track", "m")
 
     @property
-    def wheelbase(self):
+    def wheelbase(self) -> Value:
         """Wheelbase ``lf + lr``, m."""
         return self.lf + self.lr
 
@@ -249,11 +256,11 @@ class FullCarParams(_Params):
                     "relative to the largest stiffness); use the car's physical dimensions")
 
     @property
-    def track_front(self):
+    def track_front(self) -> Value:
         """Front track ``2 tf``, m."""
         return 2 * self.tf
 
     @property
-    def track_rear(self):
+    def track_rear(self) -> Value:
         """Rear track ``2 tr``, m."""
         return 2 * self.tr

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import numbers
 import warnings
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
+from numpy.typing import NDArray
 
 from .._base.tolerances import (
     CANCEL_RTOL,
@@ -16,6 +19,9 @@ from .._base.tolerances import (
     REAL_IF_CLOSE_EPS,
 )
 from ..roads.road import Road
+
+if TYPE_CHECKING:
+    from .relative import RelativePlant
 
 
 def parse_weights(plant, weights):
@@ -78,28 +84,30 @@ class LinearDesign:
         The evaluation road (and design road for H2).
     """
 
-    def __init__(self, plant, controller, closed_loop, weights, road, speed):
+    def __init__(self, plant: RelativePlant, controller: ct.StateSpace,
+                 closed_loop: ct.StateSpace, weights: Mapping[str, float],
+                 road: Road | None, speed: float | None) -> None:
         self.plant = plant
         self.controller = controller
         self.closed_loop = closed_loop
         self.weights = dict(weights)
         self.road = road
         self.speed = speed
-        self._rms = None
+        self._rms: dict[str, float] | None = None
 
     @property
-    def measurements(self):
+    def measurements(self) -> tuple[str, ...]:
         """Signals the controller measures (its input names)."""
         return tuple(self.controller.input_labels)
 
     @property
-    def poles(self):
+    def poles(self) -> NDArray[np.complex128]:
         """Closed-loop poles (rad/s), sorted by real part."""
         p = np.linalg.eigvals(self.closed_loop.A)
         return p[np.argsort(p.real)]
 
     @property
-    def rms(self):
+    def rms(self) -> dict[str, float]:
         """Exact closed-loop RMS of every output on ``road`` at ``speed`` (dict, SI units).
 
         By :func:`~halfcar_isd.control.relative.closed_loop_rms` on :attr:`closed_loop`
@@ -115,7 +123,7 @@ class LinearDesign:
         return dict(self._rms)
 
     @property
-    def cost(self):
+    def cost(self) -> float:
         r"""Exact cost :math:`J = \sum_i w_i E[y_i^2]` of the weights on the road.
 
         Only the weighted signals are evaluated (outputs, actuator forces and relative
@@ -150,7 +158,8 @@ class LinearDesign:
         aug.zero_dc_outputs = tuple(cl.zero_dc_outputs) + tuple(states)
         return closed_loop_rms(aug, self.road, self.speed, outputs=list(self.weights))
 
-    def equivalent_admittance(self, axle="front", excitation=None):
+    def equivalent_admittance(self, axle: str = "front",
+                              excitation: str | None = None) -> ct.TransferFunction:
         r"""Force per relative velocity that the closed loop puts across a strut.
 
         .. math::
@@ -201,7 +210,8 @@ class LinearDesign:
             raise ValueError(f"excitation must be a road input {self.plant.road_names}; "
                              f"got {road!r}")
         ratio = _ratio_tf(cl[fa, road], cl[defl, road])
-        Yp = strut.admittance() if strut is not None else ct.tf([0.0], [1.0])
+        Yp = (strut.admittance()  # type: ignore[attr-defined]  # Axle.strut: a OnePort
+              if strut is not None else ct.tf([0.0], [1.0]))
         Y = _cancel(Yp + ratio)
         return ct.tf(Y.num_array[0, 0], Y.den_array[0, 0], inputs="v", outputs="F",
                      name=f"Y_eq_{axle if not quarter else 'strut'}")

@@ -40,6 +40,8 @@ Measured signals: the ``measurements`` (zero-DC outputs such as ``defl_f``,
 from __future__ import annotations
 
 import numbers
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -47,6 +49,10 @@ import scipy.linalg
 from ._linear_design import LinearDesign, certify_stable, check_road
 from .lqr_design import _axis_text, lqr_gain, riccati_obstruction
 from .relative import close_loop, relative_plant
+
+if TYPE_CHECKING:
+    from ..roads.road import Road
+    from ..vehicles.base import ModelBase
 
 __all__ = ["H2Design", "h2"]
 
@@ -95,7 +101,7 @@ class H2Design(LinearDesign):
         self._noise_rms = None
 
     @property
-    def h2_cost(self):
+    def h2_cost(self) -> float:
         r""":math:`\mathrm{tr}(X B_w W B_w^T) + \mathrm{tr}(\tilde R K S K^T)`: the optimal
         cost on independent white road velocities."""
         Bw = self.plant.Bw
@@ -103,7 +109,7 @@ class H2Design(LinearDesign):
                      + np.trace(self.R @ self.K @ self.S @ self.K.T))
 
     @property
-    def rms_noise(self):
+    def rms_noise(self) -> dict[str, float]:
         r"""RMS of every output due to the measurement noise alone (exact, Lyapunov)."""
         if self._noise_rms is None:
             cl = self.closed_loop
@@ -126,12 +132,12 @@ class H2Design(LinearDesign):
         return {k: float(np.hypot(v, self._noise_rms[k])) for k, v in road.items()}
 
     @property
-    def rms_road(self):
+    def rms_road(self) -> dict[str, float]:
         """RMS of every output due to the road alone (exact, wheelbase delay included)."""
-        return LinearDesign.rms.fget(self)
+        return super().rms
 
     @property
-    def rms(self):
+    def rms(self) -> dict[str, float]:
         """Exact RMS of every output, road and measurement noise together."""
         road, noise = self.rms_road, self.rms_noise
         return {k: float(np.hypot(road[k], noise[k])) for k in road}
@@ -140,7 +146,9 @@ class H2Design(LinearDesign):
         return f"H2Design({self.plant.model.name}, measurements={self.measurements})"
 
 
-def h2(model, weights, measurements, noise, road, speed, name="H2"):
+def h2(model: ModelBase, weights: Mapping[str, float], measurements: Sequence[str],
+       noise: float | Mapping[str, float], road: Road, speed: float,
+       name: str = "H2") -> H2Design:
     r"""H2 (LQG) output-feedback active suspension (module docstring).
 
     Parameters
@@ -180,8 +188,9 @@ def h2(model, weights, measurements, noise, road, speed, name="H2"):
     from ..roads.twotrack import TwoTrackRoad
 
     road, speed = check_road(road, speed)
-    iso = road.road if isinstance(road, TwoTrackRoad) else road
-    if not isinstance(iso, ISORoad) or iso.waviness != 2.0:
+    # Frozen attributes (set in __init__) are not declared to the type checker
+    iso = road.road if isinstance(road, TwoTrackRoad) else road  # type: ignore[attr-defined]
+    if not isinstance(iso, ISORoad) or iso.waviness != 2.0:  # type: ignore[attr-defined]
         raise ValueError("the H2 design needs an ISORoad with waviness 2 (white road "
                          f"velocity), or a TwoTrackRoad of one; got {road!r}")
     if isinstance(measurements, str) or not measurements:

@@ -32,11 +32,20 @@ Measured signals
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import NDArray
 
 from .._base.tolerances import EPS, FLOOR, RICCATI_RANK_FACTOR, RTILDE_SINGULAR_RTOL
 from ._linear_design import LinearDesign, certify_stable, check_road, parse_weights
 from .relative import _static_controller, close_loop, relative_plant
+
+if TYPE_CHECKING:
+    from ..roads.road import Road
+    from ..vehicles.base import ModelBase
+    from .relative import RelativePlant
 
 __all__ = ["LQRDesign", "lqr", "lqr_gain"]
 
@@ -149,7 +158,9 @@ def check_riccati_conditions(plant, Q, R, N, what="LQR"):
         "(deflections, tire loads)")
 
 
-def lqr_gain(plant, weights, what="LQR"):
+def lqr_gain(plant: RelativePlant, weights: Mapping[str, float], what: str = "LQR"
+             ) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                        tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]:
     r"""The LQR gain and Riccati solution for ``weights`` on a :class:`RelativePlant`.
 
     The weights are scaled by a common power of two near the largest (the gain does not
@@ -233,14 +244,16 @@ class LQRDesign(LinearDesign):
         self.gain = gain
 
     @property
-    def riccati_cost(self):
+    def riccati_cost(self) -> float:
         r"""Optimal cost :math:`q\,\mathrm{tr}(B_w^T X B_w)` on independent white road
         velocities of the road's intensity :math:`q` (ISO, waviness 2)."""
         from ..roads.road import ISORoad
         from ..roads.twotrack import TwoTrackRoad
 
-        iso = self.road.road if isinstance(self.road, TwoTrackRoad) else self.road
-        if not isinstance(iso, ISORoad) or iso.waviness != 2.0:
+        # Frozen attributes (set in __init__) are not declared to the type checker
+        iso = (self.road.road  # type: ignore[attr-defined]
+               if isinstance(self.road, TwoTrackRoad) else self.road)
+        if not isinstance(iso, ISORoad) or iso.waviness != 2.0:  # type: ignore[attr-defined]
             raise ValueError("riccati_cost needs an ISORoad with waviness 2 (white road "
                              "velocity), or a TwoTrackRoad of one")
         q = iso.velocity_intensity(self.speed)
@@ -252,7 +265,8 @@ class LQRDesign(LinearDesign):
                 f"poles min damping {np.min(-self.poles.real / np.abs(self.poles)):.3g})")
 
 
-def lqr(model, weights, road=None, speed=None, name="LQR"):
+def lqr(model: ModelBase, weights: Mapping[str, float], road: Road | None = None,
+        speed: float | None = None, name: str = "LQR") -> LQRDesign:
     r"""Full-state LQR active suspension of a vehicle (module docstring).
 
     Parameters

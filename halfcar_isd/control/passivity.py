@@ -46,15 +46,22 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numpy as np
 import scipy.optimize
+from numpy.typing import ArrayLike, NDArray
 
 from .._base import exact as ex
 from .._base.tolerances import PASSIVE_FIT_TOL
+
+if TYPE_CHECKING:
+    from ..networks.layouts import LayoutInfo
+    from ..networks.oneport import OnePort
 
 __all__ = ["PassiveFit", "admittance_values", "is_positive_real", "passive_fit"]
 
@@ -210,7 +217,8 @@ def _from_network(Y):
                                                                            strict=True))
 
 
-def is_positive_real(Y, rtol=None, explain=False):
+def is_positive_real(Y: ct.TransferFunction | OnePort | tuple[ArrayLike, ArrayLike],
+                     rtol: None = None, explain: bool = False) -> bool | tuple[bool, str]:
     r"""Exact positive-real test of a rational admittance (module docstring).
 
     Parameters
@@ -261,7 +269,7 @@ def is_positive_real(Y, rtol=None, explain=False):
     return out(*_decide(num, den))
 
 
-def admittance_values(net, s):
+def admittance_values(net: OnePort, s: ArrayLike) -> NDArray[np.complex128]:
     """Admittance of a strut network at complex frequencies ``s`` (numeric, fast).
 
     Springs :math:`k/s`, dampers :math:`c`, inerters :math:`bs`; parallel branches add
@@ -284,10 +292,12 @@ def admittance_values(net, s):
         return np.full(s.shape, float(net.c), complex)
     if isinstance(net, Inerter):
         return net.b * s
+    # sum() of arrays and the connections' children (a Frozen attribute) are beyond the
+    # type checker
     if isinstance(net, Parallel):
-        return sum(admittance_values(c, s) for c in net.children)
+        return sum(admittance_values(c, s) for c in net.children)  # type: ignore[misc, attr-defined, return-value]
     if isinstance(net, Series):
-        return 1.0 / sum(1.0 / admittance_values(c, s) for c in net.children)
+        return 1.0 / sum(1.0 / admittance_values(c, s) for c in net.children)  # type: ignore[misc, attr-defined]
     raise TypeError(f"cannot evaluate the admittance of {net!r}")
 
 
@@ -312,14 +322,16 @@ class PassiveFit:
     """
 
     layout: str
-    params: dict
-    strut: object
+    params: dict[str, float]
+    strut: OnePort
     error: float
-    omega: np.ndarray
-    results: list = field(default_factory=list)
+    omega: NDArray[np.float64]
+    results: list[dict[str, Any]] = field(default_factory=list)
 
 
-def passive_fit(Y, layouts=None, omega=None, *, starts=4, seed=0):
+def passive_fit(Y: ct.TransferFunction | OnePort | Callable[[np.ndarray], ArrayLike],
+                layouts: Sequence[LayoutInfo | str] | None = None,
+                omega: ArrayLike | None = None, *, starts: int = 4, seed: int = 0) -> PassiveFit:
     r"""Best passive catalogue layout for an admittance over a frequency band.
 
     For every layout the parameters :math:`p` (log scale, within the layout's
@@ -396,7 +408,7 @@ def passive_fit(Y, layouts=None, omega=None, *, starts=4, seed=0):
         cost = [np.sum(resid(c) ** 2) for c in cand]
         x0s = [np.clip(np.log([defaults[p] for p in names]), lo, hi)]
         x0s += [cand[i] for i in np.argsort(cost)[: max(0, starts - 1)]]
-        best = None
+        best: Any = None
         for x0 in x0s:
             sol = scipy.optimize.least_squares(resid, x0, bounds=(lo, hi), x_scale=1.0,
                                                xtol=PASSIVE_FIT_TOL, ftol=PASSIVE_FIT_TOL,

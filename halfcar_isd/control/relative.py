@@ -42,12 +42,19 @@ Closed loops
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numpy as np
+from numpy.typing import NDArray
 
 from .._base.tolerances import FLOOR, LOOP_COND_MAX, STATIC_STATE_RTOL, ZERO_DC_RTOL
+
+if TYPE_CHECKING:
+    from ..vehicles.base import ModelBase
+    from ..vehicles.spec import Axle
 
 __all__ = ["RelativePlant", "close_loop", "closed_loop_rms", "relative_plant"]
 
@@ -85,35 +92,35 @@ class RelativePlant:
         The full car's ``track_widths()``, else ``()``.
     """
 
-    model: object
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    inputs: tuple
-    outputs: tuple
-    states: tuple
-    abs_states: tuple
-    road: tuple
-    loads: tuple
-    actuators: tuple
-    T: np.ndarray
-    dc: np.ndarray
+    model: ModelBase
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    C: NDArray[np.float64]
+    D: NDArray[np.float64]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    states: tuple[str, ...]
+    abs_states: tuple[str, ...]
+    road: tuple[int, ...]
+    loads: tuple[int, ...]
+    actuators: tuple[int, ...]
+    T: NDArray[np.float64]
+    dc: NDArray[np.float64]
     wheelbase: float
-    road_layout: tuple = ()
-    track_widths: tuple = ()
+    road_layout: tuple[tuple[str, float, str | None], ...] = ()
+    track_widths: tuple[float, ...] = ()
 
     @property
-    def Bu(self):
+    def Bu(self) -> NDArray[np.float64]:
         """Actuator input matrix :math:`B_u`."""
         return self.B[:, list(self.actuators)]
 
     @property
-    def Bw(self):
+    def Bw(self) -> NDArray[np.float64]:
         r"""Road-velocity input matrix :math:`B_w = A^{-1} B_r` of the relative state."""
         return -self.T
 
-    def axle_of(self, actuator):
+    def axle_of(self, actuator: str) -> Axle:
         """The :class:`~halfcar_isd.vehicles.spec.Axle` (strut, body point, wheel) that the
         actuator ``actuator`` (``Fa``, ``Fa_f``, ``Fa_fl``, ``Fa_<wheel>``) acts across."""
         for a in self.model.spec().axles:
@@ -123,28 +130,29 @@ class RelativePlant:
                          f"{list(self.actuator_names)}")
 
     @property
-    def dofs(self):
+    def dofs(self) -> tuple[str, ...]:
         """The model's coordinates (rigid ones first, then inner strut nodes)."""
         return tuple(self.model.spec().dofs)
 
     @property
-    def actuator_names(self):
+    def actuator_names(self) -> tuple[str, ...]:
         """Actuator input names (``Fa`` or ``Fa_f``, ``Fa_r``)."""
         return tuple(self.inputs[i] for i in self.actuators)
 
     @property
-    def road_names(self):
+    def road_names(self) -> tuple[str, ...]:
         """Road input names (``zr`` or ``zr_f``, ``zr_r``)."""
         return tuple(self.inputs[i] for i in self.road)
 
-    def zero_dc(self, tol=ZERO_DC_RTOL):
+    def zero_dc(self, tol: float = ZERO_DC_RTOL) -> tuple[str, ...]:
         """Names of the outputs with zero DC gain from the road (weightable/measurable)."""
         scale = np.abs(self.C).max(axis=1) * np.abs(self.T).max() + np.abs(
             self.D[:, list(self.road)]).max(axis=1)
         ok = np.all(np.abs(self.dc) <= tol * np.maximum(scale, FLOOR)[:, None], axis=1)
         return tuple(n for n, k in zip(self.outputs, ok, strict=True) if k)
 
-    def signal_rows(self, names):
+    def signal_rows(self, names: Sequence[str]
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         r"""Rows :math:`(C_m, D_{mu}, D_{ml})` of named signals on :math:`x_{rel}, u, l`.
 
         ``names`` may be outputs with zero DC gain (see :meth:`zero_dc`), relative state
@@ -193,7 +201,7 @@ class RelativePlant:
                                  f"actuators {list(self.actuator_names)}")
         return Cm, Du, Dl
 
-    def system(self):
+    def system(self) -> ct.StateSpace:
         r"""The open-loop relative plant as a named ``StateSpace``.
 
         Inputs: the actuators, then the road velocities ``<road>_dot`` (m/s), then the
@@ -207,10 +215,10 @@ class RelativePlant:
                   + [self.inputs[i] for i in self.loads])
         return ct.ss(self.A, B, Cm, D, states=list(self.states), inputs=inputs,
                      outputs=zero + [f"{s}" for s in self.states],
-                     name=f"{self.model.name}_relative")
+                     name=f"{self.model.name}_relative")  # type: ignore[attr-defined]
 
 
-def relative_plant(model):
+def relative_plant(model: ModelBase) -> RelativePlant:
     """Road-relative first-order model of a vehicle with actuator inputs.
 
     Parameters
@@ -272,15 +280,18 @@ def relative_plant(model):
     # would give a velocity feedback a spurious road-displacement feedthrough
     T[np.abs(T) <= STATIC_STATE_RTOL * np.abs(T).max()] = 0.0
     dc = C @ T + D[:, list(road)]
-    layout, tracks = (), ()
+    # road_layout(), track_widths() and params belong to the concrete vehicle classes
+    layout: tuple[tuple[str, float, str | None], ...] = ()
+    tracks: tuple[float, ...] = ()
     if callable(getattr(model, "road_layout", None)):
-        layout = tuple((str(n), float(x), side) for n, x, side in model.road_layout())
+        layout = tuple((str(n), float(x), side)
+                       for n, x, side in model.road_layout())  # type: ignore[attr-defined]
         xs = [x for _, x, _ in layout]
         L = float(max(xs) - min(xs)) if xs else 0.0
         if callable(getattr(model, "track_widths", None)):
-            tracks = tuple(float(t) for t in model.track_widths())
+            tracks = tuple(float(t) for t in model.track_widths())  # type: ignore[attr-defined]
     else:
-        params = getattr(model, "params", None)
+        params: Any = getattr(model, "params", None)
         L = float(params.lf) + float(params.lr) if hasattr(params, "lf") else 0.0
     return RelativePlant(model, A, B, C, D, inputs, tuple(mck.outputs), rel, ab, road, loads,
                          acts, T, dc, L, layout, tracks)
@@ -312,7 +323,8 @@ def _static_controller(D, inputs, outputs, name):
                  inputs=list(inputs), outputs=list(outputs), name=name)
 
 
-def close_loop(plant, controller, *, noise=False, name="closed_loop"):
+def close_loop(plant: RelativePlant, controller: ct.StateSpace, *, noise: bool = False,
+               name: str = "closed_loop") -> ct.StateSpace:
     r"""Close a vehicle's loop through a controller of named measured signals.
 
     Parameters

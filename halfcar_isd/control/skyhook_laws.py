@@ -36,11 +36,15 @@ a pure skyhook on a spring, pass a model whose strut is the spring alone).
 from __future__ import annotations
 
 import numbers
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
 
 from .relative import _road_attributes, _static_controller, close_loop, relative_plant
+
+if TYPE_CHECKING:
+    from ..vehicles.base import ModelBase
 
 __all__ = ["groundhook", "semi_active_skyhook", "skyhook"]
 
@@ -97,7 +101,7 @@ _GND_ADVICE = ("groundhook feeds the wheel velocity to the body: the loop is not
                "and a large c_gnd destabilises it; use a smaller c_gnd")
 
 
-def skyhook(model, c_sky, name="skyhook"):
+def skyhook(model: ModelBase, c_sky: float, name: str = "skyhook") -> ct.StateSpace:
     r"""Ideal skyhook active suspension, :math:`F_a = -c_{sky} v_b` at each strut.
 
     Parameters
@@ -140,7 +144,7 @@ def skyhook(model, c_sky, name="skyhook"):
     return _certify(cl, f"the skyhook loop with c_sky = {c:g} N s/m", _SKY_ADVICE)
 
 
-def groundhook(model, c_gnd, name="groundhook"):
+def groundhook(model: ModelBase, c_gnd: float, name: str = "groundhook") -> ct.StateSpace:
     r"""Ideal groundhook active suspension, :math:`F_a = c_{gnd} v_w` at each strut.
 
     Parameters
@@ -179,7 +183,8 @@ def groundhook(model, c_gnd, name="groundhook"):
     return _certify(cl, f"the groundhook loop with c_gnd = {c:g} N s/m", _GND_ADVICE)
 
 
-def semi_active_skyhook(model, c_min, c_max, c_sky=None, name="semi_active_skyhook"):
+def semi_active_skyhook(model: ModelBase, c_min: float, c_max: float, c_sky: float | None = None,
+                        name: str = "semi_active_skyhook") -> ct.NonlinearIOSystem:
     r"""Clipped semi-active skyhook damper in parallel with each strut (``ct.nlsys``).
 
     Parameters

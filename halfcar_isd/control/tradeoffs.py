@@ -21,11 +21,22 @@ closes relative to the conventional strut is the part of that benefit it recover
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._linear_design import check_road
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from ..design.pareto import ParetoFront
+    from ..networks.layouts import LayoutInfo
+    from ..roads.road import Road
+    from ..vehicles.cars import HalfCar, QuarterCar
 
 __all__ = ["DesignSweep", "TradeOff", "design_sweep", "tradeoff"]
 
@@ -46,10 +57,10 @@ class DesignSweep:
         The evaluated closed loops / models.
     """
 
-    values: np.ndarray
-    rms: dict
-    peaks: dict
-    systems: list
+    values: NDArray[np.float64]
+    rms: dict[str, NDArray[np.float64]]
+    peaks: dict[tuple[str, str], NDArray[np.float64]]
+    systems: list[Any]
 
 
 def _model_of(obj):
@@ -57,7 +68,9 @@ def _model_of(obj):
     return inner if inner is not None else obj
 
 
-def design_sweep(build, values, road, speed, peaks=(), omega_max=100.0):
+def design_sweep(build: Callable[[float], Any], values: ArrayLike, road: Road, speed: float,
+                 peaks: Sequence[tuple[str, str]] = (), omega_max: float = 100.0
+                 ) -> DesignSweep:
     """Exact RMS (and FRF peaks) of closed loops over one design parameter.
 
     Parameters
@@ -95,7 +108,8 @@ def design_sweep(build, values, road, speed, peaks=(), omega_max=100.0):
     values = np.asarray(values, float).ravel()
     if values.size == 0:
         raise ValueError("values must hold at least one parameter value")
-    systems, rows, pk = [], [], {tuple(p): [] for p in peaks}
+    pk: dict[Any, list[Any]] = {tuple(p): [] for p in peaks}
+    systems, rows = [], []
     for v in values:
         sys = _model_of(build(float(v)))
         systems.append(sys)
@@ -127,18 +141,18 @@ class TradeOff:
 
     x: str
     y: str
-    weights: np.ndarray
+    weights: NDArray[np.float64]
     lqr: DesignSweep
-    passive: dict
-    fronts: dict = field(default_factory=dict)
+    passive: dict[str, dict[str, float]]
+    fronts: dict[str, ParetoFront] = field(default_factory=dict)
 
     @property
-    def other(self):
+    def other(self) -> str:
         """The third metric (tire load for a deflection sweep, and vice versa)."""
         return ("tire" if self.x.startswith("defl") else "defl") + self.x[len(
             "defl" if self.x.startswith("defl") else "tire"):]
 
-    def plot(self, axes=None):
+    def plot(self, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
         """Body acceleration against the swept metric and against the third one.
 
         Returns the two matplotlib ``Axes`` (created side by side when not given).
@@ -163,8 +177,11 @@ class TradeOff:
         return axes
 
 
-def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, fronts=(),
-             base=None, front_points=8):
+def tradeoff(model: QuarterCar | HalfCar, road: Road, speed: float,
+             sweep: Literal["defl", "tire"] = "defl", n: int = 30,
+             values: ArrayLike | None = None,
+             layouts: Sequence[LayoutInfo | str] | None = None, fronts: Sequence[str] = (),
+             base: dict[str, float] | None = None, front_points: int = 8) -> TradeOff:
     r"""Comfort against rattle space (or road holding): LQR family vs passive layouts.
 
     Parameters
@@ -238,12 +255,14 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
         return lqr(model, {**base, **{sweep + a: w for a in axles}})
 
     fam = design_sweep(build, values, road, speed)
-    passive = {model.name: stochastic_rms(model, road, speed)}
+    # name and params are Frozen attributes of the cars, not declared to the type checker
+    passive = {model.name: stochastic_rms(model, road, speed)}  # type: ignore[union-attr]
     infos = [L.get(x) for x in (L.catalogue() if layouts is None else layouts)]
     for info in infos:
         strut = info()
-        car = (QuarterCar(model.params, strut, name=info.name) if quarter
-               else HalfCar(model.params, strut, strut, name=info.name))
+        car = (QuarterCar(model.params, strut, name=info.name)  # type: ignore[union-attr]
+               if quarter else
+               HalfCar(model.params, strut, strut, name=info.name))  # type: ignore[union-attr]
         passive[info.name] = stochastic_rms(car, road, speed)
     fr = {}
     if fronts:
@@ -252,6 +271,6 @@ def tradeoff(model, road, speed, sweep="defl", n=30, values=None, layouts=None, 
         from ..design.pareto import pareto_front
 
         for name in fronts:
-            fr[name] = pareto_front(name, model.params, road, speed,
+            fr[name] = pareto_front(name, model.params, road, speed,  # type: ignore[union-attr]
                                     objectives=("body_acc", sweep), n=front_points)
     return TradeOff(sweep + axles[0], "body_acc", values, fam, passive, fr)

@@ -41,7 +41,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 
-from halfcar_isd.analysis.frequency import CHUNK
+from halfcar_isd.analysis.peaks import CHUNK
 from halfcar_isd.analysis.sweep import response_map
 from halfcar_isd.distributed.dispatch import map_chunks
 from halfcar_isd.vehicles.cars import paper_model

@@ -6,7 +6,7 @@ Run (from the repository root)::
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_peak_paths.py --sizes 50,250,300,380 --repeat 5
 
 Three cases, each timed as the median of ``--repeat`` runs (after one warm-up call), with
-the number of points sent to the direct search (``_peak_direct``) and the number of
+the number of points sent to the direct search (``peak_direct``) and the number of
 frequencies at which the direct evaluators (refined solves of the model) were called:
 
 1. ``frf_peak(paper_model(), 'zr_f', 'body_acc', omega_max=W)`` for W = 50 and 1000 rad/s.
@@ -41,10 +41,11 @@ import numpy as np
 
 import halfcar_isd as hc
 from halfcar_isd.analysis import frequency as fr
+from halfcar_isd.analysis import peaks as pk
 
 
 class Counter:
-    """Counts ``_peak_direct`` calls and direct-evaluator frequencies (monkeypatched)."""
+    """Counts ``peak_direct`` calls and direct-evaluator frequencies (monkeypatched)."""
 
     def __init__(self):
         self.direct = 0
@@ -62,8 +63,8 @@ class Counter:
         return hh
 
     def install(self):
-        self._orig = {n: getattr(fr, n) for n in ("_peak_direct", "_direct_h", "_mck_exact")}
-        pd, dh, me = (self._orig[n] for n in ("_peak_direct", "_direct_h", "_mck_exact"))
+        self._orig = {n: getattr(pk, n) for n in ("peak_direct", "direct_h", "mck_exact")}
+        pd, dh, me = (self._orig[n] for n in ("peak_direct", "direct_h", "mck_exact"))
 
         def peak_direct(*a, **k):
             self.direct += 1
@@ -74,13 +75,13 @@ class Counter:
 
         def mck_exact(*a, **k):
             factory = me(*a, **k)
-            return lambda j, h1: self._wrap_h(factory(j, h1))
+            return lambda h1: self._wrap_h(factory(h1))
 
-        fr._peak_direct, fr._direct_h, fr._mck_exact = peak_direct, direct_h, mck_exact
+        pk.peak_direct, pk.direct_h, pk.mck_exact = peak_direct, direct_h, mck_exact
 
     def remove(self):
         for n, f in self._orig.items():
-            setattr(fr, n, f)
+            setattr(pk, n, f)
 
     def reset(self):
         self.direct = self.freqs = 0

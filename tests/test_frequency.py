@@ -10,7 +10,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 import halfcar_isd as hc
-import halfcar_isd.analysis.frequency as fq
+import halfcar_isd.analysis.peakdirect as pdir
+import halfcar_isd.analysis.peaks as pk
 from halfcar_isd.analysis.frequency import Admittance, admittance_matrix, frf_peak
 from halfcar_isd.networks.elements import Damper, Spring
 from halfcar_isd.vehicles.cars import HalfCar, paper_model
@@ -234,7 +235,8 @@ def test_mixed_grid_with_massless_points_and_undamped_body():
 def test_direct_fallback_agrees_with_modal_path(monkeypatch):
     b = np.array([20.0, 60.0, 220.0])
     fast, wf = frf_peak(paper_model(b=b, c=300.0), "zr_f", "body_acc")
-    monkeypatch.setattr(fq, "_COND_MAX", 0.0)         # every point "near-defective"
+    monkeypatch.setattr(pk, "PEAK_COND_MAX", 0.0)         # every point "near-defective"
+    monkeypatch.setattr(pdir, "PEAK_COND_MAX", 0.0)
     slow, ws = frf_peak(paper_model(b=b, c=300.0), "zr_f", "body_acc")
     np.testing.assert_allclose(slow, fast, rtol=1e-8)
     np.testing.assert_allclose(ws, wf, rtol=1e-4)
@@ -313,7 +315,7 @@ def test_balancing_is_exact_for_a_huge_dynamic_range():
     A[-1, :] = -(10.0 ** r.uniform(-44, 45, n))                 # a companion-like matrix
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        Ab, s = fq.balance(A)
+        Ab, s = pk.balance(A)
     assert np.all(np.isfinite(s)) and np.all(s > 0)
     assert np.array_equal(np.log2(s), np.round(np.log2(s)))          # powers of 2
     assert np.array_equal(Ab, (A / s[:, None]) * s[None, :])          # exact similarity

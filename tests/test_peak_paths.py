@@ -1,8 +1,8 @@
 """Which path the exact FRF peak search takes, and what the costly paths cost.
 
-The peak engine (``halfcar_isd.analysis.frequency``) solves a point from its poles and residues
+The peak engine (``halfcar_isd.analysis.peaks``) solves a point from its poles and residues
 unless the modal form cannot be trusted; then it searches by direct solves of the
-model (``_peak_direct``). These tests pin the path (by counting ``_peak_direct`` calls
+model (``peak_direct``). These tests pin the path (by counting ``peak_direct`` calls
 and the frequencies its evaluators are asked for, never by wall-clock time) and check
 every value against an independent side: dense solves of ``Z(w)`` (``MCK.frf``), a
 50-digit mpmath evaluation, or an exactly equivalent smaller model. The timings are in
@@ -15,6 +15,9 @@ import pytest
 
 import halfcar_isd as hc
 import halfcar_isd.analysis.frequency as fq
+import halfcar_isd.analysis.peakdirect as pdir
+import halfcar_isd.analysis.peakexact as pex
+import halfcar_isd.analysis.peaks as pk
 
 
 class Count:
@@ -23,7 +26,7 @@ class Count:
     def __init__(self, monkeypatch):
         self.direct = 0
         self.freqs = 0
-        pd, me, dh = fq._peak_direct, fq._mck_exact, fq._direct_h
+        pd, me, dh = pk.peak_direct, pk.mck_exact, pk.direct_h
 
         def wrap(h):
             def hh(w):
@@ -41,11 +44,11 @@ class Count:
 
         def mck_exact(*a, **k):
             factory = me(*a, **k)
-            return lambda j, h1: wrap(factory(j, h1))
+            return lambda h1: wrap(factory(h1))
 
-        monkeypatch.setattr(fq, "_peak_direct", peak_direct)
-        monkeypatch.setattr(fq, "_mck_exact", mck_exact)
-        monkeypatch.setattr(fq, "_direct_h", lambda *a, **k: wrap(dh(*a, **k)))
+        monkeypatch.setattr(pk, "peak_direct", peak_direct)
+        monkeypatch.setattr(pk, "mck_exact", mck_exact)
+        monkeypatch.setattr(pk, "direct_h", lambda *a, **k: wrap(dh(*a, **k)))
 
 
 def mp_abs_h(mck, inp, out, w, dps=50):
@@ -98,7 +101,8 @@ def test_merged_repeated_pole_does_not_send_the_point_to_the_direct_search(
     # ... and no frequency of a dense grid exceeds it (dense solves)
     assert dense_max(mck, inp, out, 0.0, wmax) <= peak * (1 + 1e-12)
     # the direct search (every point "near-defective") finds the same maximum
-    monkeypatch.setattr(fq, "_COND_MAX", 0.0)
+    monkeypatch.setattr(pk, "PEAK_COND_MAX", 0.0)
+    monkeypatch.setattr(pdir, "PEAK_COND_MAX", 0.0)
     slow, _ = fq.frf_peak(model, inp, out, omega_max=wmax)
     assert c.direct == 1
     assert abs(slow - peak) <= 1e-9 * peak
@@ -110,7 +114,8 @@ def test_road_input_map_of_the_paper_car_takes_the_modal_path(monkeypatch):
     m = hc.response_map(hc.paper_model, x=("k1", ks), y=("b", bs), fixed={"c": 1100.0},
                         input="zr_f", output="body_acc", progress=False)
     assert (c.direct, c.freqs) == (0, 0)
-    monkeypatch.setattr(fq, "_COND_MAX", 0.0)
+    monkeypatch.setattr(pk, "PEAK_COND_MAX", 0.0)
+    monkeypatch.setattr(pdir, "PEAK_COND_MAX", 0.0)
     for i, b in enumerate(bs):
         for j, k in enumerate(ks):
             ref, _ = fq.frf_peak(hc.paper_model(k1=k, b=b, c=1100.0), "zr_f", "body_acc")
@@ -164,7 +169,8 @@ def test_chain_direct_search_equals_modal_path(monkeypatch):
     ref, _ = fq.frf_peak(equivalent_cell(60), "F_s", "zs")
     assert abs(fast - ref) <= 1e-9 * ref
     c = Count(monkeypatch)
-    monkeypatch.setattr(fq, "_COND_MAX", 0.0)
+    monkeypatch.setattr(pk, "PEAK_COND_MAX", 0.0)
+    monkeypatch.setattr(pdir, "PEAK_COND_MAX", 0.0)
     slow, ws = fq.frf_peak(model, "F_s", "zs")
     assert c.direct == 1 and c.freqs <= 400
     assert abs(slow - fast) <= 1e-9 * fast
@@ -200,7 +206,7 @@ def _pattern_model(n, kind, rng):
 def test_z_solver_modes_equal_dense_solves(kind, mode):
     rng = np.random.default_rng(16)
     M, C, K, bk, bc = _pattern_model(60, kind, rng)
-    s = fq._ZSolver(M, C, K, bk, bc)
+    s = pex.ZSolver(M, C, K, bk, bc)
     assert s.mode == mode
     w = np.geomspace(0.1, 300.0, 37)
     x, hit = s(w)
@@ -223,7 +229,7 @@ def test_z_solver_flags_an_exactly_singular_frequency(kind):
         X[5, :] = 0.0
         X[:, 5] = 0.0
     M[5, 5], K[5, 5] = 1.0, 4.0
-    s = fq._ZSolver(M, C, K, bk, bc)
+    s = pex.ZSolver(M, C, K, bk, bc)
     x, hit = s(np.array([1.0, 2.0, 3.0]))
     assert hit.tolist() == [False, True, False]
     assert np.all(np.isfinite(x.astype(complex)))

@@ -134,3 +134,28 @@ MODE_RANK_TOL = 1e-6
 #: Ties (analysis/modal.py): values within this (relative) of the largest count as equal
 #: (the first one is taken), so that rounding does not flip a choice between equals.
 MODE_TIE_RTOL = 1e-9
+
+
+# ------------------------------------------------- peaks, frequency responses, maps
+# (halfcar_isd.analysis: peaks, peakmodal, peakdirect, peakexact, frequency, lowfreq,
+# exactmodes, sweep, grid)
+
+#: Eigenvector condition number of a first-order channel above which its modal form
+#: (poles and residues) is not trusted: below, a well-conditioned diagonalisation
+#: (modal search); above, near-defective or repeated eigenvalues (direct solves).
+PEAK_COND_MAX = 1e8
+#: Largest effect ``(|r| + noise)/|Re p|`` of residues dropped as rounding noise, relative
+#: to the modal peak: below, the modal curve is the FRF; above, a near-cancelling
+#: pole-zero pair next to a slow pole may move it (the point is searched directly).
+PEAK_DROPPED_RTOL = 1e-9
+#: Relative distance below which two sample frequencies of a peak search are one
+#: sample: rounding of the sampling grids (repeated poles) from distinct frequencies.
+SAMPLE_MERGE_RTOL = 1e-11
+#: Relative level below which eigenvalues of K (and of C on K's null space) are exact
+#: zeros in the static limit (:mod:`halfcar_isd.analysis.lowfreq`): the rounding of a
+#: null space from a stiffness; the same value as the first-order form's MCK_RANK_RTOL.
+STATIC_NULL_RTOL = 1e-12
+#: Relative accuracy of state matrices from ``control.interconnect`` (finite-difference
+#: linearisation: ``docs/robustness.rst``): the entry error a state-space peak's
+#: sensitivity warning assumes (linearisation error, not a change of the model).
+SS_ENTRY_ERROR = 1e-11

@@ -13,12 +13,13 @@ representable small frequency says nothing about the exact limit.
 :func:`static_limit` computes the limit of the exact structure instead:
 
 1. **Deflation.** :math:`K = Q\,\mathrm{diag}(\lambda)\,Q^T`; eigenvalues below
-   :data:`TOL` times the largest are exact zeros (coordinates ``n``, the rest ``r``).
-   Inside ``n`` the basis is rotated to the eigenvectors of :math:`C_{nn}`; directions
-   with a rounding-level damping eigenvalue are *free* (``u``: :math:`Cu = 0` exactly,
-   since :math:`C` is positive semi-definite), the others *damped* (``d``). Input and
-   output components along ``n`` at rounding level (below :data:`TOL` of the vector:
-   what the rotation smears into them) are exact zeros.
+   :data:`~halfcar_isd._base.tolerances.STATIC_NULL_RTOL` times the largest are exact
+   zeros (coordinates ``n``, the rest ``r``). Inside ``n`` the basis is rotated to the
+   eigenvectors of :math:`C_{nn}`; directions with a rounding-level damping eigenvalue
+   are *free* (``u``: :math:`Cu = 0` exactly, since :math:`C` is positive
+   semi-definite), the others *damped* (``d``). Input and
+   output components along ``n`` at rounding level (below that level of the vector: what
+   the rotation smears into them) are exact zeros.
 2. **Scaling.** With :math:`x_d = y_d / s`, :math:`x_u = y_u / s^2`, the columns of
    :math:`Z(s)` become :math:`Z'(s) = Z_0 + sZ_1 + s^2Z_2` with
    :math:`Z_0 = [K_{\cdot r}\;C_{\cdot d}\;M_{\cdot u}]`,
@@ -39,23 +40,20 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TOL", "static_limit"]
+from .._base.tolerances import EPS, FLOOR, STATIC_NULL_RTOL
 
-#: relative level below which eigenvalues of K (and of C on K's null space) are zero;
-#: the same as the rank decisions of :mod:`halfcar_isd.vehicles.firstorder`
-TOL = 1e-12
-_EPS = np.finfo(float).eps
+__all__ = ["static_limit"]
 
 
 def _clean(v, null):
     """Components along the null space at rounding level of the vector are exactly 0."""
     v = v.copy()
-    tiny = null & (np.abs(v) <= TOL * max(float(np.abs(v).max()), 1e-300))
+    tiny = null & (np.abs(v) <= STATIC_NULL_RTOL * max(float(np.abs(v).max()), FLOOR))
     v[tiny] = 0.0
     return v
 
 
-def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv):
+def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
     """Exact :math:`\\lim_{\\omega\\to 0} H(i\\omega)` of one channel (see the module notes).
 
     Parameters
@@ -66,8 +64,8 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv):
         Force per unit input and per unit input rate.
     cd, cv, ca : ndarray, shape (n,)
         Output row on displacements, velocities and accelerations.
-    dd, dv : float
-        Feedthrough of the input and of its rate.
+    dd : float
+        Feedthrough of the input (that of its rate, ``s d_v``, vanishes at 0).
 
     Returns
     -------
@@ -90,23 +88,23 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv):
     >>> def limit(inp, out):
     ...     i, o = m.inputs.index(inp), m.outputs.index(out)
     ...     return static_limit(m.M, m.C, m.K, m.Bk[:, i], m.Bc[:, i], m.Cd[o], m.Cv[o],
-    ...                         m.Ca[o], m.Dd[o, i], m.Dv[o, i])
+    ...                         m.Ca[o], m.Dd[o, i])
     >>> limit("zr", "zs"), limit("F_s", "zs")
     ((1+0j), (inf+0j))
     """
     M, C, K = (np.asarray(x, float) for x in (M, C, K))
     lam, Q = np.linalg.eigh(K)
     kmax = float(np.abs(lam).max()) if lam.size else 0.0
-    null = np.abs(lam) <= TOL * max(kmax, 1e-300)
+    null = np.abs(lam) <= STATIC_NULL_RTOL * max(kmax, FLOOR)
     if not null.any():
         return None
     nidx = np.flatnonzero(null)
     Ct = Q.T @ C @ Q
     mu, P = np.linalg.eigh(Ct[np.ix_(nidx, nidx)])
     Q[:, nidx] = Q[:, nidx] @ P
-    cmax = max(float(np.abs(C).max()) if C.size else 0.0, 1e-300)
+    cmax = max(float(np.abs(C).max()) if C.size else 0.0, FLOOR)
     free = np.zeros(lam.size, bool)
-    free[nidx] = np.abs(mu) <= TOL * cmax
+    free[nidx] = np.abs(mu) <= STATIC_NULL_RTOL * cmax
     r = np.flatnonzero(~null)
     d = np.flatnonzero(null & ~free)
     u = np.flatnonzero(free)
@@ -171,7 +169,7 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, dv):
 
     for m in (-2, -1):
         v, size = coeff(m)
-        if abs(v) > 1e3 * _EPS * size:
+        if abs(v) > 1e3 * EPS * size:
             return complex(np.inf)
     h0, _ = coeff(0)
     return complex(h0 + dd)

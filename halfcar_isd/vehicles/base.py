@@ -51,7 +51,8 @@ MAX_VALUE = 1e100
 
 
 #: widest spread of the static stiffness matrix's eigenvalues that the rank decisions of
-#: the frequency analysis (1e-12 of the largest, :data:`halfcar_isd.analysis.lowfreq.TOL`) resolve
+#: the frequency analysis (1e-12 of the largest,
+#: :data:`halfcar_isd._base.tolerances.STATIC_NULL_RTOL`) resolve
 MAX_STIFFNESS_SPREAD = 1e12
 
 

@@ -1,0 +1,227 @@
+r"""The modal peak search: exact maxima of :math:`|H(i\omega)|` from poles and residues.
+
+Part of the peak engine (:mod:`halfcar_isd.analysis.peaks` drives it). With the state
+matrices diagonalised, :math:`A = V \operatorname{diag}(p) V^{-1}`, a SISO channel is
+
+.. math::
+    H(i\omega) = D + i\omega E + \sum_i \frac{r_i}{i\omega - p_i}, \qquad
+    r_i = (C V)_i\,(V^{-1} B)_i ,
+
+where :math:`E` is the road-velocity feedthrough of a damped tire (zero otherwise).
+:math:`g(\omega) = |H|^2` and its derivatives are then analytic,
+
+.. math::
+    g' = 2\,\mathrm{Re}(\bar H H'), \quad g'' = 2\,(|H'|^2 + \mathrm{Re}(\bar H H'')),
+    \quad H' = iE - i\sum_i \frac{r_i}{(i\omega - p_i)^2}, \quad
+    H'' = -2\sum_i \frac{r_i}{(i\omega - p_i)^3} .
+
+The poles tell where to look: :func:`samples` puts a coarse uniform grid, a geometric
+grid and a cluster of points around every :math:`|\mathrm{Im}\,p_i|` spaced on the
+resonance half-width :math:`|\mathrm{Re}\,p_i|` (so a mode with damping ratio 0.001 is
+resolved as well as one with 0.3); :func:`candidates` picks the best local maxima,
+bracketed by their neighbours, and :func:`search_modal` refines them by a safeguarded
+Newton/bisection iteration on :math:`g' = 0`. Both ends of the interval are candidates
+(``omega = 0`` is the static compliance). Everything is vectorised over grid points
+(rows).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._base.tolerances import EPS, SAMPLE_MERGE_RTOL, TINY
+
+#: coarse uniform samples of [omega_min, omega_max]
+_N_COARSE = 20
+#: geometric samples of [omega_min, omega_max]
+_N_LOG = 28
+#: offsets of the samples around each pole, in units of its half-width |Re p|
+_OFFSETS = np.array([0.0, 0.35, 0.8, 1.6, 3.5, 8.0, 20.0])
+_OFFSETS = np.concatenate([-_OFFSETS[:0:-1], _OFFSETS])
+#: number of local maxima of the samples refined per point
+_N_CAND = 3
+
+
+def _modal_eval(p, r, d, e, w, order=0):
+    """H and (optionally) its first two w-derivatives at w (N, k), modal form."""
+    jw = 1j * w
+    q = jw[:, :, None] - p[:, None, :]
+    np.reciprocal(q, out=q)
+    rv = r[:, :, None]                  # sums over poles as batched matrix products
+    H = d[:, None] + jw * e[:, None] + (q @ rv)[..., 0]
+    if not order:
+        return H, None, None
+    t = q * q
+    H1 = 1j * e[:, None] - 1j * (t @ rv)[..., 0]
+    H2 = None
+    if order > 1:
+        t *= q
+        H2 = -2.0 * (t @ rv)[..., 0]
+    return H, H1, H2
+
+
+def samples(p, wmin, wmax, width, level=None):
+    """Sample frequencies per point (N, k), sorted.
+
+    A uniform grid and a geometric grid of ``[wmin, wmax]`` (the geometric one from
+    1e-3 of the slowest pole, so that every decade that holds a pole is sampled at any
+    ``wmax``), plus a cluster around :math:`|\\mathrm{Im}\\,p|` of each pole of the upper
+    half plane, spaced on its half-width ``width`` (:math:`|\\mathrm{Re}\\,p|`, at least the
+    eigenvalue's rounding level), so that a damping ratio of 1e-6 is resolved as well as
+    one of 0.3. ``level`` is the poles' rounding level (default ``width``): a pole within
+    it of 0 is a zero pole (a free drift), which sets no frequency scale; a real pole
+    (``|p| = width``) is not one.
+    """
+    N, ns = p.shape
+    level = width if level is None else level
+    lin = np.linspace(wmin, wmax, _N_COARSE)
+    # zero poles (at their rounding level: a free drift) set no frequency scale
+    mag = np.where(np.abs(p) > 1.01 * level, np.abs(p), np.inf)
+    slow = np.min(mag, axis=1, initial=np.inf) if ns else np.full(N, np.inf)
+    lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, 1e-300 * wmax),
+                 wmax)
+    lo = np.maximum(lo, wmin) if wmin > 0 else np.maximum(lo, wmax * 1e-300)
+    t = np.linspace(0.0, 1.0, _N_LOG)
+    geo = np.exp(np.log(lo)[:, None] + t * np.log(wmax / lo)[:, None])
+    parts = [np.broadcast_to(lin, (N, lin.size)), geo]
+    if ns:
+        h = ns - ns // 2
+        order = np.argsort(-p.imag, axis=1)[:, :h]
+        top = np.take_along_axis(p, order, axis=1)
+        sig = np.take_along_axis(width, order, axis=1)
+        lev = np.take_along_axis(level, order, axis=1)
+        cl = np.abs(top.imag)[:, :, None] + sig[:, :, None] * _OFFSETS
+        # no cluster at the rounding level around a zero pole: there the FRF is only
+        # known through its limit at w = 0
+        cl = np.where((np.abs(top) > 1.01 * lev)[:, :, None], cl, wmax)
+        parts.append(cl.reshape(N, -1))
+    S = np.sort(np.clip(np.concatenate(parts, axis=1), wmin, wmax), axis=1)
+    # samples within 1e-11 of each other become one value (the largest of the run, so
+    # that wmax itself survives the rounding of the grids): brackets then span distinct
+    # frequencies and equal samples have equal magnitudes
+    K = S.shape[1]
+    new = np.ones(S.shape, bool)
+    new[:, 1:] = S[:, 1:] > S[:, :-1] * (1 + SAMPLE_MERGE_RTOL)
+    J = np.where(new, np.arange(K), K)
+    nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
+    last = np.concatenate([nxt[:, 1:], np.full((S.shape[0], 1), K)], axis=1) - 1
+    S = np.take_along_axis(S, last, axis=1)
+    # ... except the first run, which is wmin itself (an end of the interval is reported
+    # as that end, not one ulp inside it)
+    S[S == S[:, :1]] = wmin
+    return S
+
+
+def _neighbours(S):
+    """Indices of the previous smaller and next larger sample (S sorted along axis 1).
+
+    Equal samples (merged by :func:`samples`: repeated poles, a symmetric half car has
+    every pole twice) are one sample; brackets span distinct frequencies.
+    """
+    N, K = S.shape
+    ar = np.arange(K)
+    new = np.ones((N, K), bool)
+    new[:, 1:] = S[:, 1:] > S[:, :-1]
+    first = np.maximum.accumulate(np.where(new, ar, 0), axis=1)     # start of each run
+    J = np.where(new, ar, K)
+    nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
+    nxt = np.concatenate([nxt[:, 1:], np.full((N, 1), K)], axis=1)
+    return new, np.maximum(first - 1, 0), np.minimum(nxt, K - 1)
+
+
+def candidates(S, G):
+    """Largest local maxima of G along axis 1: indices and their neighbours (-1: none)."""
+    new, prv, nxt = _neighbours(S)
+    gp = np.take_along_axis(G, prv, axis=1)
+    gn = np.take_along_axis(G, nxt, axis=1)
+    val = np.where(new & (G >= gp) & (G >= gn), G, -np.inf)
+    k = min(_N_CAND, G.shape[1])
+    idx = np.argpartition(-val, k - 1, axis=1)[:, :k]
+    ok = np.isfinite(np.take_along_axis(val, idx, axis=1))
+    lo = np.take_along_axis(prv, idx, axis=1)
+    hi = np.take_along_axis(nxt, idx, axis=1)
+    return np.where(ok, idx, -1), lo, hi
+
+
+def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
+    """Safeguarded Newton/bisection on g'(w) = 0 in [lo, hi]; vectorised over rows."""
+    def gprime(w, rows=slice(None)):
+        H, H1, H2 = _modal_eval(p[rows], r[rows], d[rows], e[rows], w[:, None], order=2)
+        H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
+        g1 = 2.0 * (np.conj(H) * H1).real
+        g2 = 2.0 * (np.abs(H1) ** 2 + (np.conj(H) * H2).real)
+        # a real channel has an even |H(iw)|^2: g'(0) = 0 exactly (its computed value is
+        # rounding of the conjugate residues, which moved a static maximum to w = 4e-16);
+        # the sign of g' just above 0 is that of g''(0)
+        g1 = np.where(w == 0.0, np.sign(g2) * TINY, g1)
+        return g1, g2
+
+    g1_lo, _ = gprime(lo)
+    g1_hi, _ = gprime(hi)
+    g1_0, _ = gprime(w0)
+    # keep the half bracket in which g' changes sign from + to -
+    up = g1_0 > 0
+    lo = np.where(up, w0, lo)
+    hi = np.where(up, hi, w0)
+    g1_lo = np.where(up, g1_0, g1_lo)
+    g1_hi = np.where(up, g1_hi, g1_0)
+    active = (g1_lo > 0) & (g1_hi < 0) & (hi > lo)
+    w = np.where(active, 0.5 * (lo + hi), w0)
+    lo, hi = lo.copy(), hi.copy()
+    for _ in range(iters):
+        a = np.flatnonzero(active)
+        if a.size == 0:
+            break
+        wa, la, ha = w[a], lo[a], hi[a]
+        g1, g2 = gprime(wa, a)
+        pos = g1 > 0
+        la = np.where(pos, wa, la)
+        ha = np.where(pos, ha, wa)
+        with np.errstate(all="ignore"):
+            wn = wa - g1 / g2
+        ok = (g2 < 0) & (wn > la) & (wn < ha)
+        done = ok & (np.abs(wn - wa) <= 1e-13 * np.abs(wa) + TINY)
+        w[a] = np.where(ok, wn, 0.5 * (la + ha))
+        lo[a], hi[a] = la, ha
+        narrow = (ha - la) <= 4 * EPS * np.abs(wa) + TINY
+        active[a] = ~(done | narrow)
+    return w  # rows without a +/- bracket return w0 (the caller compares values)
+
+
+def search_modal(p, r, d, e, wmin, wmax, width, level=None):
+    """Exact peak of |H| on [wmin, wmax] from modal data; rows are grid points."""
+    S = samples(p, wmin, wmax, width, level)
+    with np.errstate(all="ignore"):
+        H, _, _ = _modal_eval(p, r, d, e, S)
+    G = np.abs(H) ** 2
+    G = np.where(np.isfinite(G), G, -np.inf)
+    idx, ilo, ihi = candidates(S, G)
+    N, k = idx.shape
+    rows = np.repeat(np.arange(N), k)
+    kk = idx.reshape(-1)
+    valid = kk >= 0
+    kk = np.where(valid, kk, 0)
+    w0 = S[rows, kk]
+    lo = S[rows, ilo.reshape(-1)]
+    hi = S[rows, ihi.reshape(-1)]
+    pr, rr, dr, er = (np.repeat(a, k, axis=0) for a in (p, r, d, e))
+    with np.errstate(all="ignore"):
+        wr = _refine_modal(pr, rr, dr, er, lo, hi, w0)
+        cand_w = np.stack([wr, w0], axis=1)                 # refined and sampled
+        Hc, _, _ = _modal_eval(pr, rr, dr, er, cand_w)
+    gc = np.abs(Hc) ** 2
+    gc = np.where(np.isfinite(gc) & valid[:, None], gc, -np.inf)
+    j = np.argmax(gc, axis=1)
+    g_best = gc[np.arange(N * k), j].reshape(N, k)
+    w_best = cand_w[np.arange(N * k), j].reshape(N, k)
+    jj = np.argmax(g_best, axis=1)
+    g = g_best[np.arange(N), jj]
+    w = w_best[np.arange(N), jj]
+    return np.sqrt(np.maximum(g, 0.0)), w
+
+
+def dominant(vec, labels):
+    if labels is None:
+        return None
+    n = len(labels)
+    return labels[int(np.argmax(np.abs(vec[-n:])))] if n else None

@@ -1,0 +1,452 @@
+r"""The peak engine: exact peaks of :math:`|H(i\omega)|` over a frequency interval, batched.
+
+:func:`peaks_mck` (vehicle models: any grid of M, C, K, in chunks of bounded memory)
+and :func:`peaks_ss` (a python-control state-space system) find
+:math:`\max_{\omega_{min} \le \omega \le \omega_{max}} |H(i\omega)|` of one channel
+exactly (not on a frequency grid); :func:`~halfcar_isd.frf_peak` and
+:func:`~halfcar_isd.response_map` are built on them. The results and their notes
+(undamped modes, barely damped and unresolvable resonances) accumulate in a
+:class:`Peaks`; :func:`warn_undamped`, :func:`warn_light` and :func:`warn_unresolved`
+turn the notes into warnings.
+
+Each batch of first-order channels :math:`C (sI - A)^{-1} B + D + sE` is diagonalised,
+:math:`A = V \operatorname{diag}(p) V^{-1}`, and searched from its poles and residues
+(:mod:`halfcar_isd.analysis.peakmodal`: the equations are there). :func:`classify`
+gives the rounding level of every pole and residue,
+
+.. math:: \delta_i = 10\,n\,\epsilon \|A\|_F \kappa_i, \qquad
+          \kappa_i = \|v_i\|\,\|u_i\| ,
+
+and from it the undamped poles (:math:`|\mathrm{Re}\,p_i| \le \delta_i <
+|\mathrm{Im}\,p_i|`), the zero poles (a free drift) and the residues that are rounding
+noise. A mode with (numerically) zero damping inside the interval whose residue is not
+zero gives an infinite peak and a note naming the mode.
+
+Points whose eigenvector matrix is ill-conditioned (condition number above
+:data:`~halfcar_isd._base.tolerances.PEAK_COND_MAX`: near-defective, repeated
+eigenvalues), whose mass matrix is singular (a massless internal strut node), whose
+modal values may have lost digits, or that carry an undamped pole are handled one by one
+by the direct-solve path (:mod:`halfcar_isd.analysis.peakdirect`), with evaluators from
+the exact M, C, K where there are any (:mod:`halfcar_isd.analysis.peakexact`).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import warnings
+
+import numpy as np
+
+from .._base.linalg import balance
+from .._base.tolerances import EPS, PEAK_COND_MAX, PEAK_DROPPED_RTOL, TINY
+from ..vehicles.firstorder import first_order
+from ..vehicles.mck import MCK
+from .peakdirect import RESOLVE_ULPS, direct_h, peak_direct, refined_values, undamped_verdict
+from .peakexact import mck_exact
+from .peakmodal import dominant, search_modal
+
+#: default number of grid points per chunk (bounded memory)
+CHUNK = 2048
+
+
+# ------------------------------------------------------------------------------- helpers ---
+def as_mck(model, where, message=None):
+    """The direct M, C, K model of a vehicle model (or an MCK itself)."""
+    if isinstance(model, MCK):
+        return model
+    if hasattr(model, "matrices"):
+        return model.matrices()
+    message = message or f"{where}() needs a HalfCar, QuarterCar or MCK model"
+    raise TypeError(f"{message}; got {type(model).__name__}")
+
+
+def check_omega_range(omega_min, omega_max):
+    for name, v in (("omega_min", omega_min), ("omega_max", omega_max)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+            raise TypeError(f"{name} must be a real number in rad/s; got {v!r}")
+        if not math.isfinite(float(v)):
+            raise ValueError(f"{name} must be finite (rad/s); got {v!r}")
+    omega_min, omega_max = float(omega_min), float(omega_max)
+    if omega_max <= 0:
+        raise ValueError(f"omega_max must be > 0 rad/s; got {omega_max:g}")
+    if omega_min < 0:
+        raise ValueError(f"omega_min must be >= 0 rad/s; got {omega_min:g}")
+    if omega_min >= omega_max:
+        raise ValueError(f"omega_min must be < omega_max; got omega_min={omega_min:g}, "
+                         f"omega_max={omega_max:g} rad/s")
+    return omega_min, omega_max
+
+
+def signal(name, pool, kind):
+    if not isinstance(name, str):
+        raise TypeError(f"{kind} must be a signal name (str); got {name!r}")
+    if name not in pool:
+        raise ValueError(f"unknown {kind} {name!r}; available: {', '.join(pool)}")
+    return pool.index(name)
+
+
+class Peaks:
+    """Accumulates peak results and the notes (undamped modes, unsupported body)."""
+
+    def __init__(self, N):
+        self.peak = np.empty(N)
+        self.omega = np.empty(N)
+        self.undamped = []          # (flat index, omega, dominant label or None)
+        self.light = []             # barely damped resonances (same fields)
+        self.unresolved = []        # barely damped, narrower than doubles resolve (NaN)
+
+
+def _eig_batch(A):
+    """Eigenvalues, eigenvectors and the inverse eigenvector matrix (nan where singular)."""
+    p, V = np.linalg.eig(A)
+    try:
+        Vi = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        Vi = np.full_like(V, np.nan)
+        for k in range(len(V)):
+            try:
+                Vi[k] = np.linalg.inv(V[k])
+            except np.linalg.LinAlgError:
+                pass
+    return p, V, Vi
+
+
+def classify(A, B, C, p, V, Vi, wmin, wmax):
+    r"""Residues and the pole classes of a batch of diagonalised channels.
+
+    The rounding level of eigenvalue :math:`p_i` is :math:`\delta_i = 10\,n\,\epsilon
+    \|A\|_F \kappa_i` with :math:`\kappa_i = \|v_i\|\,\|u_i\|` its condition number (right
+    and left eigenvectors); that of a residue :math:`10\,n\,\epsilon\,\kappa_i \|C\| \|B\|`.
+    A pole is *undamped* when :math:`|\mathrm{Re}\,p_i| \le \delta_i < |\mathrm{Im}\,p_i|`
+    (zero within rounding, oscillating), a *zero pole* when :math:`|p_i| \le \delta_i`
+    (a free drift); its residue is *visible* when it exceeds 1000 times its rounding
+    level. Invisible residues are set to 0 (an unobservable drift, a mode hidden by
+    symmetry: noise that would otherwise make a spurious peak next to an undamped pole).
+    A slow real pole is neither: it is a creep, with a finite response.
+    """
+    ns = p.shape[1]
+    kap = np.linalg.norm(V, axis=1) * np.linalg.norm(Vi, axis=2)
+    Anorm = np.linalg.norm(A, axis=(1, 2))
+    delta = 10 * ns * EPS * Anorm[:, None] * kap
+    r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
+    rnoise = 10 * ns * EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
+    r, rnoise, absorbed = _merge_repeated(p, r, rnoise, delta, kap)
+    visible = np.abs(r) > 10 * rnoise
+    zero = np.abs(p) <= delta
+    osc = (np.abs(p.real) <= delta) & ~zero
+    # an undamped pole is re-checked by direct solves (_resonance: does |h| grow towards
+    # it?), so one whose residue is merely above its (safe, 10 n eps) rounding level goes
+    # there: a body mode seen through a stiff tire has a residue ~1e-7 of |C||B|
+    undamped = (osc & (np.abs(r) > rnoise) & (np.abs(p.imag) >= wmin)
+                & (np.abs(p.imag) <= wmax))
+    static = zero & visible & (wmin == 0.0)
+    # what a dropped residue can still do: up to (|r| + its noise)/|Re p| near w = |Im p|;
+    # the partners of a merged repeated pole drop nothing: their residues (and rounding
+    # levels) are carried by the cluster's first pole, whose own test covers them
+    with np.errstate(all="ignore"):
+        lost = np.where(visible | zero | osc | absorbed, 0.0,
+                        (np.abs(r) + rnoise) / np.maximum(np.abs(p.real), TINY))
+    r = np.where(visible, r, 0.0)      # below its rounding level a residue is noise
+    width = np.maximum(np.abs(p.real), delta)
+    return r, undamped, static, width, delta, lost.max(axis=1, initial=0.0)
+
+
+def _merge_repeated(p, r, rnoise, delta, kap):
+    r"""Poles closer than their rounding levels are one (repeated) pole: sum their residues.
+
+    Within :math:`|p_i - p_j| \le \delta_i + \delta_j` the eigensolver cannot separate two
+    eigenvalues, and for a repeated (semi-simple) eigenvalue only the sum of the residues
+    over its eigenspace is defined: the individual ones depend on an arbitrary choice of
+    basis. An exactly decoupled channel of a symmetric car (``js = ms lf lr``: the front
+    road seen at the rear wheel) has two large residues of opposite sign on such a pair;
+    kept apart, their rounding-level separation leaves a term
+    :math:`r\,(p_1 - p_2)/(i\omega - p)^2` that grows without bound towards an undamped
+    pole. The first pole of each cluster carries the sum (and the summed rounding level
+    of its terms), the others get a zero residue and are returned as ``absorbed`` (a
+    boolean mask): nothing of theirs is dropped.
+
+    Only eigenvalues with well-conditioned eigenvectors (condition number ``kap`` below
+    1e5) are merged: a *defective* eigenvalue (a Jordan block, e.g. the rigid-body drift
+    of an undamped, unsupported body, :math:`1/s^2`) splits into poles with nearly
+    parallel eigenvectors whose residues sum to the :math:`1/s` coefficient only; kept
+    apart, their large residues still tell that the channel sees the drift.
+    """
+    N, ns = p.shape
+    none = np.zeros(p.shape, bool)
+    if ns < 2:
+        return r, rnoise, none
+    good = kap < 1e5
+    close = ((np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :])
+             & good[:, :, None] & good[:, None, :]) | np.eye(ns, dtype=bool)
+    if np.count_nonzero(close) == N * ns:          # no pole is close to another one
+        return r, rnoise, none
+    rep = np.argmax(close, axis=2)                 # first close pole (itself at the latest)
+    for _ in range(3):                             # chains of close poles: one cluster
+        rep = np.take_along_axis(rep, rep, axis=1)
+    member = rep[:, :, None] == np.arange(ns)      # member[k, i, j]: pole i in cluster j
+    rsum = np.einsum("kij,ki->kj", member, r)
+    nsum = np.einsum("kij,ki->kj", member, rnoise + EPS * np.abs(r))
+    lead = rep == np.arange(ns)
+    return np.where(lead, rsum, 0.0), np.where(lead, nsum, rnoise), ~lead
+
+
+def peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
+    """Exact peaks of SISO channels; every infinite peak leaves a note (see below)."""
+    noted = len(out.undamped)
+    _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels, exact)
+    have = {f for f, _, _ in out.undamped[noted:]} | {f for f, _, _ in out.unresolved}
+    flat = np.asarray(flat).reshape(-1)
+    for f in flat[~np.isfinite(out.peak[flat])]:
+        f = int(f)
+        if f not in have:
+            # a solve that was exactly singular on an undamped pole: never a silent inf
+            out.undamped.append((f, float(out.omega[f]), None))
+
+
+def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
+    """Exact peaks of SISO channels ``C (sI - A)^{-1} B + D + s E`` (batched, N points).
+
+    ``flat`` are the result positions in ``out``; ``labels`` name the position states
+    (the last ``len(labels)`` states) for the notes, or ``None``. ``exact(j)``, when
+    given, returns an accurate ``h(w)`` for point ``j`` from the second-order model
+    (exact entries of M, C, K), used wherever the modal values are re-checked.
+    """
+    def direct(j):
+        h1 = direct_h(A[j], B[j], C[j], d[j], e[j])
+        return h1 if exact is None else exact(j, h1)
+
+    def search(kj, h):
+        """Point ``kj`` searched by direct solves with the evaluator ``h``: its peak, omega."""
+        peak_direct(A[kj], B[kj], C[kj], d[kj], e[kj], p[kj], V[kj], wmin, wmax, out,
+                    int(flat[kj]), labels, h=h)
+        return out.peak[flat[kj]], out.omega[flat[kj]]
+
+    N, ns = A.shape[0], A.shape[-1]
+    d, e = D.astype(complex), E.astype(complex)
+    if ns == 0:
+        ends = np.abs(d[:, None] + 1j * np.array([wmin, wmax]) * e[:, None])
+        j = np.argmax(ends, axis=1)
+        out.peak[flat], out.omega[flat] = ends[np.arange(N), j], np.where(j, wmax, wmin)
+        return
+    p, V, Vi = _eig_batch(A)
+    with np.errstate(all="ignore"):
+        cond = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vi, axis=(1, 2))
+    ok = np.isfinite(cond) & (cond < PEAK_COND_MAX)
+    if ok.any():
+        k = np.flatnonzero(ok)
+        r, und, static, width, delta, lost = classify(A[k], B[k], C[k], p[k], V[k], Vi[k],
+                                                       wmin, wmax)
+        r0 = np.where(und, 0.0, r)
+        # a term with a zero residue is no term: move its pole out of the way, so that
+        # 0/0 cannot arise exactly on it (a free drift at w = 0)
+        pe = np.where(r0 == 0, -np.abs(p[k]) - 1.0, p[k])
+        pk, wk = search_modal(pe, r0, d[k], e[k], wmin, wmax, width, delta)
+        # a residue dropped as rounding noise next to a slow pole still moves the curve
+        # by up to |r|/|Re p| (a near-cancelling pole-zero pair at 0.0056 rad/s: 3e-5 of
+        # the transmissibility near w = 0, where the modal curve then peaks wrongly):
+        # where that can exceed the tolerance, the modal curve is not the FRF; those
+        # points are searched by direct solves, whose result the modal re-checks below
+        # leave alone
+        searched = lost > PEAK_DROPPED_RTOL * pk
+        for j in np.flatnonzero(searched):
+            pk[j], wk[j] = search(k[j], direct(k[j]))
+        # points whose modal value may have lost digits: re-evaluate by refined solves
+        bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0)
+                             & ~searched)
+        if bad.size:
+            kb = k[bad]
+            refined = np.abs(refined_values(A[kb], B[kb], C[kb], d[kb], e[kb], wk[bad]))
+            if exact is not None:
+                # the first-order matrix carries a fake damping of order eps ||A||: where
+                # that shows, re-evaluate from M, C, K (few points, one by one)
+                doubt = np.flatnonzero(~(np.abs(refined - pk[bad]) <= 1e-7 * refined))
+                for t in doubt:
+                    refined[t] = abs(direct(kb[t])(np.array([wk[bad][t]]))[0])
+            # a refined value far from the modal one: the modal location is not to be
+            # trusted either; solve that point directly
+            far = ~(np.abs(refined - pk[bad]) <= 1e-3 * np.abs(refined))
+            pk[bad] = refined
+            for j in bad[far]:
+                pk[j], wk[j] = search(k[j], direct(k[j]))
+        if exact is not None:
+            # a peak at w = 0 from the modal sum: the static value of the second-order
+            # model (a refined solve of K, or the exact limit of a singular K's deflated
+            # structure) decides; where they differ the point is searched directly
+            for j in np.flatnonzero((wk == 0.0) & ~und.any(axis=1) & ~static.any(axis=1)
+                                    & ~searched):
+                kj = k[j]
+                h = direct(kj)
+                v = abs(h(np.zeros(1))[0])
+                if not abs(v - pk[j]) <= 1e-9 * v:
+                    pk[j], wk[j] = search(kj, h)
+                else:
+                    pk[j] = v       # the accurate value where the modal sum lost digits
+        for j in np.flatnonzero(und.any(axis=1) | static.any(axis=1)):
+            kj = k[j]
+            h = direct(kj)
+            if static[j].any():
+                if np.isfinite(h(np.zeros(1))[0]):      # the drift is not seen after all
+                    pk[j], wk[j] = search(kj, h)
+                    continue
+                pk[j], wk[j] = np.inf, 0.0
+                out.undamped.append((int(flat[kj]), 0.0, "static"))
+                continue
+            pk[j], wk[j] = _decide_undamped(h, p[kj], V[kj], und[j], delta[j], wmin, wmax,
+                                            labels, out, int(flat[kj]), pk[j], wk[j])
+        out.peak[flat[k]], out.omega[flat[k]] = pk, wk
+    for j in np.flatnonzero(~ok):
+        search(j, direct(j))
+
+
+def _decide_undamped(h, p, V, und, delta, wmin, wmax, labels, out, f, peak, omega):
+    """The undamped poles ``und`` of one point (poles ``p``, eigenvectors ``V``, rounding
+    levels ``delta``) in order of frequency, conjugates and repeated poles once
+    (:func:`~halfcar_isd.analysis.peakdirect.undamped_verdict`): an infinite or
+    unresolvable one decides the point, a barely damped resonance above ``peak``
+    replaces it. Returns the point's ``(peak, omega)``; notes go to ``out`` as point ``f``.
+    """
+    done = []                   # conjugates and repeated poles: one verdict
+    for i in np.flatnonzero(und)[np.argsort(np.abs(p[und].imag))]:
+        w0 = abs(p[i].imag)
+        if any(abs(w0 - x) <= max(1e3 * delta[i], 1e-9 * w0) for x in done):
+            continue
+        done.append(w0)
+        kind, g_res, w_res = undamped_verdict(h, w0, delta[i], wmin, wmax)
+        name = dominant(V[:, i], labels)
+        if kind in ("inf", "unresolved"):
+            # a refused point has no peak frequency (the warning names the mode)
+            peak, omega = (np.inf, w_res) if kind == "inf" else (np.nan, np.nan)
+            (out.undamped if kind == "inf" else out.unresolved).append((f, w_res, name))
+            break
+        if kind == "peak" and g_res > peak:    # a barely damped resonance
+            peak, omega = g_res, w_res
+            out.light.append((f, w_res, name))
+    return peak, omega
+
+
+def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
+    r"""Rows whose modal value at ``w`` may be off by more than ``rtol`` (relative).
+
+    Two error sources: cancellation in the modal sum (``eps`` times the sum of the term
+    magnitudes, e.g. far above the last pole of a strictly proper channel) and the
+    rounding level ``delta`` of the poles, amplified by :math:`|i\omega - p_i|^{-1}` near a
+    lightly damped resonance whose pole sits on a large state matrix.
+    """
+    jw = 1j * w[:, None]
+    with np.errstate(all="ignore"):
+        q = np.abs(jw - p)
+        terms = np.abs(r) / q
+        H = np.abs(d + 1j * w * e + np.sum(r / (jw - p), axis=1))
+        # delta is a safe (10 n) bound of the pole rounding; its typical size is eps
+        # ||A|| kappa, which is what the value error follows
+        bound = (p.shape[1] * EPS * (np.abs(d) + np.abs(w * e) + terms.sum(axis=1))
+                 + np.sum(terms * delta / (10 * p.shape[1]) / q, axis=1))
+        return ~(bound <= rtol * H)
+
+
+def _flat_points(mck):
+    """Number of grid points and a function taking flat index arrays (views, no copies)."""
+    if mck.shape == ():
+        from dataclasses import replace
+
+        one = replace(mck, **{f: getattr(mck, f)[None] for f in MCK._FIELDS})
+        return 1, lambda sel: one
+    return mck.size, mck.take
+
+
+def peaks_mck(mck, ii, oo, wmin, wmax, chunk=CHUNK, progress=None, out=None, offset=0,
+               total=None):
+    """Batched exact peaks of channel (oo, ii) over the grid of ``mck``, in chunks.
+
+    Each chunk is taken from the (broadcast) grid arrays by index, so the memory is
+    bounded by the chunk size, not by the grid size. ``out``/``offset`` let a caller
+    stream several grids (row blocks of a map) into one result.
+    """
+    N, take = _flat_points(mck)
+    out = Peaks(N) if out is None else out
+    total = N if total is None else total
+    channel = (mck.inputs[ii], mck.outputs[oo])
+    for start in range(0, N, chunk):
+        sel = np.arange(start, min(start + chunk, N))
+        sub = take(sel).select(*channel)
+        for g in first_order(sub):
+            labels = sub.dofs if g.regular else None
+
+            def exact(j, h1, g=g, sub=sub):
+                return mck_exact(sub, int(g.index[j]))(h1)
+
+            peaks_state(g.A, g.B[..., 0], g.C[..., 0, :], g.D[..., 0, 0], g.E[..., 0, 0],
+                         wmin, wmax, out, offset + sel[g.index], labels, exact=exact)
+        if progress is not None:
+            progress(offset + min(start + chunk, N), total)
+    return out
+
+
+def peaks_ss(sys, ii, oo, wmin, wmax):
+    """Exact peak of one channel of a python-control StateSpace."""
+    A, B, C, D = (np.asarray(x, float) for x in (sys.A, sys.B, sys.C, sys.D))
+    out = Peaks(1)
+    n = A.shape[0]
+    labels = tuple(sys.state_labels)
+    b, c = B[:, ii], C[oo, :]
+    if n:
+        A, s = balance(A)
+        b, c = b / s, c * s
+    peaks_state(A[None], b[None], c[None], D[None, oo, ii], np.zeros(1),
+                 wmin, wmax, out, np.zeros(1, int), labels if n else None)
+    return out
+
+
+def _barely_damped_head(notes, where, describe, wfmt):
+    """The common start of the barely-damped warnings, and their '(N grid points)' tail."""
+    flat, w, dof = notes[0]
+    at = f" at {describe(flat)}" if describe is not None else ""
+    npts = len({f for f, _, _ in notes})          # a point can carry several notes
+    more = f" ({npts} grid points in all)" if npts > 1 else ""
+    name = f", dominant DOF {dof!r}" if dof is not None else ""
+    return (f"{where}: barely damped mode at {w:{wfmt}} rad/s "
+            f"({w / (2 * np.pi):.4g} Hz{name}){at}"), more
+
+
+def warn_light(notes, input, output, where, describe=None, stacklevel=3):
+    """Warn about resonances whose damping is below what eigenvalues resolve."""
+    if not notes:
+        return
+    head, more = _barely_damped_head(notes, where, describe, ".6g")
+    warnings.warn(
+        f"{head}: its damping is below the rounding level of the eigenvalues; the peak of "
+        f"|{output}/{input}| is finite (from refined direct solves) but its relative "
+        f"accuracy may be far worse than 1e-6{more}", RuntimeWarning, stacklevel=stacklevel)
+
+
+def warn_unresolved(notes, input, output, where, describe=None, stacklevel=3):
+    """Warn about resonances damped in exact arithmetic but too narrow for doubles (NaN)."""
+    if not notes:
+        return
+    head, more = _barely_damped_head(notes, where, describe, ".17g")
+    warnings.warn(
+        f"{head}, not resolvable: it is damped in exact arithmetic (no undamped mode), but "
+        f"its resonance is narrower than {RESOLVE_ULPS} spacings of double-precision "
+        f"frequencies (or its solves do not converge), so the peak of |{output}/{input}| "
+        f"is not resolvable; it is returned as NaN{more}", RuntimeWarning,
+        stacklevel=stacklevel)
+
+
+def warn_undamped(notes, input, output, wmin, wmax, where, describe=None, stacklevel=3):
+    if not notes:
+        return
+    flat, w, dof = notes[0]
+    at = f" at {describe(flat)}" if describe is not None else ""
+    npts = len({f for f, _, _ in notes})          # a point can carry several notes
+    more = f" ({npts} grid points in all)" if npts > 1 else ""
+    if dof == "static":
+        msg = (f"{where}: the static response |{output}/{input}| at 0 rad/s is infinite{at}: "
+               "a free (zero-frequency) motion is excited, e.g. the body is not statically "
+               f"supported by its struts{more}")
+    else:
+        name = f", dominant DOF {dof!r}" if dof is not None else ""
+        msg = (f"{where}: undamped mode at {w:.6g} rad/s ({w / (2 * np.pi):.4g} Hz{name}){at} "
+               f"inside [{wmin:g}, {wmax:g}] rad/s: the peak of |{output}/{input}| is "
+               f"infinite{more}")
+    warnings.warn(msg, RuntimeWarning, stacklevel=stacklevel)

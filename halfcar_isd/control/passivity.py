@@ -292,12 +292,11 @@ def admittance_values(net: OnePort, s: ArrayLike) -> NDArray[np.complex128]:
         return np.full(s.shape, float(net.c), complex)
     if isinstance(net, Inerter):
         return net.b * s
-    # sum() of arrays and the connections' children (a Frozen attribute) are beyond the
-    # type checker
+    # sum() of arrays is typed as array-or-int
     if isinstance(net, Parallel):
-        return sum(admittance_values(c, s) for c in net.children)  # type: ignore[misc, attr-defined, return-value]
+        return sum(admittance_values(c, s) for c in net.children)  # type: ignore[return-value]
     if isinstance(net, Series):
-        return 1.0 / sum(1.0 / admittance_values(c, s) for c in net.children)  # type: ignore[misc, attr-defined]
+        return 1.0 / sum(1.0 / admittance_values(c, s) for c in net.children)  # type: ignore[return-value]
     raise TypeError(f"cannot evaluate the admittance of {net!r}")
 
 
@@ -391,7 +390,7 @@ def passive_fit(Y: ct.TransferFunction | OnePort | Callable[[np.ndarray], ArrayL
     if not infos:
         raise ValueError("no layouts given")
     rng = np.random.default_rng(seed)
-    results = []
+    results: list[dict[str, Any]] = []
     for info in infos:
         names = info.parameters
         lo = np.log([info.bounds[p][0] for p in names])

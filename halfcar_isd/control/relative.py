@@ -215,7 +215,7 @@ class RelativePlant:
                   + [self.inputs[i] for i in self.loads])
         return ct.ss(self.A, B, Cm, D, states=list(self.states), inputs=inputs,
                      outputs=zero + [f"{s}" for s in self.states],
-                     name=f"{self.model.name}_relative")  # type: ignore[attr-defined]
+                     name=f"{self.model.name}_relative")
 
 
 def relative_plant(model: ModelBase) -> RelativePlant:

@@ -255,14 +255,14 @@ def tradeoff(model: QuarterCar | HalfCar, road: Road, speed: float,
         return lqr(model, {**base, **{sweep + a: w for a in axles}})
 
     fam = design_sweep(build, values, road, speed)
-    # name and params are Frozen attributes of the cars, not declared to the type checker
-    passive = {model.name: stochastic_rms(model, road, speed)}  # type: ignore[union-attr]
+    passive = {model.name: stochastic_rms(model, road, speed)}
     infos = [L.get(x) for x in (L.catalogue() if layouts is None else layouts)]
     for info in infos:
         strut = info()
-        car = (QuarterCar(model.params, strut, name=info.name)  # type: ignore[union-attr]
+        # model.params is a QuarterCarParams exactly when quarter (not seen by the checker)
+        car = (QuarterCar(model.params, strut, name=info.name)  # type: ignore[arg-type]
                if quarter else
-               HalfCar(model.params, strut, strut, name=info.name))  # type: ignore[union-attr]
+               HalfCar(model.params, strut, strut, name=info.name))  # type: ignore[arg-type]
         passive[info.name] = stochastic_rms(car, road, speed)
     fr = {}
     if fronts:
@@ -271,6 +271,6 @@ def tradeoff(model: QuarterCar | HalfCar, road: Road, speed: float,
         from ..design.pareto import pareto_front
 
         for name in fronts:
-            fr[name] = pareto_front(name, model.params, road, speed,  # type: ignore[union-attr]
+            fr[name] = pareto_front(name, model.params, road, speed,
                                     objectives=("body_acc", sweep), n=front_points)
     return TradeOff(sweep + axles[0], "body_acc", values, fam, passive, fr)

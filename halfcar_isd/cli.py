@@ -33,6 +33,7 @@ import signal
 import sys
 import threading
 import traceback
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -734,7 +735,7 @@ def _report(line, debug):
         print(f"halfcar-isd: {line}", file=sys.stderr)
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``halfcar-isd`` command; returns the exit status.
 
     0 on success; 2 on an error, reported in one line on stderr (``--debug`` shows the

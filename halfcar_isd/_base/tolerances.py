@@ -159,3 +159,12 @@ STATIC_NULL_RTOL = 1e-12
 #: linearisation: ``docs/robustness.rst``): the entry error a state-space peak's
 #: sensitivity warning assumes (linearisation error, not a change of the model).
 SS_ENTRY_ERROR = 1e-11
+
+# ------------------------------------------------------------------ paper, report, plots, builder
+
+#: Exact invariant points (paper/report.py): ``js`` equal to ``ms lf lr`` (the axles
+#: decouple) and equal front and rear wheel-hop frequencies ``kt/mu`` within this relative
+#: difference make the report's invariant points exact; a larger difference is a car for
+#: which they are approximate. Separates the rounding of the parameter products from a
+#: different car.
+INVARIANT_RTOL = 1e-12

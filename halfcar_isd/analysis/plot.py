@@ -6,7 +6,17 @@ effects (no style, no rcParams).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike, NDArray
+
+    from .modal import Modes
 
 __all__ = ["plot_frf", "plot_modes", "plot_response_map"]
 
@@ -51,9 +61,12 @@ def _log_ticks(value, _pos=None):
     return f"{10.0 ** value:.3g}"
 
 
-def plot_response_map(m, kind="surface", ax=None, cmap="viridis", levels=12, log=False,
-                      title=None, vmin=None, vmax=None, colorbar=True, mark_min=True,
-                      Hz=False):
+# m is a ResponseMap: annotated Any because sweep.py (ResponseMap.plot) imports this module
+def plot_response_map(m: Any, kind: str = "surface", ax: Axes | None = None,
+                      cmap: str = "viridis", levels: int = 12, log: bool = False,
+                      title: str | None = None, vmin: float | None = None,
+                      vmax: float | None = None, colorbar: bool = True, mark_min: bool = True,
+                      Hz: bool = False) -> Axes:
     r"""Plot a :class:`~halfcar_isd.ResponseMap`.
 
     ``kind='surface'`` draws the peak :math:`\max_\omega |H|` as a 3-D surface with its
@@ -243,7 +256,9 @@ def _dof_words(name):
     return f"strut node {name}"
 
 
-def plot_modes(model, modes=None, axes=None, scale=0.35, lf=None, lr=None):
+def plot_modes(model: Any, modes: Modes | None = None, axes: ArrayLike | None = None,
+               scale: float = 0.35, lf: float | None = None, lr: float | None = None
+               ) -> tuple[Figure, NDArray[Any]]:
     r"""Draw the mode shapes of a half car or quarter car.
 
     One panel per mode: the body (a bar from the rear axle at :math:`-l_r` to the front
@@ -325,6 +340,7 @@ def plot_modes(model, modes=None, axes=None, scale=0.35, lf=None, lr=None):
         body = 1.0 + scale * L * (zs + xb * th if half else zs + 0 * xb)
         ax.plot(xb, [1.0, 1.0], color="0.7", lw=3, label="at rest")
         ax.plot(xb, body, color="C0", lw=4, label="body")
+        wheels: tuple[tuple[str, float], ...]
         if half:
             wheels = (("zu_f", lf), ("zu_r", -lr))
         else:
@@ -348,8 +364,10 @@ def plot_modes(model, modes=None, axes=None, scale=0.35, lf=None, lr=None):
     return fig, axes
 
 
-def plot_frf(models, input="zr_f", outputs=("body_acc",), omega=None, Hz=False, labels=None,
-             dB=False, axes=None):
+def plot_frf(models: Any, input: str = "zr_f", outputs: str | Sequence[str] = ("body_acc",),
+             omega: ArrayLike | None = None, Hz: bool = False,
+             labels: Sequence[str] | None = None, dB: bool = False,
+             axes: ArrayLike | None = None) -> tuple[Figure, NDArray[Any]]:
     r"""Overlaid Bode magnitude plots of several models, one panel per output.
 
     The FRFs are python-control's: ``ct.frequency_response(model.system(), omega)``,

@@ -11,15 +11,25 @@ displacement per unit force on the body, m/N) of :func:`~halfcar_isd.paper_model
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..analysis.sweep import response_map
 from ..vehicles.cars import paper_model
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..analysis.sweep import ResponseMap
+
 __all__ = ["paper_figure2", "paper_figure2_maps"]
 
 
-def paper_figure2_maps(n=41, omega_max=50.0, progress=None, build=None):
+def paper_figure2_maps(n: int | tuple[int, int] = 41, omega_max: float = 50.0,
+                       progress: bool | None = None, build: Callable[..., Any] | None = None
+                       ) -> tuple[ResponseMap, ResponseMap]:
     """Compute the two response maps of the paper's Fig. 2.
 
     Parameters
@@ -46,7 +56,9 @@ def paper_figure2_maps(n=41, omega_max=50.0, progress=None, build=None):
     >>> m1.x_name, m1.y_name, m2.x_name, m1.peak.shape
     ('k1', 'b', 'c', (5, 5))
     """
-    nx, ny = (n, n) if np.ndim(n) == 0 else tuple(n)
+    nx: Any
+    ny: Any
+    nx, ny = (n, n) if np.ndim(n) == 0 else tuple(n)  # type: ignore[arg-type]
     if int(nx) < 2 or int(ny) < 2:
         raise ValueError(f"n must be >= 2 grid points per axis; got {n!r}")
     b = np.linspace(20.0, 220.0, int(ny))
@@ -60,7 +72,9 @@ def paper_figure2_maps(n=41, omega_max=50.0, progress=None, build=None):
     return m1, m2
 
 
-def paper_figure2(maps=None, n=41, kind="surface", log=False, cmap="viridis"):
+def paper_figure2(maps: tuple[ResponseMap, ResponseMap] | None = None,
+                  n: int | tuple[int, int] = 41,
+                  kind: str = "surface", log: bool = False, cmap: str = "viridis") -> Figure:
     r"""Both response maps of the paper's Fig. 2 in one figure.
 
     Left: peak of :math:`|[Z(\omega)^{-1}]_{00}|` over ``k1`` (kN/m) and ``b`` (kg) at
@@ -97,7 +111,7 @@ def paper_figure2(maps=None, n=41, kind="surface", log=False, cmap="viridis"):
 
     m1, m2 = paper_figure2_maps(n) if maps is None else maps
     proj = "3d" if kind == "surface" else None
-    fig = plt.figure(figsize=(12.0, 5.0), layout=None if proj else "constrained")
+    fig: Any = plt.figure(figsize=(12.0, 5.0), layout=None if proj else "constrained")
     ax1 = fig.add_subplot(1, 2, 1, projection=proj)
     ax2 = fig.add_subplot(1, 2, 2, projection=proj)
     plot_response_map(m1, kind=kind, ax=ax1, log=log, cmap=cmap,

@@ -19,8 +19,18 @@ Nothing is tuned to match the paper: the values are what the model gives.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
 from ..analysis.comparison import compare
 from ..roads.road import ISORoad, WhiteNoiseRoad
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..analysis.comparison import ComparisonTable
+    from ..roads.road import Road
 
 __all__ = ["PAPER_TABLE2", "PaperTable2", "paper_figure3", "paper_table2", "road_words"]
 
@@ -96,23 +106,27 @@ class PaperTable2:
         The conventional definitions compared.
     """
 
-    def __init__(self, tables, roads, speed, duration, seed, conventional=None, skip=2.0):
+    def __init__(self, tables: dict[tuple[str, str], ComparisonTable], roads: Iterable[Road],
+                 speed: float, duration: float, seed: int,
+                 conventional: Sequence[str] | None = None, skip: float = 2.0) -> None:
         self.tables, self.roads = tables, list(roads)
         self.speed, self.duration, self.seed, self.skip = speed, duration, seed, skip
         self.conventional = tuple(conventional or ("conventional", "conventional_rigid"))
 
-    def reduction(self, road, conventional="conventional", kind="exact"):
+    def reduction(self, road: Road, conventional: str = "conventional",
+                  kind: str = "exact") -> dict[str, float]:
         """``{metric: % reduction of the ISD vs conventional}`` (positive: ISD better)."""
         t = self.tables[(repr(road), conventional)]
         return {m: -x for m, x in t.change("ISD", kind).items()}
 
-    def values(self, road, conventional="conventional", kind="exact"):
+    def values(self, road: Road, conventional: str = "conventional",
+               kind: str = "exact") -> dict[str, dict[str, float]]:
         """``{'ISD': {...}, conventional: {...}}`` RMS values (SI, tire load in N)."""
         t = self.tables[(repr(road), conventional)]
         data = t.exact if kind == "exact" else t.simulated
         return {n: {m: data[n][m] for m in _METRICS} for n in ("ISD", conventional)}
 
-    def rows(self):
+    def rows(self) -> list[dict[str, Any]]:
         """One dict per road, conventional definition and metric (SI units, tire load in N).
 
         Keys: ``road``, ``speed_kmh``, ``conventional``, ``metric``, ``unit``, the
@@ -145,7 +159,7 @@ class PaperTable2:
                     out.append(row)
         return out
 
-    def to_csv(self, path):
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
         """Write :meth:`rows` as CSV (full precision, UTF-8), atomically."""
         import csv
 
@@ -160,13 +174,13 @@ class PaperTable2:
             w.writeheader()
             w.writerows(rows)
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """:meth:`rows` as a :class:`pandas.DataFrame` (needs pandas)."""
         import pandas as pd
 
         return pd.DataFrame(self.rows())
 
-    def to_markdown(self):
+    def to_markdown(self) -> str:
         """One markdown table per road, the paper's values then ours, grouped by column.
 
         The column names carry their group (``paper:``, ``ours:`` and the conventional
@@ -240,9 +254,11 @@ def _check_models(models, conv):
     return models
 
 
-def paper_table2(roads=None, *, speed=PAPER_SPEED, duration=20.0, seed=1, simulate=True,
-                 models=None, conventional=("conventional", "conventional_rigid"),
-                 skip=2.0):
+def paper_table2(roads: Iterable[Road] | None = None, *, speed: float = PAPER_SPEED,
+                 duration: float = 20.0, seed: int = 1, simulate: bool = True,
+                 models: Mapping[str, Any] | None = None,
+                 conventional: str | Sequence[str] = ("conventional", "conventional_rigid"),
+                 skip: float = 2.0) -> PaperTable2:
     r"""The paper's Table 2 comparison, computed by the model, beside the paper's values.
 
     For every road and each conventional definition (``k1 | c`` and
@@ -309,8 +325,11 @@ def _psd(y, dt):
     return f, p
 
 
-def paper_figure3(road=None, *, conventional="conventional", speed=PAPER_SPEED, duration=20.0,
-                  seed=1, skip=None, models=None, detail=False, zoom=1.5, exact=None):
+def paper_figure3(road: Road | None = None, *, conventional: str = "conventional",
+                  speed: float = PAPER_SPEED, duration: float = 20.0, seed: int = 1,
+                  skip: float | None = None, models: Mapping[str, Any] | None = None,
+                  detail: bool = False, zoom: float = 1.5,
+                  exact: Mapping[str, Mapping[str, float]] | None = None) -> Figure:
     r"""Fig. 3 of the paper: ISD vs conventional time histories, four panels.
 
     Body acceleration, pitch acceleration, front suspension deflection and front dynamic
@@ -371,6 +390,7 @@ def paper_figure3(road=None, *, conventional="conventional", speed=PAPER_SPEED, 
     skip = min(2.0, duration / 10) if skip is None else skip
     models = _check_models(models, (conventional,))
     ncol = 3 if detail else 1
+    fig: Any
     fig, axes = plt.subplots(4, ncol, figsize=(8 if not detail else 15, 9.5), squeeze=False,
                              layout="constrained",
                              gridspec_kw={"width_ratios": [2, 1, 1.3]} if detail else None)

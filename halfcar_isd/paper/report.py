@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._base.tolerances import INVARIANT_RTOL
 from .markup import anchor, markdown_to_html, markdown_to_rst
 
 # the converters live in markup.py; reachable from here as before
@@ -175,8 +176,8 @@ def _invariants(setup, models):
     ms_f = p.ms * p.lr / L
     w1 = float(np.sqrt(p.kt_f / p.mu_f))
     w2 = float(np.sqrt(p.kt_f / (ms_f + p.mu_f)))
-    decoupled = bool(np.isclose(p.js, p.ms * p.lf * p.lr, rtol=1e-12))
-    same_hop = bool(np.isclose(p.kt_f / p.mu_f, p.kt_r / p.mu_r, rtol=1e-12))
+    decoupled = bool(np.isclose(p.js, p.ms * p.lf * p.lr, rtol=INVARIANT_RTOL))
+    same_hop = bool(np.isclose(p.kt_f / p.mu_f, p.kt_r / p.mu_r, rtol=INVARIANT_RTOL))
     theory = {"body_acc": (w1, p.kt_f / p.ms, same_hop),
               "pitch_acc": (w1, p.kt_f * p.lf / p.js, same_hop),
               "defl_f": (w2, (ms_f + p.mu_f) / ms_f, decoupled)}

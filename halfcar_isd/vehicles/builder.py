@@ -42,6 +42,9 @@ Coordinates and signals
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from .._base.frozen import Frozen
@@ -49,6 +52,12 @@ from .._base.validate import check_value, format_value
 from ..networks.oneport import OnePort
 from .base import ModelBase, check_magnitudes, check_name, static_support_warning
 from .spec import Axle, Link, VehicleSpec
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    #: a point: ``(body, {coordinate: coefficient})``
+    PointSpec = tuple[str, dict[str, ArrayLike]]
 
 __all__ = ["RigidBody", "Vehicle", "VehicleBuilder", "VehicleModel"]
 
@@ -85,7 +94,10 @@ class RigidBody(Frozen):
     ValueError: moment of inertia theta must be > 0 kg m^2; got -1
     """
 
-    def __init__(self, mass, inertia=None):
+    mass: Any
+    inertia: dict[str, Any]
+
+    def __init__(self, mass: ArrayLike, inertia: dict[str, ArrayLike] | None = None) -> None:
         mass = check_value("body mass", mass, "kg", positive=True)
         inertia = {} if inertia is None else inertia
         if not isinstance(inertia, dict):
@@ -139,7 +151,18 @@ class VehicleBuilder:
     (12, ('zr_f', 'zr_r', 'F_s', 'M_pitch'))
     """
 
-    def __init__(self, bodies, points=None, wheels=None, name="vehicle"):
+    bodies: dict[str, RigidBody]
+    wheels: dict[str, Any]
+    points: dict[str, tuple[Any, Any]]
+    named_points: list[str]
+    connections: list[tuple[str, str, OnePort, str | None]]
+    bars: list[tuple[str, tuple[str, str], tuple[str, str], OnePort, Any]]
+    tires: dict[str, tuple[Any, Any, float | None, str | None]]
+    loads: list[tuple[str, str, str | None]]
+    name: str
+
+    def __init__(self, bodies: dict[str, RigidBody], points: dict[str, PointSpec] | None = None,
+                 wheels: dict[str, ArrayLike] | None = None, name: str = "vehicle") -> None:
         if not isinstance(bodies, dict) or not bodies:
             raise TypeError(f"bodies must be a non-empty dict name -> RigidBody; got {bodies!r}")
         self.bodies, self.wheels, self.points, self.named_points = {}, {}, {}, []
@@ -156,7 +179,7 @@ class VehicleBuilder:
         self.name = check_name(name)
 
     # -- description -----------------------------------------------------------------------
-    def add_body(self, name, body):
+    def add_body(self, name: str, body: RigidBody) -> VehicleBuilder:
         """Add a :class:`RigidBody` (and its centre point ``name``); returns ``self``."""
         _check_ident("body", name)
         if not isinstance(body, RigidBody):
@@ -167,7 +190,7 @@ class VehicleBuilder:
         self.points[name] = (name, {"zs": 1.0})
         return self
 
-    def add_wheel(self, name, mass):
+    def add_wheel(self, name: str, mass: ArrayLike) -> VehicleBuilder:
         """Add a wheel ``name`` of ``mass`` kg (point ``wheel_<name>``); returns ``self``."""
         _check_ident("wheel", name)
         if name in self.wheels or f"wheel_{name}" in self.points:
@@ -177,7 +200,7 @@ class VehicleBuilder:
         self.points[f"wheel_{name}"] = (None, name)
         return self
 
-    def add_point(self, name, spec):
+    def add_point(self, name: str, spec: PointSpec) -> VehicleBuilder:
         """Add a point ``name``: ``(body, {coordinate: coefficient})``; returns ``self``."""
         self._add_point(name, spec)
         return self
@@ -212,7 +235,8 @@ class VehicleBuilder:
             raise ValueError(f"{what}: unknown point {p!r}; points: {', '.join(self.points)}")
         return p
 
-    def connect(self, a, b, network, name=None):
+    def connect(self, a: str, b: str, network: OnePort,
+                name: str | None = None) -> VehicleBuilder:
         """Connect points ``a`` and ``b`` with a one-port network (returns ``self``).
 
         Parameters
@@ -237,7 +261,8 @@ class VehicleBuilder:
         self.connections.append((a, b, network, name))
         return self
 
-    def antiroll(self, name, left, right, network, track):
+    def antiroll(self, name: str, left: tuple[str, str], right: tuple[str, str],
+                 network: OnePort, track: ArrayLike) -> VehicleBuilder:
         r"""Anti-roll bar ``name``: ``network`` acts on the twist :math:`(x_l - x_r)/T`.
 
         Parameters
@@ -265,7 +290,8 @@ class VehicleBuilder:
         self.bars.append((name, left, right, network, track))
         return self
 
-    def tire(self, wheel, kt, ct=0.0, x=None, side=None):
+    def tire(self, wheel: str, kt: ArrayLike, ct: ArrayLike = 0.0, x: float | None = None,
+             side: str | None = None) -> VehicleBuilder:
         """Put a tire (``kt`` N/m, ``ct`` N s/m) between wheel ``wheel`` and the road.
 
         ``x`` (m) is the wheel's distance behind the front-most wheel (the road reaches
@@ -294,14 +320,14 @@ class VehicleBuilder:
         self.tires[wheel] = tire
         return self
 
-    def load(self, name, point):
+    def load(self, name: str, point: str) -> VehicleBuilder:
         """Add an input ``name``: a vertical force (N, up positive) at ``point``."""
         self._check_point(point, "load")
         self._new_input(name)
         self.loads.append((name, point, None))
         return self
 
-    def actuator(self, name, a, b):
+    def actuator(self, name: str, a: str, b: str) -> VehicleBuilder:
         """Add an input ``name``: a force pair between ``a`` and ``b`` (N, positive pushes
         them apart: up on ``a``, down on ``b``)."""
         self._check_point(a, "actuator")
@@ -315,7 +341,7 @@ class VehicleBuilder:
         if any(n == name for n, _, _ in self.loads):
             raise ValueError(f"an input named {name!r} exists already")
 
-    def build(self):
+    def build(self) -> VehicleModel:
         """The immutable :class:`VehicleModel` of the current description."""
         return VehicleModel(
             tuple(self.bodies.items()),
@@ -356,8 +382,25 @@ class VehicleModel(ModelBase):
     True
     """
 
-    def __init__(self, bodies, points, wheels, connections, tires, loads, name="vehicle",
-                 bars=()):
+    bodies: tuple[tuple[str, RigidBody], ...]
+    points: tuple[tuple[str, str, tuple[tuple[str, Any], ...]], ...]
+    wheels: tuple[tuple[str, Any], ...]
+    connections: tuple[tuple[str, str, OnePort, str | None], ...]
+    tires: tuple[tuple[str, tuple[Any, Any, float | None, str | None]], ...]
+    loads: tuple[tuple[str, str, str | None], ...]
+    name: str
+    bars: tuple[tuple[str, tuple[str, str], tuple[str, str], OnePort, Any], ...]
+    _spec: VehicleSpec
+    _layout: tuple[tuple[str, float, str | None], ...]
+
+    def __init__(self, bodies: Iterable[tuple[str, RigidBody]],
+                 points: Iterable[tuple[str, str, tuple[tuple[str, Any], ...]]],
+                 wheels: Iterable[tuple[str, Any]],
+                 connections: Iterable[tuple[str, str, OnePort, str | None]],
+                 tires: Iterable[tuple[str, tuple[Any, Any, float | None, str | None]]],
+                 loads: Iterable[tuple[str, str, str | None]], name: str = "vehicle",
+                 bars: Iterable[tuple[str, tuple[str, str], tuple[str, str], OnePort, Any]] = ()
+                 ) -> None:
         self._set(bodies=tuple(bodies), points=tuple(points), wheels=tuple(wheels),
                   connections=tuple(connections), tires=tuple(tires), loads=tuple(loads),
                   name=check_name(name), bars=tuple(bars))
@@ -373,11 +416,11 @@ class VehicleModel(ModelBase):
                 self.loads, self.name, self.bars)
 
     @property
-    def struts(self):
+    def struts(self) -> tuple[OnePort, ...]:
         return tuple(c[2] for c in self.connections) + tuple(b[3] for b in self.bars)
 
     @property
-    def is_scalar(self):
+    def is_scalar(self) -> bool:
         vals = [b.mass for _, b in self.bodies] + [j for _, b in self.bodies
                                                    for j in b.inertia.values()]
         vals += [m for _, m in self.wheels] + [v for _, kc in self.tires for v in kc[:2]]
@@ -385,10 +428,10 @@ class VehicleModel(ModelBase):
         return (all(np.ndim(v) == 0 for v in vals)
                 and all(s.is_scalar for s in self.struts))
 
-    def spec(self):
+    def spec(self) -> VehicleSpec:
         return self._spec
 
-    def road_layout(self):
+    def road_layout(self) -> tuple[tuple[str, float, str | None], ...]:
         """Road inputs as ``(name, x, side)`` (see :meth:`VehicleBuilder.tire`).
 
         Examples

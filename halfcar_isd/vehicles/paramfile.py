@@ -38,8 +38,10 @@ import os
 import re
 import sys
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from importlib import resources
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -49,6 +51,9 @@ from ..networks.elements import Damper, Inerter, Spring, Tire
 from ..networks.oneport import OnePort
 from .params import HalfCarParams
 
+if TYPE_CHECKING:
+    from .cars import HalfCar
+
 __all__ = ["CarSetup", "ParamFileError", "load_params", "paper_setup", "parse_strut"]
 
 #: names an expression may call
@@ -56,7 +61,7 @@ STRUT_NAMES = {"Spring": Spring, "Damper": Damper, "Inerter": Inerter, "Tire": T
                "paper_isd": _layouts.paper_isd, "conventional": _layouts.conventional,
                "conventional_rigid": _layouts.conventional_rigid}
 #: layout name -> factory (values as keywords)
-LAYOUT_NAMES = dict(_layouts.LAYOUTS)
+LAYOUT_NAMES: dict[str, Any] = dict(_layouts.LAYOUTS)
 #: layout keyword -> (words, unit)
 LAYOUT_UNITS = {"k1": ("main spring stiffness", "N/m"), "k2": ("secondary spring stiffness",
                                                                "N/m"),
@@ -135,7 +140,7 @@ def _walk(node, where):
                          f"Tire(k, c) with + (series) and | (parallel)")
 
 
-def parse_strut(text, where="strut"):
+def parse_strut(text: str, where: str = "strut") -> OnePort:
     """Build a strut from an expression of the element algebra, safely (never ``eval``).
 
     Parameters
@@ -235,7 +240,7 @@ class CarSetup:
     source: str = "<defaults>"
     extra: dict = field(default_factory=dict)
 
-    def model(self, name="file"):
+    def model(self, name: str = "file") -> HalfCar:
         """The car exactly as written in the file (:class:`~halfcar_isd.HalfCar`)."""
         from .cars import HalfCar
 
@@ -255,7 +260,7 @@ class CarSetup:
             vals["k1"] = values["k1"]
         return vals
 
-    def layout_model(self, layout, **overrides):
+    def layout_model(self, layout: str, **overrides: Any) -> HalfCar:
         """A named layout on both axles with the file's values (and ``overrides``).
 
         ``layout`` is ``'file'`` (the struts as written), or a layout name
@@ -293,9 +298,9 @@ class CarSetup:
         factory = LAYOUT_NAMES[layout]
         struts = [factory(**{**self._axle_values(axle, layout), **strut_kw})
                   for axle in ("front", "rear")]
-        return HalfCar(params, *struts, name=layout)
+        return HalfCar(params, struts[0], struts[1], name=layout)
 
-    def builder(self, layout):
+    def builder(self, layout: str) -> Callable[..., HalfCar]:
         """``build(**values) -> HalfCar`` for :func:`~halfcar_isd.response_map`.
 
         The builder is picklable (it can be sent to a Dask scheduler).
@@ -444,7 +449,7 @@ def _strut(table, axle, src):
     return strut, (layout, {**layout_defaults(layout), **values})
 
 
-def load_params(path):
+def load_params(path: str | os.PathLike[str]) -> CarSetup:
     """Read a parameter file (TOML) into a :class:`CarSetup`.
 
     Parameters

@@ -162,9 +162,9 @@ SS_ENTRY_ERROR = 1e-11
 
 # ------------------------------------------------------------------ paper, report, plots, builder
 
-#: Exact invariant points (paper/report.py): ``js`` equal to ``ms lf lr`` (the axles
-#: decouple) and equal front and rear wheel-hop frequencies ``kt/mu`` within this relative
-#: difference make the report's invariant points exact; a larger difference is a car for
-#: which they are approximate. Separates the rounding of the parameter products from a
+#: Exact invariant points (halfcar_isd/paper/report.py): ``js`` equal to ``ms lf lr`` (the
+#: axles decouple) and equal front and rear wheel-hop frequencies ``kt/mu`` within this
+#: relative difference make the report's invariant points exact; a larger difference is a car
+#: for which they are approximate. Separates the rounding of the parameter products from a
 #: different car.
 INVARIANT_RTOL = 1e-12

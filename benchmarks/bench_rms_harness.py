@@ -10,9 +10,13 @@ Run::
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_rms_harness.py --examples 1000
 
-``--against REV`` runs the harness against ``halfcar_isd/stochastic.py`` as of a git
-revision (e.g. ``--against 7345da9``, before the stiff-tire and band fixes) to show that
-the harness catches those bugs.
+``--against REV`` runs the harness against ``stochastic_rms`` as of a git revision (e.g.
+``--against 7345da9``, before the stiff-tire and band fixes) to show that the harness
+catches those bugs. The package of that revision (``git archive``, whatever its layout:
+the flat modules of old revisions or the subpackages of today) is imported under another
+name beside the working tree's; the models are the working tree's (the old
+``stochastic_rms`` reads them through their methods), the roads are rebuilt as the old
+package's own classes from their defining values.
 """
 
 from __future__ import annotations
@@ -20,10 +24,13 @@ from __future__ import annotations
 import argparse
 import collections
 import importlib.util
+import io
 import os
 import platform
+import re
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
 import warnings
@@ -33,23 +40,41 @@ sys.path.insert(0, os.path.join(ROOT, "tests"))
 
 
 def _load_revision(rev):
-    """``stochastic_rms`` from ``halfcar_isd/stochastic.py`` at git revision ``rev``."""
-    src = subprocess.run(["git", "-C", ROOT, "show", f"{rev}:halfcar_isd/stochastic.py"],
-                         check=True, capture_output=True, text=True).stdout
-    path = os.path.join(tempfile.mkdtemp(), "old_stochastic.py")
-    with open(path, "w") as fh:
-        fh.write(src)
-    spec = importlib.util.spec_from_file_location("halfcar_isd._old_stochastic", path)
-    mod = importlib.util.module_from_spec(spec)
-    mod.__package__ = "halfcar_isd"
-    spec.loader.exec_module(mod)
-    return mod.stochastic_rms
+    """``stochastic_rms`` of the package at git revision ``rev``, taking today's roads."""
+    data = subprocess.run(["git", "-C", ROOT, "archive", "--format=tar", rev, "halfcar_isd"],
+                          check=True, capture_output=True).stdout
+    tmp = tempfile.mkdtemp()
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        tar.extractall(tmp, filter="data")
+    name = "halfcar_isd_at_" + re.sub(r"\W", "_", rev)
+    pkg = os.path.join(tmp, "halfcar_isd")
+    spec = importlib.util.spec_from_file_location(
+        name, os.path.join(pkg, "__init__.py"), submodule_search_locations=[pkg])
+    old = importlib.util.module_from_spec(spec)
+    sys.modules[name] = old                   # the package's relative imports find it
+    spec.loader.exec_module(old)
+
+    def translate(value):
+        """A road of today's package as the same road of the old one."""
+        cls = type(value)
+        if not cls.__module__.startswith("halfcar_isd.") or not hasattr(old, cls.__name__):
+            return value
+        make, args = value.__reduce__()[:2]
+        if make is cls:
+            return getattr(old, cls.__name__)(*(translate(a) for a in args))
+        kind, kwargs = args                     # (rebuild, (class, keywords))
+        return getattr(old, kind.__name__)(**{k: translate(v) for k, v in kwargs.items()})
+
+    def stochastic_rms(model, road, *args, **kwargs):
+        return old.stochastic_rms(model, translate(road), *args, **kwargs)
+
+    return stochastic_rms
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--examples", type=int, default=500, help="cases per family")
-    ap.add_argument("--against", default=None, help="git revision of stochastic.py to test")
+    ap.add_argument("--against", default=None, help="git revision of the package to test")
     args = ap.parse_args()
 
     import test_differential_rms as T

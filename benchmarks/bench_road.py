@@ -24,7 +24,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from halfcar_isd.roads.road import ISORoad, Profile
+from halfcar_isd.roads import ISORoad, Profile
 
 POINTS = 3000
 

@@ -22,7 +22,7 @@ import numpy as np
 import halfcar_isd as hc
 from halfcar_isd.analysis.response import road_response
 from halfcar_isd.analysis.stochastic import stochastic_rms
-from halfcar_isd.roads.road import ISORoad
+from halfcar_isd.roads import ISORoad
 
 V = 40 / 3.6
 BATCH = 10.0  # s, batch length for batch means (>> correlation time of body_acc)

@@ -25,7 +25,7 @@ from .networks.layouts import conventional, conventional_rigid, paper_isd
 from .networks.oneport import OnePort, Parallel, Series
 from .paper.fig2 import paper_figure2, paper_figure2_maps
 from .paper.fig3 import PAPER_TABLE2, PaperTable2, paper_figure3, paper_table2
-from .roads.road import (
+from .roads import (
     ISO_CLASSES,
     Bump,
     ISORoad,

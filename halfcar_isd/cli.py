@@ -180,7 +180,7 @@ def _check_signal(option, name, pool):
 
 def _road(spec):
     """Road from a command-line spec: ``iso:B``, ``iso:Gd0=6.4e-5``, ``white:STD[:DT]``."""
-    from .roads.road import ISORoad, WhiteNoiseRoad
+    from .roads import ISORoad, WhiteNoiseRoad
 
     text = str(spec).strip()
     kind, _, rest = text.partition(":")

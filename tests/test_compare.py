@@ -7,7 +7,7 @@ import halfcar_isd as hc
 from halfcar_isd.analysis.comparison import compare
 from halfcar_isd.analysis.stochastic import stochastic_rms
 from halfcar_isd.paper.fig3 import PAPER_TABLE2, paper_figure3, paper_table2
-from halfcar_isd.roads.road import Bump, ISORoad, WhiteNoiseRoad
+from halfcar_isd.roads import Bump, ISORoad, WhiteNoiseRoad
 
 V = 40 / 3.6
 

@@ -6,7 +6,7 @@ import pytest
 
 import halfcar_isd as hc
 from halfcar_isd.analysis.response import default_dt, rms, road_response
-from halfcar_isd.roads.road import Bump, ISORoad, SampledProfile, WhiteNoiseRoad
+from halfcar_isd.roads import Bump, ISORoad, SampledProfile, WhiteNoiseRoad
 
 V = 40 / 3.6
 

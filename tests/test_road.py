@@ -8,8 +8,8 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-import halfcar_isd.roads.road as road_module
-from halfcar_isd.roads.road import (
+import halfcar_isd.roads.profiles as road_module
+from halfcar_isd.roads import (
     ISO_CLASSES,
     Bump,
     ISORoad,
@@ -18,10 +18,8 @@ from halfcar_isd.roads.road import (
     SampledProfile,
     Sine,
     WhiteNoiseRoad,
-    _Grid,
-    _HarmonicProfile,
-    _node_factor,
 )
+from halfcar_isd.roads.profiles import HarmonicProfile, _Grid, _node_factor
 
 
 def test_iso_class_values():
@@ -243,7 +241,7 @@ def barycentric_rounding_bound(p, x):
 @pytest.mark.parametrize("order", [4, 6, 8, 12])
 def test_interpolation_bound_holds_and_is_tight_for_one_harmonic(k0, order):
     # a single harmonic: the Lagrange remainder bound is attained (up to the phase)
-    p = _HarmonicProfile(0.0, 1.0, k0, [1.0], [0.3])
+    p = HarmonicProfile(0.0, 1.0, k0, [1.0], [0.3])
     grid = _Grid(p.amp, p.coef, p.k0, p.rms, order=order)
     u = np.random.default_rng(1).uniform(0.0, 1.0, 20000)
     err = np.max(np.abs(grid(u) - np.cos(2 * np.pi * k0 * u + 0.3)))

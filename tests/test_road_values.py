@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from halfcar_isd.roads.road import (
+from halfcar_isd.roads import (
     MAX_HARMONICS,
     Bump,
     ISORoad,

@@ -14,7 +14,7 @@ import halfcar_isd as hc
 from halfcar_isd.analysis.response import rms, road_response
 from halfcar_isd.analysis.stochastic import stochastic_rms
 from halfcar_isd.analysis.weighting import wk_filter, wk_gain
-from halfcar_isd.roads.road import Bump, ISORoad, Sine, WhiteNoiseRoad
+from halfcar_isd.roads import Bump, ISORoad, Sine, WhiteNoiseRoad
 
 V = 40 / 3.6
 METRICS = ["body_acc", "pitch_acc", "defl_f", "defl_r", "tire_f", "tire_r"]
@@ -440,9 +440,18 @@ def test_threads_leave_warning_filters_and_model_warnings_alone():
 def test_library_code_never_touches_warning_filters():
     import inspect
 
-    from halfcar_isd.analysis import response, stochastic
+    from halfcar_isd.analysis import (
+        response,
+        stochastic,
+        stochastic_lowfreq,
+        stochastic_lyapunov,
+        stochastic_problem,
+        stochastic_quadrature,
+        stochastic_twotrack,
+    )
 
-    for mod in (response, stochastic):
+    for mod in (response, stochastic, stochastic_lowfreq, stochastic_lyapunov,
+                stochastic_problem, stochastic_quadrature, stochastic_twotrack):
         src = inspect.getsource(mod)
         for word in ("catch_warnings", "filterwarnings", "simplefilter"):
             assert word not in src, (mod.__name__, word)

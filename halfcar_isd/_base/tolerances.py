@@ -168,3 +168,39 @@ SS_ENTRY_ERROR = 1e-11
 #: for which they are approximate. Separates the rounding of the parameter products from a
 #: different car.
 INVARIANT_RTOL = 1e-12
+
+# ------------------------------------------------------- stochastic RMS, roads
+# (the stochastic_* and rmsmap modules of halfcar_isd.analysis, halfcar_isd.roads)
+
+#: Estimated relative error of a variance above which a Lyapunov solution is rejected
+#: (the outputs go to the quadrature, or ``method='lyapunov'`` raises).
+LYAPUNOV_RTOL = 1e-9
+#: Target relative error (Legendre-tail estimate) of every variance by quadrature; also
+#: the rounding sensitivity of a state-space form above which a vehicle model is
+#: integrated by its direct M, C, K solves instead.
+QUADRATURE_RTOL = 1e-10
+#: A Taylor coefficient below this many times its rounding noise (the effect of rounding
+#: the data) is zero ...
+RMS_ZERO_NOISE = 1e3
+#: ... above this many times it is non-zero; in between the call refuses.
+RMS_GRAY_NOISE = 1e6
+#: The same two factors for the solver's remaining error (an estimate of the error
+#: itself, not a perturbation, hence smaller): zero below ...
+RMS_ZERO_RESIDUE = 10.0
+#: ... non-zero above.
+RMS_GRAY_RESIDUE = 1e3
+#: Lower end f_eps of the quadrature relative to the slowest time scale: below it the
+#: integrand equals its leading low-frequency term to rounding.
+RMS_F_EPS = 1e-10
+#: Upper end f_B of the quadrature relative to the fastest time scale: above it the
+#: transfer functions equal their asymptotic form (neglected terms O(1e-16)).
+RMS_F_B = 1e8
+#: Agreement with direct solves at test points that the quadrature's modal resolvent
+#: must reach to be used (else the resolvent is evaluated by direct solves).
+RESOLVENT_MODAL_RTOL = 1e-9
+#: Estimated relative error of a modal variance of an RMS map above which a point is
+#: recomputed by stochastic_rms (accepted points agree with it to better than 1e-9).
+MODAL_RTOL = 3e-10
+#: Interpolation error bound of a harmonic road profile, relative to the profile's RMS
+#: (separates the interpolated profile from the exact sum of harmonics).
+PROFILE_CALL_RTOL = 1e-14

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from .._base.validate import check_value
-from ..roads.road import ISORoad, Sine, WhiteNoiseRoad
+from ..roads import ISORoad, Sine, WhiteNoiseRoad
 from .response import rms, road_response
 from .stochastic import stochastic_rms
 
@@ -287,7 +287,7 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
     Examples
     --------
     >>> import halfcar_isd as hc
-    >>> from halfcar_isd.roads.road import ISORoad
+    >>> from halfcar_isd.roads import ISORoad
     >>> t = compare({'ISD': hc.paper_model('isd'), 'conventional': hc.paper_model('conventional')},
     ...             ISORoad('B'), speed=40 / 3.6, simulate=False)
     >>> t.metrics

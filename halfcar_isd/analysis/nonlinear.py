@@ -107,27 +107,27 @@ def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks
     >>> bool(0 < res.stderr['body_acc'] < res.rms['body_acc'])
     True
     """
-    from .response import (
-        _check_run_arguments,
-        _road_inputs,
-        _road_samples,
-        _RoadPlant,
-        _time_grid,
-        _two_track_layout,
+    from .roadinput import (
+        RoadSystem,
+        check_run_arguments,
         default_dt,
+        road_inputs,
+        road_samples,
+        time_grid,
+        two_track_layout,
     )
 
     if not isinstance(sys, ct.NonlinearIOSystem):
         raise TypeError(f"sys must be a python-control system; got {type(sys).__name__}")
-    args = _check_run_arguments(road, speed, duration, seed, dt, False, None)
+    args = check_run_arguments(road, speed, duration, seed, dt, False, None)
     E = np.zeros((sys.noutputs, sys.ninputs))
-    two = _two_track_layout(sys, list(sys.input_labels), None)
+    two = two_track_layout(sys, list(sys.input_labels), None)
     if two:                       # a full car: left and right tracks (road_layout())
         span = max(x for _, x, _ in two) - min(x for _, x, _ in two)
-        plant = _RoadPlant(sys, two[0][0], None, span, E, two)
+        rsys = RoadSystem(sys, two[0][0], None, span, E, two)
     else:
-        front, rear, L = _road_inputs(sys.input_labels, sys, None)
-        plant = _RoadPlant(sys, front, rear, L, E)
+        front, rear, L = road_inputs(sys.input_labels, sys, None)
+        rsys = RoadSystem(sys, front, rear, L, E)
     bounds = getattr(sys, "linear_bounds", None)
     ref = bounds[-1] if bounds else None
     if args.dt is None:
@@ -135,8 +135,8 @@ def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks
         n = int(np.ceil(args.duration / step - 1e-9)) + 1
         step = args.duration / (n - 1)
     else:
-        n, step = _time_grid(ref if ref is not None else sys, road, args)
-    U = _road_samples(sys, plant, road, args, n, step)
+        n, step = time_grid(ref if ref is not None else sys, road, args)
+    U = road_samples(sys, rsys, road, args, n, step)
     t = np.linspace(0.0, args.duration, n)
     if isinstance(x0, str) and x0 == "static":
         if bounds:

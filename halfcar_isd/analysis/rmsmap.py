@@ -6,7 +6,7 @@ for a whole batch of models at once (a parameter grid, an optimiser population);
 :class:`~halfcar_isd.ResponseMap`.
 
 Method (ISO 8608 road, waviness 2, whole axis: the road *velocity* is white with
-intensity :math:`q`, :meth:`~halfcar_isd.roads.road.ISORoad.velocity_intensity`)
+intensity :math:`q`, :meth:`~halfcar_isd.roads.random_roads.ISORoad.velocity_intensity`)
     Each batch of models is assembled once (:meth:`MCK <halfcar_isd.MCK>` with a
     grid shape) and put in its exact first-order form
     (:func:`~halfcar_isd.vehicles.firstorder.first_order`), :math:`H_c(s) = D_c + C(sI - A)^{-1}
@@ -51,7 +51,8 @@ Full car on a two-track road (:class:`~halfcar_isd.TwoTrackRoad` with a
     if present, ``tf = tr`` = half the road's track width) is split, as in
     ``stochastic_rms``, into the uncorrelated sum and difference channels (left
     :math:`\pm` right columns of :math:`B_k, B_c, D_d, D_v`, outputs a channel cannot
-    excite set to exactly zero: :func:`halfcar_isd.analysis.stochastic._channel_mcks`); each is
+    excite set to exactly zero:
+    :func:`halfcar_isd.analysis.stochastic_twotrack.channel_mcks`); each is
     a front/rear problem on white road velocity of intensity :math:`q(1 \pm
     \gamma)/2`, computed as above, and the variances and error estimates add. An
     isotropic or user-function coherence depends on frequency: those points are
@@ -100,7 +101,7 @@ import numpy as np
 from .._base.progress import Progress
 from .._base.validate import check_memory, memory_budget
 from ..distributed.dispatch import map_chunks
-from ..roads.road import ISORoad
+from ..roads import ISORoad
 from ..roads.twotrack import TwoTrackRoad
 from ..vehicles.firstorder import first_order
 from .grid import RMS_BYTES, grid_axes, map_budget, working_memory
@@ -122,10 +123,10 @@ _FOUR = ("zr_fl", "zr_fr", "zr_rl", "zr_rr")      # road inputs of a full car
 
 
 def _wk_append(A, B, C, D, E, row):
-    """Batched ``stochastic._append_wk`` (one more output: W_k of ``row``)."""
-    from .stochastic import _wk_arrays
+    """Batched ``stochastic_problem._append_wk`` (one more output: W_k of ``row``)."""
+    from .stochastic_problem import wk_arrays
 
-    Aw, Bw, Cw, Dw = _wk_arrays()
+    Aw, Bw, Cw, Dw = wk_arrays()
     N, n, nw = A.shape[0], A.shape[-1], Aw.shape[0]
     cb, db, eb = C[:, [row]], D[:, [row]], E[:, [row]]
     A2 = np.zeros((N, n + nw, n + nw))
@@ -257,7 +258,7 @@ def _wheelbase(model, N):
     return np.zeros(N)
 
 
-def _batch_models(build, params, fixed, N):
+def _batch_models(build, params, fixed):
     """The batch's vehicle model (parameters as arrays of shape (N,))."""
     return build(**params, **fixed)
 
@@ -308,7 +309,7 @@ def _rms_chunk(desc):
                                         and _white_velocity(road.road))
     if batched:
         try:
-            model = _batch_models(build, params, fixed, N)
+            model = _batch_models(build, params, fixed)
             mck = model.matrices()
             if mck.shape != (N,):
                 mck = mck.take(np.arange(N)) if mck.size == N else None
@@ -316,7 +317,7 @@ def _rms_chunk(desc):
             mck = None
         if mck is not None and mck.shape == (N,):
             _chunk_budget(desc, N, mck.ndof)
-            _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol)
+            _batched_values(mck, model, names, road, speed, out, ok, rtol)
     bad = np.flatnonzero(~ok.all(axis=1))
     failures = []
     if not fallback:
@@ -352,11 +353,12 @@ def _two_track_channels(mck, model, road, speed, needed):
     r"""``[(channel MCK, q), ...]`` of a batch of full cars on a constant-coherence
     two-track road, or ``None`` when the batch is not one (then every point falls back).
 
-    The sum and difference channels (:func:`halfcar_isd.analysis.stochastic._channel_mcks`, the
+    The sum and difference channels
+    (:func:`halfcar_isd.analysis.stochastic_twotrack.channel_mcks`, the
     helper of ``stochastic_rms``) see white road velocity of intensity
     :math:`q\,(1 \pm \gamma)/2`; a channel with a zero factor is left out.
     """
-    from .stochastic import _TEST_W, _channel_mcks
+    from .stochastic_twotrack import TEST_W, channel_mcks
 
     if not set(_FOUR) <= set(mck.inputs):
         return None
@@ -367,15 +369,15 @@ def _two_track_channels(mck, model, road, speed, needed):
         if hasattr(p, t) and np.any(np.abs(2 * np.asarray(getattr(p, t), float)
                                            - road.track_width) > 1e-9 * road.track_width):
             return None
-    chans = _channel_mcks(mck, [("zr_fl", "zr_fr"), ("zr_rl", "zr_rr")], ["zr_f", "zr_r"],
-                          outputs=needed, omega=_TEST_W[::6])  # 29 of the 170: memory
+    chans = channel_mcks(mck, [("zr_fl", "zr_fr"), ("zr_rl", "zr_rr")], ["zr_f", "zr_r"],
+                          outputs=needed, omega=TEST_W[::6])  # 29 of the 170: memory
     q = road.road.velocity_intensity(speed)
     g = road.constant
     return [(ch, q * (1 + sign * g) / 2) for ch, sign in zip(chans, (1, -1), strict=True)
             if (1 + sign * g) / 2 > 0]
 
 
-def _batched_values(mck, model, names, weighting, road, speed, out, ok, rtol):
+def _batched_values(mck, model, names, road, speed, out, ok, rtol):
     N = mck.size
     base = [nm for nm in names if nm != "body_acc_wk"]
     if any(nm not in mck.outputs for nm in base):

@@ -18,7 +18,7 @@ from .._base.tolerances import (
     INFINITE_ZERO_RATIO,
     REAL_IF_CLOSE_EPS,
 )
-from ..roads.road import Road
+from ..roads import Road
 
 if TYPE_CHECKING:
     from .relative import RelativePlant

@@ -51,7 +51,7 @@ from .lqr_design import _axis_text, lqr_gain, riccati_obstruction
 from .relative import close_loop, relative_plant
 
 if TYPE_CHECKING:
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.base import ModelBase
 
 __all__ = ["H2Design", "h2"]
@@ -184,7 +184,7 @@ def h2(model: ModelBase, weights: Mapping[str, float], measurements: Sequence[st
     >>> d.controller.input_labels, d.controller.nstates
     (['defl', 'body_acc'], 4)
     """
-    from ..roads.road import ISORoad
+    from ..roads import ISORoad
     from ..roads.twotrack import TwoTrackRoad
 
     road, speed = check_road(road, speed)

@@ -43,7 +43,7 @@ from ._linear_design import LinearDesign, certify_stable, check_road, parse_weig
 from .relative import _static_controller, close_loop, relative_plant
 
 if TYPE_CHECKING:
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.base import ModelBase
     from .relative import RelativePlant
 
@@ -247,7 +247,7 @@ class LQRDesign(LinearDesign):
     def riccati_cost(self) -> float:
         r"""Optimal cost :math:`q\,\mathrm{tr}(B_w^T X B_w)` on independent white road
         velocities of the road's intensity :math:`q` (ISO, waviness 2)."""
-        from ..roads.road import ISORoad
+        from ..roads import ISORoad
         from ..roads.twotrack import TwoTrackRoad
 
         # Frozen attributes (set in __init__) are not declared to the type checker

@@ -477,7 +477,7 @@ def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
     ``outputs`` (names) limits the computation to those.
     """
     from ..analysis.stochastic import stochastic_rms
-    from ..roads.road import ISORoad
+    from ..roads import ISORoad
     from ..roads.twotrack import TwoTrackRoad
 
     names = list(sys.output_labels)

@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
     from ..design.pareto import ParetoFront
     from ..networks.layouts import LayoutInfo
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.cars import HalfCar, QuarterCar
 
 __all__ = ["DesignSweep", "TradeOff", "design_sweep", "tradeoff"]

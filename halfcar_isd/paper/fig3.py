@@ -24,13 +24,13 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from ..analysis.comparison import compare
-from ..roads.road import ISORoad, WhiteNoiseRoad
+from ..roads import ISORoad, WhiteNoiseRoad
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..analysis.comparison import ComparisonTable
-    from ..roads.road import Road
+    from ..roads import Road
 
 __all__ = ["PAPER_TABLE2", "PaperTable2", "paper_figure3", "paper_table2", "road_words"]
 
@@ -294,7 +294,7 @@ def paper_table2(roads: Iterable[Road] | None = None, *, speed: float = PAPER_SP
 
     Examples
     --------
-    >>> from halfcar_isd.roads.road import ISORoad
+    >>> from halfcar_isd.roads import ISORoad
     >>> t = paper_table2([ISORoad('B')], simulate=False)
     >>> sorted(t.reduction(ISORoad('B')))
     ['body_acc', 'defl_f', 'pitch_acc', 'tire_f']

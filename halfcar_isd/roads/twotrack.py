@@ -44,7 +44,8 @@ import scipy.special
 
 from .._base.frozen import Frozen
 from .._base.validate import check_value
-from .road import ISORoad, Profile, Road, _HarmonicProfile, _profile_args
+from .profiles import HarmonicProfile, Profile, Road, profile_args
+from .random_roads import ISORoad
 
 __all__ = ["TwoTrackProfile", "TwoTrackRoad", "isotropic_coherence"]
 
@@ -272,7 +273,7 @@ class TwoTrackRoad(Frozen, Road):
         -------
         TwoTrackProfile
         """
-        length, rng, start, _ = _profile_args(length, seed, start, speed)
+        length, rng, start, _ = profile_args(length, seed, start, speed)
         base = self.road.profile(length, seed=rng, start=start)
         amp = np.asarray(base.amp)
         n = np.asarray(base.n)
@@ -281,7 +282,7 @@ class TwoTrackRoad(Frozen, Road):
         c_s = a_s * np.exp(1j * np.asarray(base.phase))
         c_d = a_d * np.exp(1j * rng.uniform(0.0, 2 * np.pi, size=amp.size))
         left, right = c_s + c_d, c_s - c_d
-        mk = [_HarmonicProfile(start, length, base.k0, np.abs(c), np.angle(c))
+        mk = [HarmonicProfile(start, length, base.k0, np.abs(c), np.angle(c))
               for c in (left, right)]
         return TwoTrackProfile(*mk)
 
@@ -291,7 +292,7 @@ class TwoTrackProfile(Frozen):
 
     Examples
     --------
-    >>> from halfcar_isd.roads.road import Sine
+    >>> from halfcar_isd.roads import Sine
     >>> p = TwoTrackProfile(Sine(0.01, 5.0), Sine(0.02, 5.0))
     >>> float(p.right(1.25))
     0.02

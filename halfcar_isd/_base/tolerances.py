@@ -72,66 +72,66 @@ CANCEL_RTOL = 1e-7
 PASSIVE_FIT_TOL = 1e-14
 
 # -------------------------------------------------- base, networks, vehicles, design
-# (and analysis/modal.py)
+# (and analysis.modal)
 
-#: Rank decisions of the first-order form (vehicles/firstorder.py): an eigenvalue of
+#: Rank decisions of the first-order form (vehicles.firstorder): an eigenvalue of
 #: ``M``, ``C`` or ``K`` at most this times the matrix's largest entry is rounding of
 #: zero (a coordinate without mass, damping or stiffness), above it a physical value.
-#: Distinct from the low-frequency analysis' tolerance in analysis/lowfreq.py.
+#: Distinct from the low-frequency analysis' tolerance in analysis.lowfreq.
 MCK_RANK_RTOL = 1e-12
-#: Clearly positive definite (vehicles/firstorder.py): a Cholesky pivot ``L_ii**2``
+#: Clearly positive definite (vehicles.firstorder): a Cholesky pivot ``L_ii**2``
 #: above this times the largest diagonal entry, or a singular value of a massless,
 #: undamped block kept by the pseudo-inverse, is a stiffness; below, rounding (an
 #: exactly singular matrix can factor with a tiny positive pivot).
 MCK_PIVOT_RTOL = 1e3 * MCK_RANK_RTOL
-#: Condensing a node held by nothing (vehicles/firstorder.py): a residual of the
+#: Condensing a node held by nothing (vehicles.firstorder): a residual of the
 #: pseudo-inverse solve at most this times the right-hand side's (or ``K``'s) scale means
 #: the node is decoupled (an open branch, condensed exactly); above it, the network is
 #: not a well-posed mechanical system.
 CONDENSE_RESIDUAL_RTOL = 1e-9
-#: Invertible mass matrix (vehicles/mck.py, the paper's state form): a 1-norm condition
+#: Invertible mass matrix (vehicles.mck, the paper's state form): a 1-norm condition
 #: number above this is a singular or ill-conditioned ``M`` (a massless strut node),
 #: below it an inverse accurate enough for the state matrices.
 MASS_COND_MAX = 1e14
-#: Drift directions (vehicles/firstorder.py), in units of EPS times the damping output
+#: Drift directions (vehicles.firstorder), in units of EPS times the damping output
 #: matrix's scale: a singular value of ``Cd`` on the null space of ``K`` below this is a
 #: position nothing measures (left out), above it a measured position.
 DRIFT_SV_EPS = 1e3
-#: Static stiffness dependence (design/netsearch.py): a change of the unit-spring
+#: Static stiffness dependence (design.netsearch): a change of the unit-spring
 #: static stiffness above this (N/m with unit springs) when one spring doubles means the
 #: static stiffness depends on that spring; below, rounding of the harmonic sums.
 STATIC_DEPENDENCE_ATOL = 1e-12
-#: A local refinement of an optimum (design/optimize.py) that improves the objective by
+#: A local refinement of an optimum (design.optimize) that improves the objective by
 #: more than this (relative) means the optimum was not one; less is rounding.
 VERIFY_RTOL = 1e-6
-#: Screening populations (design/optimize.py): modal variances with an estimated relative
+#: Screening populations (design.optimize): modal variances with an estimated relative
 #: error up to this are accepted (good enough to rank candidates); above it, computed
 #: point by point.
 SCREEN_RTOL = 1e-3
-#: An optimum within this many decades of a bound (design/optimize.py) is reported as on
+#: An optimum within this many decades of a bound (design.optimize) is reported as on
 #: the bound; farther, interior.
 ON_BOUND_DECADES = 1e-4
-#: Termination of the local polish of an optimum (design/optimize.py, ``ftol`` of
+#: Termination of the local polish of an optimum (design.optimize, ``ftol`` of
 #: L-BFGS-B): relative changes of the objective below this are rounding.
 POLISH_FTOL = 1e-14
-#: Repeated eigenvalues (analysis/modal.py): closer than this relative to the larger
+#: Repeated eigenvalues (analysis.modal): closer than this relative to the larger
 #: modulus they are one (grouped) eigenvalue, farther apart two; also real from complex
 #: (an imaginary part below this times the modulus is a double real root).
 REPEAT_RTOL = 1e-6
-#: Null space of ``Q(lambda)`` within a group of repeated eigenvalues (analysis/modal.py):
+#: Null space of ``Q(lambda)`` within a group of repeated eigenvalues (analysis.modal):
 #: singular values below this (times the scale) are zero.
 MODE_NULL_RTOL = 10 * REPEAT_RTOL
-#: Zero eigenvalues (analysis/modal.py): a modulus below this times the largest (at least
+#: Zero eigenvalues (analysis.modal): a modulus below this times the largest (at least
 #: 1 rad/s) is a rigid-body zero; above it, a mode.
 MODE_ZERO_RTOL = 1e-9
-#: Infinite eigenvalues (analysis/modal.py): a modulus above this (1/s) is an infinite
+#: Infinite eigenvalues (analysis.modal): a modulus above this (1/s) is an infinite
 #: eigenvalue of a singular mass matrix, below it a finite mode.
 MODE_INFINITE = 1e12
-#: Rigid coordinates span an eigenspace (analysis/modal.py) when their smallest singular
+#: Rigid coordinates span an eigenspace (analysis.modal) when their smallest singular
 #: value exceeds this; a shape with rigid components above this times its largest is not
 #: localised on the flexible coordinates.
 MODE_RANK_TOL = 1e-6
-#: Ties (analysis/modal.py): values within this (relative) of the largest count as equal
+#: Ties (analysis.modal): values within this (relative) of the largest count as equal
 #: (the first one is taken), so that rounding does not flip a choice between equals.
 MODE_TIE_RTOL = 1e-9
 

@@ -86,6 +86,7 @@ import math
 import sys
 import textwrap
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -101,6 +102,9 @@ from .._base.tolerances import (
 )
 from ..vehicles.base import ModelBase
 from ..vehicles.mck import MCK
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["REPEAT_RTOL", "Dropped", "Modes", "modes"]
 
@@ -147,12 +151,12 @@ class Dropped:
 
     kind: str
     count: int
-    coordinates: tuple
+    coordinates: tuple[str, ...]
     reason: str
     note: str
     shapes: np.ndarray | None = None
 
-    def __str__(self):
+    def __str__(self) -> str:
         return self.note
 
 
@@ -212,24 +216,24 @@ class Modes:
     damping: np.ndarray
     eigenvalues: np.ndarray
     shapes: np.ndarray
-    dofs: tuple
+    dofs: tuple[str, ...]
     masses: np.ndarray
-    labels: tuple | None = None
-    repeated: tuple = ()
-    defective: tuple = ()
-    dropped: tuple = ()
+    labels: tuple[str, ...] | None = None
+    repeated: tuple[tuple[int, ...], ...] = ()
+    defective: tuple[tuple[int, ...], ...] = ()
+    dropped: tuple[Dropped, ...] = ()
 
     @property
-    def real(self):
+    def real(self) -> np.ndarray:
         """Boolean mask of the real (non-oscillating) eigenvalues."""
         return np.asarray(self.eigenvalues).imag == 0
 
     @property
-    def drift(self):
+    def drift(self) -> tuple[Dropped, ...]:
         """The :attr:`dropped` entries of zero eigenvalues (drifting coordinates)."""
         return tuple(d for d in self.dropped if d.kind == "drift")
 
-    def dominant(self):
+    def dominant(self) -> list[str]:
         r"""The rigid coordinate holding most of each mode's kinetic energy.
 
         Shares :math:`m_{ii}|\phi_i|^2` over the rigid bodies (body bounce and pitch,
@@ -250,10 +254,10 @@ class Modes:
         return [self.dofs[i] for i in
                 np.argmax(self.masses[:, None] * np.abs(self.shapes[:n]) ** 2, axis=0)]
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.frequency)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         lines = [f"{'mode':>4}  {'f_n [Hz]':>9}  {'zeta':>7}  dominant DOF"]
         for i, (f, z, d, r) in enumerate(zip(self.frequency, self.damping, self.dominant(),
                                              self.real, strict=True)):
@@ -490,7 +494,7 @@ def _modes_statespace(sys):
     return _analyse(lam[~zero], vec[:, ~zero], pencil, weights, n, dofs, dropped)
 
 
-def modes(model):
+def modes(model: ModelBase | MCK | control.StateSpace) -> Modes:
     """Natural frequencies (Hz), damping ratios and mode shapes.
 
     Repeated eigenvalues get a basis by a stated rule, zero and infinite eigenvalues are

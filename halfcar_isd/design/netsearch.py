@@ -36,8 +36,10 @@ from __future__ import annotations
 import itertools
 import time
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -47,6 +49,10 @@ from ..distributed.dispatch import map_tasks
 from ..networks import layouts as _layouts
 from ..networks.elements import Damper, Inerter, Spring
 from ..vehicles.params import HalfCarParams, QuarterCarParams
+
+if TYPE_CHECKING:
+    from ..roads.road import Road
+    from .optimize import Objective
 
 __all__ = ["NetworkBuild", "SearchResult", "count_networks", "enumerate_networks",
            "network_expression", "search_layouts"]
@@ -115,7 +121,8 @@ def _check_kinds(kinds):
     return tuple(sorted({_KINDS[k] for k in kinds}))
 
 
-def enumerate_networks(n, kinds=("spring", "damper", "inerter")):
+def enumerate_networks(n: int,
+                       kinds: Sequence[str] = ("spring", "damper", "inerter")) -> list[Any]:
     """Every distinct series-parallel network of exactly ``n`` elements.
 
     Networks are nested tuples: an element ``'k'``, ``'c'`` or ``'b'``, or
@@ -131,7 +138,7 @@ def enumerate_networks(n, kinds=("spring", "damper", "inerter")):
     return list(_nets(int(n), _check_kinds(kinds), "all"))
 
 
-def count_networks(n, n_kinds):
+def count_networks(n: int, n_kinds: int) -> int:
     """Number of distinct series-parallel networks of ``n`` elements of ``n_kinds`` kinds.
 
     By the generating-function recursion of the module docstring (independent of the
@@ -158,7 +165,7 @@ def count_networks(n, n_kinds):
     return n_kinds if n == 1 else 2 * s[n]
 
 
-def network_expression(net):
+def network_expression(net: Any) -> str:
     """Readable expression: ``+`` series, ``|`` parallel (k spring, c damper, b inerter)."""
     def fmt(x, parent):
         if isinstance(x, str):
@@ -363,14 +370,14 @@ class SearchResult:
        3        20         16          2         0       0       2
     """
 
-    ranking: list
-    counts: dict
+    ranking: list[dict[str, Any]]
+    counts: dict[int, dict[str, int]]
     baseline: float
-    objective: object
+    objective: Objective
     static_stiffness: float
     time: float
 
-    def table(self, n=10):
+    def table(self, n: int = 10) -> str:
         """Plain-text table of the ``n`` best networks with their optimal values."""
         lines = [f"{'#':>3} {'network':<34}{'J':>11}{'impr %':>8}  values (SI)"]
         for i, r in enumerate(self.ranking[:n]):
@@ -382,7 +389,7 @@ class SearchResult:
             lines.append("* a parameter ended on a bound")
         return "\n".join(lines)
 
-    def counts_table(self):
+    def counts_table(self) -> str:
         """Networks per size: distinct, screened out (by reason), optimised."""
         head = f"{'size':>4}{'distinct':>10}{'reducible':>11}{'no static':>11}" \
                f"{'undamped':>10}{'no RMS':>8}{'ranked':>8}"
@@ -392,13 +399,18 @@ class SearchResult:
                         f"{c['undamped']:>10}{c['no_rms']:>8}{c['optimised']:>8}")
         return "\n".join(rows)
 
-    def __str__(self):
+    def __str__(self) -> str:
         return self.table()
 
 
-def search_layouts(max_elements=4, kinds=("spring", "damper", "inerter"), vehicle=None,
-                   road=None, speed=None, objective="body_acc", static_stiffness=60e3,
-                   constraints=None, seed=0, scheduler=None, progress=None, **options):
+def search_layouts(max_elements: int = 4,
+                   kinds: Sequence[str] = ("spring", "damper", "inerter"),
+                   vehicle: QuarterCarParams | HalfCarParams | None = None,
+                   road: Road | None = None, speed: float | None = None,
+                   objective: Objective = "body_acc", static_stiffness: float = 60e3,
+                   constraints: Mapping[str, float] | None = None, seed: int | None = 0,
+                   scheduler: Any = None, progress: bool | None = None,
+                   **options: Any) -> SearchResult:
     """Optimise every distinct small series-parallel strut network and rank them.
 
     Parameters

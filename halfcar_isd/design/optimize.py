@@ -42,7 +42,9 @@ to degenerate optima (infinite inertance, rigid springs).
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, TypeAlias, cast
 
 import numpy as np
 import scipy.optimize
@@ -53,9 +55,43 @@ from ..distributed.dispatch import session
 from ..networks import layouts as _layouts
 from ..vehicles.params import HalfCarParams, QuarterCarParams
 
-__all__ = ["SCREEN_RTOL", "VERIFY_RTOL", "LayoutBuild", "OptimizeResult", "optimize_layout"]
+if TYPE_CHECKING:
+    from ..networks.layouts import LayoutInfo
+    from ..roads.road import Road
+    from ..vehicles.base import ModelBase
+
+__all__ = ["SCREEN_RTOL", "VERIFY_RTOL", "LayoutBuild", "ModelBuilder", "OptimizeResult",
+           "optimize_layout"]
 
 _PENALTY = 1e3
+
+
+class ModelBuilder(Protocol):
+    """What :func:`optimize_layout` needs of a model builder (:class:`LayoutBuild`, a
+    network of :func:`~halfcar_isd.search_layouts`): parameter names, their default
+    bounds, the static-stiffness parameters, and a call that builds the model.
+    """
+
+    vehicle: QuarterCarParams | HalfCarParams
+
+    @property
+    def half(self) -> bool: ...
+
+    @property
+    def parameters(self) -> tuple[str, ...]: ...
+
+    def default_bounds(self, name: str) -> tuple[float, float]: ...
+
+    def static_parameters(self) -> tuple[str, ...]: ...
+
+    def __call__(self, **params: Any) -> ModelBase: ...
+
+
+#: A layout: a catalogue name or entry, a ``(front, rear)`` pair of them, or a builder.
+Layout: TypeAlias = ("str | LayoutInfo | tuple[str | LayoutInfo, str | LayoutInfo]"
+                     " | ModelBuilder")
+#: An objective: a metric name or ``{metric: weight}``.
+Objective: TypeAlias = "str | Mapping[str, float]"
 
 
 class LayoutBuild:
@@ -80,7 +116,9 @@ class LayoutBuild:
     Spring(k=20000) | (Damper(c=1000) + Inerter(b=10))
     """
 
-    def __init__(self, vehicle, front, rear=None):
+    def __init__(self, vehicle: QuarterCarParams | HalfCarParams,
+                 front: str | LayoutInfo,
+                 rear: str | LayoutInfo | None = None) -> None:
         if not isinstance(vehicle, (QuarterCarParams, HalfCarParams)):
             raise TypeError(f"vehicle must be QuarterCarParams or HalfCarParams; got "
                             f"{vehicle!r}")
@@ -383,25 +421,26 @@ class OptimizeResult:
     """
 
     layout: str
-    params: dict
+    params: dict[str, float]
     value: float
-    metrics: dict
-    on_bound: dict
-    constraints: dict
+    metrics: dict[str, float]
+    on_bound: dict[str, str]
+    constraints: dict[str, float]
     feasible: bool
     verified: bool
     de_value: float
     polish_value: float
     nfev: int
     time: float
-    objective: object = None
-    _context: dict = field(default_factory=dict, repr=False, compare=False)
+    objective: Objective | None = None
+    _context: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
-    def model(self):
+    def model(self) -> ModelBase:
         """The optimised vehicle model."""
         return self._context["build"](**self.params)
 
-    def improvement_over(self, baseline="conventional", **kwargs):
+    def improvement_over(self, baseline: str | OptimizeResult = "conventional",
+                         **kwargs: Any) -> float:
         """Percentage improvement of the objective over an optimised baseline layout.
 
         The baseline is optimised for the same vehicle, road, speed, objective and
@@ -424,7 +463,7 @@ class OptimizeResult:
             baseline = self.baseline(baseline, **kwargs)
         return 100.0 * (baseline.value - self.value) / baseline.value
 
-    def baseline(self, name="conventional", **kwargs):
+    def baseline(self, name: str = "conventional", **kwargs: Any) -> OptimizeResult:
         """The optimised baseline of :meth:`improvement_over` (cached)."""
         ctx = self._context
         key = (name, tuple(sorted(kwargs.items())))
@@ -432,6 +471,7 @@ class OptimizeResult:
         if key not in cache:
             build = ctx["build"]
             info = _layouts.get(name)
+            layout: Layout
             if build.rear is not None:
                 fixed = {f"{info.static}_f": self.params[build.static_parameters()[0]],
                          f"{info.static}_r": self.params[build.static_parameters()[1]]}
@@ -442,12 +482,13 @@ class OptimizeResult:
             opts = dict(ctx["options"])
             opts.update(kwargs)
             cache[key] = optimize_layout(layout, vehicle=build.vehicle, road=ctx["road"],
-                                         speed=ctx["speed"], objective=self.objective,
+                                         speed=ctx["speed"],
+                                         objective=cast("Objective", self.objective),
                                          fixed=fixed, constraints=self.constraints or None,
                                          **opts)
         return cache[key]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         p = ", ".join(f"{k}={v:.6g}" for k, v in self.params.items())
         m = ", ".join(f"{k}={v:.6g}" for k, v in self.metrics.items())
         extra = f", on_bound={self.on_bound}" if self.on_bound else ""
@@ -578,9 +619,14 @@ def _evolve(prob, **options):
     raise failed                    # outside the handler: no scipy context attached
 
 
-def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=None,
-                    bounds=None, constraints=None, seed=None, popsize=15, maxiter=200,
-                    tol=1e-6, polish=True, scheduler=None, init="sobol"):
+def optimize_layout(layout: Layout, vehicle: QuarterCarParams | HalfCarParams,
+                    road: Road, speed: float, objective: Objective = "body_acc",
+                    fixed: Mapping[str, float] | None = None,
+                    bounds: Mapping[str, tuple[float, float]] | None = None,
+                    constraints: Mapping[str, float] | None = None, seed: int | None = None,
+                    popsize: int = 15, maxiter: int = 200, tol: float = 1e-6,
+                    polish: bool = True, scheduler: Any = None,
+                    init: str = "sobol") -> OptimizeResult:
     r"""Globally optimise a layout's parameters for an exact RMS objective.
 
     Parameters
@@ -589,10 +635,12 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
         A name of :func:`halfcar_isd.networks.layouts.catalogue`; for a half car a pair
         ``(front, rear)`` gives separate layouts (parameters ``<name>_f``, ``<name>_r``),
         a single name the same layout and values on both axles. A builder with the
-        interface of :class:`LayoutBuild` (``parameters``, ``default_bounds``,
-        ``static_parameters``, ``half``, ``vehicle``, called with parameter arrays)
-        brings its own vehicle.
+        interface of :class:`LayoutBuild` (:class:`ModelBuilder`: ``parameters``,
+        ``default_bounds``, ``static_parameters``, ``half``, ``vehicle``, called with
+        parameter arrays) brings its own vehicle.
     vehicle : QuarterCarParams or HalfCarParams
+        The vehicle of a layout given by name (not used with a builder, which brings
+        its own).
     road : ISORoad
         The road (any road of :func:`~halfcar_isd.stochastic_rms`; an ISO
         road with waviness 2 uses the batched exact engine).
@@ -639,7 +687,7 @@ def optimize_layout(layout, vehicle, road, speed, objective="body_acc", fixed=No
         if len(layout) != 2:
             raise ValueError(f"layout pair must be (front, rear); got {layout!r}")
         build = LayoutBuild(vehicle, layout[0], layout[1])
-        name = f"{build.front.name}/{build.rear.name}"
+        name = f"{build.front.name}/{build.rear.name}"  # type: ignore[union-attr]  # rear given
     else:
         build = LayoutBuild(vehicle, layout)
         name = build.front.name

@@ -14,11 +14,20 @@ Dominated points (possible when a level is not active) are removed.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .optimize import optimize_layout
+from .optimize import Layout, OptimizeResult, optimize_layout
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.axes import Axes
+
+    from ..roads.road import Road
+    from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 __all__ = ["ParetoFront", "pareto_front"]
 
@@ -47,14 +56,14 @@ class ParetoFront:
     """
 
     layout: str
-    objectives: tuple
+    objectives: tuple[str, str]
     values: np.ndarray
-    points: list
+    points: list[OptimizeResult]
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.points)
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """One row per front point: objectives, parameters, RMS metrics; needs pandas."""
         import pandas as pd
 
@@ -66,7 +75,7 @@ class ParetoFront:
                          "on_bound": ",".join(r.on_bound)})
         return pd.DataFrame(rows)
 
-    def table(self):
+    def table(self) -> str:
         """Plain-text table of the front."""
         names = list(self.points[0].params) if self.points else []
         head = "".join(f"{h:>14}" for h in list(self.objectives) + names)
@@ -75,7 +84,7 @@ class ParetoFront:
             lines.append("".join(f"{x:14.5g}" for x in [*v, *r.params.values()]))
         return "\n".join(lines)
 
-    def plot(self, ax=None, label=None, **kwargs):
+    def plot(self, ax: Axes | None = None, label: str | None = None, **kwargs: Any) -> Axes:
         """Plot the front, second objective against the first.
 
         Returns
@@ -95,8 +104,12 @@ class ParetoFront:
         return ax
 
 
-def pareto_front(layout, vehicle, road, speed, objectives=("body_acc", "tire"), fixed=None,
-                 bounds=None, n=30, constraints=None, seed=0, **options):
+def pareto_front(layout: Layout, vehicle: QuarterCarParams | HalfCarParams, road: Road,
+                 speed: float, objectives: tuple[str, str] = ("body_acc", "tire"),
+                 fixed: Mapping[str, float] | None = None,
+                 bounds: Mapping[str, tuple[float, float]] | None = None, n: int = 30,
+                 constraints: Mapping[str, float] | None = None, seed: int | None = 0,
+                 **options: Any) -> ParetoFront:
     r"""Pareto front of two RMS objectives of one layout (:math:`\varepsilon`-constraint).
 
     Parameters

@@ -14,13 +14,30 @@ Each (layout, stiffness) optimisation is one picklable task computed through
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..distributed.dispatch import map_tasks
 from ..networks import layouts as _layouts
-from .optimize import LayoutBuild, _check_objective, _check_settings, optimize_layout
+from .optimize import (
+    LayoutBuild,
+    Objective,
+    _check_objective,
+    _check_settings,
+    optimize_layout,
+)
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.axes import Axes
+
+    from ..networks.layouts import LayoutInfo
+    from ..roads.road import Road
+    from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 __all__ = ["LayoutStudy", "layout_study"]
 
@@ -73,16 +90,16 @@ class LayoutStudy:
            60.0                      0                   9.936
     """
 
-    layouts: tuple
+    layouts: tuple[str, ...]
     static_stiffness: np.ndarray
     values: np.ndarray
     improvement: np.ndarray
-    results: dict
+    results: dict[str, list[dict[str, Any]]]
     baseline: str
-    objective: object
+    objective: Objective
     time: float
 
-    def table(self, values=False):
+    def table(self, values: bool = False) -> str:
         """Plain-text table: improvement % (or optimal values) per layout and stiffness.
 
         Bound-limited optima are marked ``*``.
@@ -101,10 +118,10 @@ class LayoutStudy:
             lines.append("* a parameter ended on a bound")
         return "\n".join(lines)
 
-    def __str__(self):
+    def __str__(self) -> str:
         return self.table()
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """Long table (one row per layout and stiffness); needs pandas."""
         import pandas as pd
 
@@ -119,7 +136,7 @@ class LayoutStudy:
                              "on_bound": ",".join(r["on_bound"])})
         return pd.DataFrame(rows)
 
-    def plot(self, ax=None, values=False):
+    def plot(self, ax: Axes | None = None, values: bool = False) -> Axes:
         """Improvement % (or optimal values) against static stiffness (kN/m).
 
         Returns
@@ -147,9 +164,14 @@ def _objective_label(objective):
     return " + ".join(f"{w:g} {m}" for m, w in objective.items())
 
 
-def layout_study(layouts, static_stiffness, vehicle, road, speed, objective="body_acc",
-                 constraints=None, bounds=None, fixed=None, baseline="conventional",
-                 seed=0, scheduler=None, progress=None, **options):
+def layout_study(layouts: str | LayoutInfo | Sequence[str | LayoutInfo],
+                 static_stiffness: ArrayLike, vehicle: QuarterCarParams | HalfCarParams,
+                 road: Road, speed: float, objective: Objective = "body_acc",
+                 constraints: Mapping[str, float] | None = None,
+                 bounds: Mapping[str, Mapping[str, tuple[float, float]]] | None = None,
+                 fixed: Mapping[str, Mapping[str, float]] | None = None,
+                 baseline: str = "conventional", seed: int | None = 0, scheduler: Any = None,
+                 progress: bool | None = None, **options: Any) -> LayoutStudy:
     r"""Optimise every layout at every static stiffness and compare with a baseline.
 
     Parameters

@@ -17,6 +17,7 @@ import sys
 import time
 import traceback
 import warnings
+from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 from typing import Any
 
@@ -38,7 +39,7 @@ def _need(module, scheduler):
                           f"{_INSTALL}") from err
 
 
-def resolve_scheduler(scheduler):
+def resolve_scheduler(scheduler: Any) -> tuple[str, Any]:
     """Classify ``scheduler`` as a local scheduler, a client, an address or a cluster.
 
     Strings are checked before Dask is imported, so a typo fails fast whether or not
@@ -142,7 +143,8 @@ def _dask_connect_timeout():
 
 # ------------------------------------------------------------------ sessions
 
-_SESSION = contextvars.ContextVar("halfcar_isd_dask_session", default=None)
+_SESSION: contextvars.ContextVar[dict[str, Any] | None] = contextvars.ContextVar(
+    "halfcar_isd_dask_session", default=None)
 
 
 def _same(a, b):
@@ -150,7 +152,7 @@ def _same(a, b):
 
 
 @contextlib.contextmanager
-def session(scheduler):
+def session(scheduler: Any) -> Iterator[None]:
     """Keep one pool (or client) for every :func:`map_chunks` call inside the block.
 
     An optimiser maps one population per generation; started per call, Dask's local
@@ -240,8 +242,11 @@ def _reissue(caught):
         warnings.warn(message, category, stacklevel=4)
 
 
-def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=None,
-               total=None, progress=None, window=None, retries=1):
+def map_chunks(fn: Callable[[Any], Any], chunks: Iterable[Any], scheduler: Any, *,
+               label: str | None = None, describe: Callable[[Any], str] | None = None,
+               on_result: Callable[[int, Any], object] | None = None,
+               total: int | None = None, progress: bool | None = None,
+               window: int | None = None, retries: int = 1) -> list[Any] | None:
     """Dask back end of :func:`halfcar_isd.distributed.dispatch.map_chunks` (same contract).
 
     Parameters
@@ -262,7 +267,7 @@ def map_chunks(fn, chunks, scheduler, *, label=None, describe=None, on_result=No
         The results in chunk order, or ``None`` when ``on_result`` is given.
     """
     kind, target = resolve_scheduler(scheduler)
-    results = {} if on_result is None else None
+    results: Any = {} if on_result is None else None     # index -> result, or None
 
     def deliver(i, value, caught):
         _reissue(caught)

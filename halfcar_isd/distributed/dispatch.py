@@ -13,6 +13,9 @@ same: ``fn`` is a picklable top-level function, each chunk a picklable descripti
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Callable, Iterable
+from contextlib import AbstractContextManager
+from typing import Any
 
 from .._base.notes import chunk_failed
 from .._base.progress import Progress
@@ -20,8 +23,10 @@ from .._base.progress import Progress
 __all__ = ["map_chunks", "map_tasks", "session"]
 
 
-def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_result=None,
-               total=None, progress=None):
+def map_chunks(fn: Callable[[Any], Any], chunks: Iterable[Any], scheduler: Any = None, *,
+               label: str | None = None, describe: Callable[[Any], str] | None = None,
+               on_result: Callable[[int, Any], object] | None = None,
+               total: int | None = None, progress: bool | None = None) -> list[Any] | None:
     """Apply ``fn`` to every chunk; return the results in order (or stream them).
 
     Parameters
@@ -73,7 +78,7 @@ def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_resu
 
         return dask_map_chunks(fn, chunks, scheduler, label=label, describe=describe,
                                on_result=on_result, total=total, progress=progress)
-    results = [] if on_result is None else None
+    results: Any = [] if on_result is None else None       # list, or None: streamed
     for i, c in enumerate(chunks):
         try:
             r = fn(c)
@@ -87,7 +92,7 @@ def map_chunks(fn, chunks, scheduler=None, *, label=None, describe=None, on_resu
     return results
 
 
-def session(scheduler):
+def session(scheduler: Any) -> AbstractContextManager[None]:
     """Context in which every :func:`map_chunks` call with ``scheduler`` shares one pool.
 
     For callers that map many times in a row (an optimiser: one population per
@@ -107,7 +112,9 @@ def session(scheduler):
     return dask_session(scheduler)
 
 
-def map_tasks(fn, tasks, scheduler=None, *, label, describe=None, progress=None):
+def map_tasks(fn: Callable[[Any], Any], tasks: Iterable[Any], scheduler: Any = None, *,
+              label: str, describe: Callable[[Any], str] | None = None,
+              progress: bool | None = None) -> list[Any]:
     """:func:`map_chunks` over a list of tasks with a progress bar fed as each finishes.
 
     For sweeps with few, long tasks (a layout study, a network search): the results come
@@ -121,7 +128,7 @@ def map_tasks(fn, tasks, scheduler=None, *, label, describe=None, progress=None)
     [1, 2, 3]
     """
     tasks = list(tasks)
-    out = [None] * len(tasks)
+    out: list[Any] = [None] * len(tasks)
     bar = Progress(label, progress)
     done = 0
 

@@ -138,7 +138,7 @@ MODE_TIE_RTOL = 1e-9
 
 # ------------------------------------------------- peaks, frequency responses, maps
 # (halfcar_isd.analysis: peaks, peakmodal, peakdirect, peakexact, frequency, lowfreq,
-# exactmodes, sweep, grid)
+# exactmodes, sweep, mapfile, grid)
 
 #: Eigenvector condition number of a first-order channel above which its modal form
 #: (poles and residues) is not trusted: below, a well-conditioned diagonalisation
@@ -159,6 +159,58 @@ STATIC_NULL_RTOL = 1e-12
 #: linearisation: ``docs/robustness.rst``): the entry error a state-space peak's
 #: sensitivity warning assumes (linearisation error, not a change of the model).
 SS_ENTRY_ERROR = 1e-11
+#: Relative change of a state-space peak under entry errors of SS_ENTRY_ERROR above
+#: which it warns: a peak within its documented accuracy (1e-6) from one that the
+#: rounding of its matrices can move.
+SS_SENSITIVITY_RTOL = 1e-6
+#: Condition number of the eigenvalues below which close poles are merged as one
+#: semi-simple (repeated) pole: well-conditioned eigenvectors from a defective
+#: eigenvalue's split (a Jordan block, whose parts are kept apart).
+MERGE_KAPPA_MAX = 1e5
+#: Default accuracy asked of a modal value (relative): below, the modal sum is trusted;
+#: above (cancellation in the sum, pole rounding near a resonance), refined solves.
+MODAL_VALUE_RTOL = 1e-9
+#: Refined first-order value against the modal one (relative) above which the exact
+#: M, C, K re-evaluate a point: agreement to rounding from the fake damping of order
+#: eps ||A|| of a first-order matrix.
+FIRST_ORDER_DOUBT_RTOL = 1e-7
+#: Refined value against the modal one (relative) above which the modal peak location
+#: is not trusted either (the point is searched directly): lost digits from a wrong curve.
+MODAL_FAR_RTOL = 1e-3
+#: Static value of the modal sum against that of the second-order model (relative):
+#: within, lost digits of the same value; beyond, a different curve (direct search).
+STATIC_AGREE_RTOL = 1e-9
+#: Neighbourhood of a computed undamped pole, ``max(POLE_SPAN_LEVELS * delta,
+#: POLE_SPAN_RTOL * omega)`` (``delta`` its rounding level): frequencies within it are the
+#: same mode (conjugates, repeated poles, the resonance found there), outside another.
+POLE_SPAN_LEVELS = 1e3
+#: The relative part of that neighbourhood (see POLE_SPAN_LEVELS).
+POLE_SPAN_RTOL = 1e-9
+#: Newton step (relative to omega) below which the peak frequency has converged: the
+#: rounding of g'/g'' from a step that still moves the maximum.
+NEWTON_STEP_RTOL = 1e-13
+#: Condition number of a first-order matrix A below which its static solve is trusted;
+#: above, A is taken as singular (a free drift) and h(0) is a limit w -> 0.
+STATIC_COND_MAX = 1e12
+#: |h| below this fraction of the size of the terms summed into it is rounding noise
+#: (an exactly decoupled channel), not a response.
+TERMS_NOISE_RTOL = 1e-10
+#: Half-power points of a resonance closer than this (relative to its frequency): a
+#: damping that doubles do not resolve, from a resolvable (finite) resonance.
+HALF_POWER_RTOL = 1e-12
+#: Frequencies within this (relative) of an undamped mode the channel does not see are
+#: that mode's rounding noise, not a peak.
+HIDDEN_BAND_RTOL = 1e-7
+#: Exact-residual refinement step (relative to the solution) below which the solve has
+#: converged to double precision.
+EXACT_STEP_RTOL = 1e-17
+#: Condition number of a diagonal block of the deflated static structure above which it
+#: is singular (a coordinate held by nothing: no static limit) rather than regular.
+STATIC_BLOCK_COND_MAX = 1e13
+#: Imaginary part of a root of the undamped-mode polynomial (relative to its modulus)
+#: below which the root is real: rounding of np.roots from a complex pair.
+REAL_ROOT_RTOL = 1e-8
+
 
 # ------------------------------------------------------------------ paper, report, plots, builder
 

@@ -27,6 +27,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._base.tolerances import REAL_ROOT_RTOL
+
 __all__ = ["UndampedModes", "undamped_modes"]
 
 #: largest number of coordinates decided exactly (the cost grows like n^3 with
@@ -222,7 +224,7 @@ class UndampedModes:
         if len(p) <= 1:
             return np.zeros(0)
         lam = np.roots([float(c) for c in reversed(p)])
-        lam = np.sort(lam.real[np.abs(lam.imag) <= 1e-8 * np.abs(lam)])
+        lam = np.sort(lam.real[np.abs(lam.imag) <= REAL_ROOT_RTOL * np.abs(lam)])
         w = np.sqrt(np.maximum(lam, 0.0))
         return w[(w > lo) & (w <= hi)]
 

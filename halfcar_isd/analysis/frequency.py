@@ -11,22 +11,26 @@ and its entry ``[0, 0]`` is the body displacement per unit force on the body
 :func:`frf_peak` finds :math:`\max_{\omega_{min} \le \omega \le \omega_{max}} |H(i\omega)|`
 of any input/output channel exactly (not on a frequency grid), for a vehicle model (its
 exact :math:`M, C, K`, any grid of parameters at once) or a python-control state-space
-system. The search itself is the peak engine: the batched pole-residue search in
-:mod:`halfcar_isd.analysis.peaks` (the equations are there), with the direct-solve path
+system. The search itself is the peak engine: the batched pole-residue search of
+:mod:`halfcar_isd.analysis.peaks`, its modal sampling and refinement in
+:mod:`~halfcar_isd.analysis.peakmodal` (the equations are there), the direct-solve path
 of :mod:`~halfcar_isd.analysis.peakdirect` and the exact second-order evaluators of
-:mod:`~halfcar_isd.analysis.peakexact`. This module adds the admittance matrix, the
-argument checks of the public functions, and the warning on a state-space peak that
-the rounding of its matrices can move.
+:mod:`~halfcar_isd.analysis.peakexact`. This module adds the admittance matrix and the
+warning on a state-space peak that the rounding of its matrices can move.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .._base.tolerances import SS_ENTRY_ERROR
+from .._base.tolerances import SS_ENTRY_ERROR, SS_SENSITIVITY_RTOL
+from .._base.types import FloatArray, Value
 from .peaks import (
     as_mck,
     check_omega_range,
@@ -37,6 +41,13 @@ from .peaks import (
     warn_undamped,
     warn_unresolved,
 )
+
+if TYPE_CHECKING:
+    import control as ct
+
+    from ..vehicles.base import ModelBase
+    from ..vehicles.builder import VehicleModel
+    from ..vehicles.mck import MCK
 
 __all__ = ["Admittance", "admittance_matrix", "frf_peak"]
 
@@ -78,7 +89,10 @@ class Admittance(np.ndarray):
     ((2,), 4)
     """
 
-    def __new__(cls, array, dofs, omega):
+    dofs: tuple[str, ...]
+    omega: FloatArray | None
+
+    def __new__(cls, array: ArrayLike, dofs: Iterable[str], omega: ArrayLike) -> Admittance:
         obj = np.asarray(array).view(cls)
         obj.dofs = tuple(dofs)
         obj.omega = np.asarray(omega, dtype=float)
@@ -102,7 +116,7 @@ class Admittance(np.ndarray):
             return out.view(np.ndarray)
         return out
 
-    def index(self, dof):
+    def index(self, dof: str) -> int:
         """Position of a DOF label."""
         if dof not in self.dofs:
             raise ValueError(f"unknown DOF {dof!r}; available: {', '.join(self.dofs)}")
@@ -117,7 +131,7 @@ class Admittance(np.ndarray):
         super().__setstate__(tuple(base))
 
 
-def admittance_matrix(model, omega):
+def admittance_matrix(model: ModelBase | VehicleModel | MCK, omega: ArrayLike) -> Admittance:
     r"""Admittance matrix :math:`Z(\omega)^{-1}` of the paper (eq. 8-9).
 
     .. math:: Z(\omega) = -\omega^2 M + i\omega C + K, \qquad X = Z(\omega)^{-1} F_0
@@ -198,7 +212,7 @@ def _warn_sensitive(sys, ii, oo, peak, omega, input, output, stacklevel=3):
     with np.errstate(all="ignore"):
         est = SS_ENTRY_ERROR * _peak_sensitivity(A, b, c, float(np.asarray(sys.D)[oo, ii]),
                                                  omega)
-    if np.isfinite(est) and est > 1e-6:
+    if np.isfinite(est) and est > SS_SENSITIVITY_RTOL:
         warnings.warn(
             f"frf_peak: the peak of |{output}/{input}| at {omega:.6g} rad/s is sensitive to "
             f"the accuracy of the state matrices: relative entry errors of "
@@ -207,7 +221,9 @@ def _warn_sensitive(sys, ii, oo, peak, omega, input, output, stacklevel=3):
             "model solves its exact M, C, K instead", RuntimeWarning, stacklevel=stacklevel)
 
 
-def frf_peak(model, input="F_s", output="zs", omega_max=50.0, omega_min=0.0, *, Hz=False):
+def frf_peak(model: ModelBase | VehicleModel | MCK | ct.LTI, input: str = "F_s",
+             output: str = "zs", omega_max: float = 50.0, omega_min: float = 0.0, *,
+             Hz: bool = False) -> tuple[Value, Value]:
     r"""Exact peak of an FRF magnitude over a frequency interval.
 
     .. math::

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._base.tolerances import EPS, FLOOR, STATIC_NULL_RTOL
+from .._base.tolerances import EPS, FLOOR, STATIC_BLOCK_COND_MAX, STATIC_NULL_RTOL
 
 __all__ = ["static_limit"]
 
@@ -126,7 +126,7 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
     blocks = [slice(0, nr), slice(nr, nr + nd), slice(nr + nd, order.size)]
     for b in blocks:
         D = Z0[b, b]
-        if D.size and np.linalg.cond(D) > 1e13:
+        if D.size and np.linalg.cond(D) > STATIC_BLOCK_COND_MAX:
             return None
 
     def solve(rhs):

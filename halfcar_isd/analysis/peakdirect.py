@@ -27,7 +27,17 @@ import math
 
 import numpy as np
 
-from .._base.tolerances import EPS, PEAK_COND_MAX, TINY
+from .._base.tolerances import (
+    EPS,
+    HALF_POWER_RTOL,
+    HIDDEN_BAND_RTOL,
+    PEAK_COND_MAX,
+    POLE_SPAN_LEVELS,
+    POLE_SPAN_RTOL,
+    STATIC_COND_MAX,
+    TERMS_NOISE_RTOL,
+    TINY,
+)
 from .peakmodal import candidates, dominant, samples
 
 
@@ -107,7 +117,7 @@ def direct_h(A, B, C, d, e, rounds=2):
         """h(0): a refined solve when A is safely invertible; otherwise (a free drift,
         A singular) the limit w -> 0 from a ladder of small frequencies below every
         resolvable pole: finite when it settles, inf when it keeps growing."""
-        if np.linalg.cond(A) < 1e12:
+        if np.linalg.cond(A) < STATIC_COND_MAX:
             x = np.linalg.solve(-A, B).astype(np.longdouble)
             for _ in range(rounds):
                 x = x + np.linalg.solve(-A, (Bl + Al @ x).astype(float))
@@ -126,7 +136,7 @@ def direct_h(A, B, C, d, e, rounds=2):
         with np.errstate(all="ignore"):
             X = solve_each(1j * ws[:, None, None] * eye - A,
                             np.broadcast_to(B, (ws.size, n)).astype(complex))
-            seen = np.abs(X @ C) > 1e-10 * np.linalg.norm(C) * np.linalg.norm(X, axis=1)
+            seen = np.abs(X @ C) > TERMS_NOISE_RTOL * np.linalg.norm(C) * np.linalg.norm(X, axis=1)
         if not seen.any():
             return d                          # the channel does not see the drift at all
         hs = np.abs(h(ws))
@@ -173,25 +183,25 @@ def _resonance(h, w0, delta, wmin, wmax):
             # smooth down to 1e-9 of the frequency: hidden, unless a resonance narrower
             # than the pole's own rounding sits there (a mode damped only through a weak
             # coupling, zeta ~ 1e-13); only a zoom with refined solves can tell
-            span = max(1e3 * delta, 1e-9 * w0)
+            span = max(POLE_SPAN_LEVELS * delta, POLE_SPAN_RTOL * w0)
             lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
             gz, wz = _zoom(h, lo, hi, -np.inf, w0, rounds=12)
             if (np.isfinite(gz) and math.sqrt(gz) > 3.0 * g.max()
-                    and not (terms is not None and math.sqrt(gz) <= 1e-10 * terms(wz))):
+                    and not (terms is not None and math.sqrt(gz) <= TERMS_NOISE_RTOL * terms(wz))):
                 return True, math.sqrt(gz), wz         # a barely damped resonance
             return True, -np.inf, w0                   # hidden: |h| is smooth there
         w1 = w0 + dist[0] if w0 + dist[0] <= wmax else w0 - dist[0]
-        if terms is not None and abs(h(np.array([w1]))[0]) <= 1e-10 * terms(w1):
+        if terms is not None and abs(h(np.array([w1]))[0]) <= TERMS_NOISE_RTOL * terms(w1):
             # rounding level of its own terms beside the pole: an exactly decoupled
             # channel whose noise grows towards the pole, not a resonance
             return True, -np.inf, w0
-    span = max(1e3 * delta, 1e-9 * w0)
+    span = max(POLE_SPAN_LEVELS * delta, POLE_SPAN_RTOL * w0)
     # an asymmetric bracket: no sample falls exactly on the computed pole
     lo, hi = max(wmin, w0 - span), min(wmax, w0 + 0.937 * span)
     g, w = _zoom(h, lo, hi, -np.inf, w0, rounds=40)
     if not np.isfinite(g):
         return False, np.inf, w0
-    probe = w + np.array([-1.0, 1.0]) * max(1e-12 * w, 1e3 * EPS * w)
+    probe = w + np.array([-1.0, 1.0]) * max(HALF_POWER_RTOL * w, 1e3 * EPS * w)
     gp = np.abs(h(probe)) ** 2
     # half-power points closer than 1e-12 of the frequency: not a resolvable damping
     finite = bool(np.all(gp >= 0.5 * g))
@@ -216,7 +226,7 @@ def undamped_verdict(h, w0, delta, wmin, wmax):
     """
     exact = getattr(h, "undamped", None)
     U = exact() if exact is not None else None
-    span = max(1e3 * delta, 1e-9 * w0)
+    span = max(POLE_SPAN_LEVELS * delta, POLE_SPAN_RTOL * w0)
     near = (max(w0 - span, 0.0), w0 + span)
     damped = U is not None and not U.all(*near)    # damped in exact arithmetic
     if U is not None and not damped and not U.seen(*near):
@@ -361,12 +371,13 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         """|h| at the rounding level of its own terms, or next to an undamped pole the
         channel does not see: an exactly decoupled channel (the body force seen in pitch
         of a symmetric car), whose noise grows towards the pole."""
-        if band.size and np.any(np.abs(w - band) <= 1e-7 * band):
+        if band.size and np.any(np.abs(w - band) <= HIDDEN_BAND_RTOL * band):
             return True
-        return terms is not None and w > 0 and g <= (1e-10 * terms(w)) ** 2
+        return terms is not None and w > 0 and g <= (TERMS_NOISE_RTOL * terms(w)) ** 2
 
     if band.size:
-        G = np.where(np.any(np.abs(S[:, None] - band) <= 1e-7 * band, axis=1), 0.0, G)
+        G = np.where(np.any(np.abs(S[:, None] - band) <= HIDDEN_BAND_RTOL * band,
+                            axis=1), 0.0, G)
 
     idx, ilo, ihi = (a[0] for a in candidates(S[None], G[None]))
     best_g, best_w = -np.inf, wmin
@@ -381,7 +392,7 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     if best_g > 0 and noise(best_g, best_w):
         best_g = 0.0
     peak = math.sqrt(max(best_g, 0.0))
-    if any(abs(best_w - w_res) <= 1e-9 * w_res for _, w_res, _ in light):
+    if any(abs(best_w - w_res) <= POLE_SPAN_RTOL * w_res for _, w_res, _ in light):
         peak = 0.0          # the same resonance, whose accurate value is in ``light``
     accurate = getattr(h_raw, "accurate", None)
     if accurate is not None and best_w > 0 and peak > 0:
@@ -416,7 +427,8 @@ def _undamped_poles(h, p, V, zero_level, delta, wmin, wmax, out, flat, labels):
         if drift and abs(lk) <= zl:
             continue
         if (abs(lk.real) <= delta and wk > delta and wmin <= wk <= wmax
-                and not any(abs(wk - x) <= max(1e3 * delta, 1e-9 * wk) for x in done)):
+                and not any(abs(wk - x) <= max(POLE_SPAN_LEVELS * delta, POLE_SPAN_RTOL * wk)
+                            for x in done)):
             done.append(wk)
             kind, g_res, w_res = undamped_verdict(h, wk, delta, wmin, wmax)
             if kind in ("inf", "unresolved"):

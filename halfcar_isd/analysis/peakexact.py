@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .._base.tolerances import STATIC_NULL_RTOL
+from .._base.tolerances import EXACT_STEP_RTOL, FLOOR, STATIC_NULL_RTOL
 from .exactmodes import undamped_modes
 from .lowfreq import static_limit
 
@@ -277,7 +277,7 @@ def mck_exact(m, i):
         return complex(row @ x) + dd + 1j * w * dv
 
     lam = np.abs(np.linalg.eigvalsh(K)) if K.size else np.zeros(0)
-    singular_k = bool(lam.size and np.any(lam <= STATIC_NULL_RTOL * max(lam.max(), 1e-300)))
+    singular_k = bool(lam.size and np.any(lam <= STATIC_NULL_RTOL * max(lam.max(), FLOOR)))
     return factory
 
 
@@ -352,7 +352,7 @@ def exact_refined_solve(M, C, K, bk, bc, w, rounds=60, max_dofs=48):
         Xi = np.array([(a << (new - ex)) + (b << (new - ei)) for a, b in zip(Xi, Di, strict=True)],
                       dtype=object)
         ex = new
-        if step <= 1e-17 * scale:
+        if step <= EXACT_STEP_RTOL * scale:
             break
     else:
         return None

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._base.tolerances import EPS, SAMPLE_MERGE_RTOL, TINY
+from .._base.tolerances import EPS, FLOOR, NEWTON_STEP_RTOL, SAMPLE_MERGE_RTOL, TINY
 
 #: coarse uniform samples of [omega_min, omega_max]
 _N_COARSE = 20
@@ -78,9 +78,9 @@ def samples(p, wmin, wmax, width, level=None):
     # zero poles (at their rounding level: a free drift) set no frequency scale
     mag = np.where(np.abs(p) > 1.01 * level, np.abs(p), np.inf)
     slow = np.min(mag, axis=1, initial=np.inf) if ns else np.full(N, np.inf)
-    lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, 1e-300 * wmax),
+    lo = np.clip(1e-3 * np.where(np.isfinite(slow), slow, wmax), max(wmin, FLOOR * wmax),
                  wmax)
-    lo = np.maximum(lo, wmin) if wmin > 0 else np.maximum(lo, wmax * 1e-300)
+    lo = np.maximum(lo, wmin) if wmin > 0 else np.maximum(lo, wmax * FLOOR)
     t = np.linspace(0.0, 1.0, _N_LOG)
     geo = np.exp(np.log(lo)[:, None] + t * np.log(wmax / lo)[:, None])
     parts = [np.broadcast_to(lin, (N, lin.size)), geo]
@@ -180,7 +180,7 @@ def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
         with np.errstate(all="ignore"):
             wn = wa - g1 / g2
         ok = (g2 < 0) & (wn > la) & (wn < ha)
-        done = ok & (np.abs(wn - wa) <= 1e-13 * np.abs(wa) + TINY)
+        done = ok & (np.abs(wn - wa) <= NEWTON_STEP_RTOL * np.abs(wa) + TINY)
         w[a] = np.where(ok, wn, 0.5 * (la + ha))
         lo[a], hi[a] = la, ha
         narrow = (ha - la) <= 4 * EPS * np.abs(wa) + TINY

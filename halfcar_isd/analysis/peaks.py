@@ -39,7 +39,19 @@ import warnings
 import numpy as np
 
 from .._base.linalg import balance
-from .._base.tolerances import EPS, PEAK_COND_MAX, PEAK_DROPPED_RTOL, TINY
+from .._base.tolerances import (
+    EPS,
+    FIRST_ORDER_DOUBT_RTOL,
+    MERGE_KAPPA_MAX,
+    MODAL_FAR_RTOL,
+    MODAL_VALUE_RTOL,
+    PEAK_COND_MAX,
+    PEAK_DROPPED_RTOL,
+    POLE_SPAN_LEVELS,
+    POLE_SPAN_RTOL,
+    STATIC_AGREE_RTOL,
+    TINY,
+)
 from ..vehicles.firstorder import first_order
 from ..vehicles.mck import MCK
 from .peakdirect import RESOLVE_ULPS, direct_h, peak_direct, refined_values, undamped_verdict
@@ -176,7 +188,7 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     none = np.zeros(p.shape, bool)
     if ns < 2:
         return r, rnoise, none
-    good = kap < 1e5
+    good = kap < MERGE_KAPPA_MAX
     close = ((np.abs(p[:, :, None] - p[:, None, :]) <= delta[:, :, None] + delta[:, None, :])
              & good[:, :, None] & good[:, None, :]) | np.eye(ns, dtype=bool)
     if np.count_nonzero(close) == N * ns:          # no pole is close to another one
@@ -260,12 +272,13 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
             if exact is not None:
                 # the first-order matrix carries a fake damping of order eps ||A||: where
                 # that shows, re-evaluate from M, C, K (few points, one by one)
-                doubt = np.flatnonzero(~(np.abs(refined - pk[bad]) <= 1e-7 * refined))
+                doubt = np.flatnonzero(~(np.abs(refined - pk[bad])
+                                         <= FIRST_ORDER_DOUBT_RTOL * refined))
                 for t in doubt:
                     refined[t] = abs(direct(kb[t])(np.array([wk[bad][t]]))[0])
             # a refined value far from the modal one: the modal location is not to be
             # trusted either; solve that point directly
-            far = ~(np.abs(refined - pk[bad]) <= 1e-3 * np.abs(refined))
+            far = ~(np.abs(refined - pk[bad]) <= MODAL_FAR_RTOL * np.abs(refined))
             pk[bad] = refined
             for j in bad[far]:
                 pk[j], wk[j] = search(k[j], direct(k[j]))
@@ -278,7 +291,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
                 kj = k[j]
                 h = direct(kj)
                 v = abs(h(np.zeros(1))[0])
-                if not abs(v - pk[j]) <= 1e-9 * v:
+                if not abs(v - pk[j]) <= STATIC_AGREE_RTOL * v:
                     pk[j], wk[j] = search(kj, h)
                 else:
                     pk[j] = v       # the accurate value where the modal sum lost digits
@@ -309,7 +322,8 @@ def _decide_undamped(h, p, V, und, delta, wmin, wmax, labels, out, f, peak, omeg
     done = []                   # conjugates and repeated poles: one verdict
     for i in np.flatnonzero(und)[np.argsort(np.abs(p[und].imag))]:
         w0 = abs(p[i].imag)
-        if any(abs(w0 - x) <= max(1e3 * delta[i], 1e-9 * w0) for x in done):
+        if any(abs(w0 - x) <= max(POLE_SPAN_LEVELS * delta[i], POLE_SPAN_RTOL * w0)
+               for x in done):
             continue
         done.append(w0)
         kind, g_res, w_res = undamped_verdict(h, w0, delta[i], wmin, wmax)
@@ -325,7 +339,7 @@ def _decide_undamped(h, p, V, und, delta, wmin, wmax, labels, out, f, peak, omeg
     return peak, omega
 
 
-def _inaccurate(p, r, d, e, w, delta, rtol=1e-9):
+def _inaccurate(p, r, d, e, w, delta, rtol=MODAL_VALUE_RTOL):
     r"""Rows whose modal value at ``w`` may be off by more than ``rtol`` (relative).
 
     Two error sources: cancellation in the modal sum (``eps`` times the sum of the term

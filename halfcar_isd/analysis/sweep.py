@@ -19,9 +19,13 @@ Builders that cannot broadcast are called once per point (slower, same result).
 from __future__ import annotations
 
 import copy
+import os
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._base.notes import add_note
 from .._base.progress import Progress
@@ -41,6 +45,10 @@ from .peaks import (
     warn_undamped,
     warn_unresolved,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
 
 __all__ = ["ResponseMap", "response_map"]
 
@@ -95,12 +103,12 @@ class ResponseMap:
             object.__setattr__(self, name, arr)
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, ...]:
         """``(len(y), len(x))``."""
         return self.peak.shape
 
     @property
-    def f_peak(self):
+    def f_peak(self) -> np.ndarray:
         """Frequency of each peak in Hz (:attr:`omega_peak` / 2 pi), shape ``(len(y), len(x))``.
 
         Examples
@@ -112,7 +120,7 @@ class ResponseMap:
         """
         return self.omega_peak / (2 * np.pi)
 
-    def argmin(self):
+    def argmin(self) -> dict[str, float]:
         """The grid point of the smallest peak.
 
         Returns
@@ -135,7 +143,7 @@ class ResponseMap:
         return {self.x_name: float(self.x[j]), self.y_name: float(self.y[i]),
                 "peak": float(self.peak[i, j]), "omega_peak": float(self.omega_peak[i, j])}
 
-    def plot(self, kind="surface", ax=None, **kwargs):
+    def plot(self, kind: str = "surface", ax: Axes | None = None, **kwargs: Any) -> Axes:
         """Plot the map: 3-D surface with contour projection (Fig. 2), or contours.
 
         See :func:`halfcar_isd.plot_response_map` for the options: ``log``,
@@ -158,7 +166,7 @@ class ResponseMap:
 
         return plot_response_map(self, kind=kind, ax=ax, **kwargs)
 
-    def to_pandas(self, Hz=False):
+    def to_pandas(self, Hz: bool = False) -> pd.DataFrame:
         """The map as a long :class:`pandas.DataFrame`, one row per grid point (needs pandas).
 
         Columns ``<x_name>``, ``<y_name>`` (SI units), ``peak`` (output units per input
@@ -181,7 +189,7 @@ class ResponseMap:
                              "peak": self.peak.ravel(), name: np.asarray(freq).ravel()})
 
     # -- csv round trip -------------------------------------------------------------------
-    def to_csv(self, path):
+    def to_csv(self, path: str | os.PathLike[str] | TextIO) -> None:
         """Write the map as CSV: a ``#`` metadata line, a column line, one row per point.
 
         Columns ``<x_name>, <y_name>, peak, omega_peak``, ``x`` varying fastest (row
@@ -225,7 +233,7 @@ class ResponseMap:
         write_map(self, path)
 
     @classmethod
-    def from_csv(cls, path):
+    def from_csv(cls, path: str | os.PathLike[str]) -> ResponseMap:
         """Read a map written by :meth:`to_csv`, checking it is complete, unedited and valid.
 
         The metadata line must hold every key with its type (``nx``, ``ny`` positive
@@ -378,8 +386,11 @@ def _describe_rows(task):
             f"{_fixed_text(g.fixed)}")
 
 
-def response_map(build, x, y, fixed=None, input="F_s", output="zs", omega_max=50.0,
-                 omega_min=0.0, progress=None, chunk=CHUNK, scheduler=None, max_memory=None):
+def response_map(build: Callable[..., Any], x: tuple[str, ArrayLike], y: tuple[str, ArrayLike],
+                 fixed: dict[str, Any] | None = None, input: str = "F_s",
+                 output: str = "zs", omega_max: float = 50.0, omega_min: float = 0.0,
+                 progress: bool | None = None, chunk: int = CHUNK, scheduler: Any = None,
+                 max_memory: float | None = None) -> ResponseMap:
     r"""Exact FRF-peak response map over a grid of two parameters.
 
     .. math::

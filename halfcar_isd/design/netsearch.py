@@ -51,7 +51,7 @@ from ..networks.elements import Damper, Inerter, Spring
 from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 if TYPE_CHECKING:
-    from ..roads.road import Road
+    from ..roads import Road
     from .optimize import Objective
 
 __all__ = ["NetworkBuild", "SearchResult", "count_networks", "enumerate_networks",

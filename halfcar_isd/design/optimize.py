@@ -57,7 +57,7 @@ from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 if TYPE_CHECKING:
     from ..networks.layouts import LayoutInfo
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.base import ModelBase
 
 __all__ = ["SCREEN_RTOL", "VERIFY_RTOL", "LayoutBuild", "ModelBuilder", "OptimizeResult",

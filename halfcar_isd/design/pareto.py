@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     import pandas
     from matplotlib.axes import Axes
 
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 __all__ = ["ParetoFront", "pareto_front"]

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from ..networks.layouts import LayoutInfo
-    from ..roads.road import Road
+    from ..roads import Road
     from ..vehicles.params import HalfCarParams, QuarterCarParams
 
 __all__ = ["LayoutStudy", "layout_study"]

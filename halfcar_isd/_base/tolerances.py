@@ -77,7 +77,7 @@ PASSIVE_FIT_TOL = 1e-14
 #: Rank decisions of the first-order form (vehicles.firstorder): an eigenvalue of
 #: ``M``, ``C`` or ``K`` at most this times the matrix's largest entry is rounding of
 #: zero (a coordinate without mass, damping or stiffness), above it a physical value.
-#: Distinct from the low-frequency analysis' tolerance in analysis.lowfreq.
+#: A decision of its own, of the same value as :data:`STATIC_NULL_RTOL` (analysis.lowfreq).
 MCK_RANK_RTOL = 1e-12
 #: Clearly positive definite (vehicles.firstorder): a Cholesky pivot ``L_ii**2``
 #: above this times the largest diagonal entry, or a singular value of a massless,

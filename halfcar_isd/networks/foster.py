@@ -20,10 +20,16 @@ from force.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg
 import scipy.signal
+
+if TYPE_CHECKING:
+    import control
+
+    from .oneport import OnePort
 
 __all__ = ["FosterSplit", "foster_split", "strut_block"]
 
@@ -48,12 +54,12 @@ class FosterSplit:
     den: np.ndarray
 
     @property
-    def order(self):
+    def order(self) -> int:
         """Number of states of the remainder."""
         return len(self.den) - 1
 
 
-def foster_split(strut):
+def foster_split(strut: OnePort | None) -> FosterSplit:
     r"""Split a strut's admittance into inerter, spring and proper parts.
 
     Parameters
@@ -78,7 +84,8 @@ def foster_split(strut):
     num = np.trim_zeros(np.asarray(Y.num_array[0, 0], float), "f")
     den = np.asarray(Y.den_array[0, 0], float)
     num, den = (num / den[0], den / den[0]) if num.size else (np.zeros(1), np.ones(1))
-    b_inf = k0 = 0.0
+    b_inf: Any = 0.0                  # a float, or a numpy scalar from the coefficients
+    k0: Any = 0.0
     if num.size > den.size:           # pole at infinity: Y ~ b_inf s
         b_inf = num[0]
         num = np.polysub(num, np.polymul([b_inf, 0.0], den))[1:]
@@ -94,7 +101,7 @@ def foster_split(strut):
     return FosterSplit(float(b_inf), float(k0), num, den)
 
 
-def strut_block(strut, name):
+def strut_block(strut: OnePort | None, name: str) -> tuple[control.StateSpace, float]:
     """State-space block of a strut: inputs ``x``, ``v``; output ``F``; plus ``b_inf``.
 
     The remainder is realised in controllable canonical form and then balanced

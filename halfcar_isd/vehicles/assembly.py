@@ -21,9 +21,18 @@ signal names.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from .._base.types import FloatArray
 from ..networks.foster import foster_split, strut_block
+
+if TYPE_CHECKING:
+    import control
+
+    from .spec import VehicleSpec
 
 __all__ = ["interconnect_spec", "rate_feedthrough"]
 
@@ -46,7 +55,7 @@ def _road_velocity_gain(spec, Minv):
     return Minv @ Bc
 
 
-def rate_feedthrough(spec, b_infs=None):
+def rate_feedthrough(spec: VehicleSpec, b_infs: Sequence[float] | None = None) -> FloatArray:
     r"""The improper part :math:`E` of a spec: :math:`y = G(s)u + s E u`.
 
     :math:`G` is the proper system that :func:`interconnect_spec` returns. Only tire
@@ -164,7 +173,7 @@ def _tire_block(axle):
                  inputs=["zu", "vu", "zr"], outputs=["Ft"], name=f"tire{axle.sfx}")
 
 
-def interconnect_spec(spec, name=None):
+def interconnect_spec(spec: VehicleSpec, name: str | None = None) -> control.StateSpace:
     """Assemble a :class:`~halfcar_isd.vehicles.spec.VehicleSpec` with :func:`control.interconnect`.
 
     Parameters

@@ -46,6 +46,7 @@ equation at all: such a model is refused with a ``ValueError``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,6 +58,9 @@ from .._base.tolerances import (
     MCK_RANK_RTOL,
     TINY,
 )
+
+if TYPE_CHECKING:
+    from .mck import MCK
 
 __all__ = ["FirstOrder", "first_order"]
 
@@ -88,7 +92,7 @@ class FirstOrder:
     n_drift: int
 
     @property
-    def regular(self):
+    def regular(self) -> bool:
         """True for the paper's form: non-singular mass matrix, no drift removed."""
         return self.n_damped == 0 and self.n_algebraic == 0 and self.n_drift == 0
 
@@ -131,7 +135,7 @@ def _null_count(eigvals, scale):
     return np.sum(eigvals <= MCK_RANK_RTOL * scale[:, None], axis=1)
 
 
-def first_order(mck):
+def first_order(mck: MCK) -> list[FirstOrder]:
     """Exact first-order forms of every point of a flat batch of models.
 
     Parameters
@@ -172,7 +176,7 @@ def first_order(mck):
     # 1. inertial split (cheap test first: Cholesky succeeds for every regular point)
     if _definite(M):
         nm = np.zeros(N, int)
-        U = None
+        U: Any = None                   # eigenvectors of M (only when it is singular)
     else:
         mu, U = np.linalg.eigh(M)
         nm = _null_count(mu, _scale(M))

@@ -438,7 +438,7 @@ def assemble(spec: VehicleSpec) -> MCK:
 
     dofs = list(spec.dofs)
     per_axle = []
-    ends = [(("body", a.g_body), ("dof", a.wheel)) for a in spec.axles]
+    ends: list[Any] = [(("body", a.g_body), ("dof", a.wheel)) for a in spec.axles]
     ends += [(("body", lk.g_a), ("body", lk.g_b)) for lk in spec.links]
     for k, (conn, (top, bottom)) in enumerate(zip(spec.connections, ends, strict=True)):
         strut = conn.strut

@@ -22,8 +22,14 @@ displacement ``x = d @ q`` of its two ends, ``d = g_a - g_b``, with the tension
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .._base.types import FloatArray, Value
+
+if TYPE_CHECKING:
+    from ..networks.oneport import OnePort
 
 __all__ = ["Axle", "Link", "VehicleSpec"]
 
@@ -47,18 +53,18 @@ class Axle:
     """
 
     name: str
-    strut: object
+    strut: OnePort | None
     g_body: np.ndarray
     wheel: int
-    kt: object
-    ct: object
+    kt: Value
+    ct: Value
 
     @property
-    def sfx(self):
+    def sfx(self) -> str:
         """Signal suffix, ``'_f'`` or ``''``."""
         return f"_{self.name}" if self.name else ""
 
-    def d_rigid(self, n_rigid):
+    def d_rigid(self, n_rigid: int) -> FloatArray:
         """Deflection vector over the rigid coordinates: body point minus wheel."""
         e = np.zeros(n_rigid)
         e[self.wheel] = 1.0
@@ -80,21 +86,21 @@ class Link:
     """
 
     name: str
-    network: object
+    network: OnePort | None
     g_a: np.ndarray
     g_b: np.ndarray
 
     @property
-    def sfx(self):
+    def sfx(self) -> str:
         """Signal suffix of the internal signals, ``'_link_<name>'``."""
         return f"_link_{self.name}"
 
     @property
-    def strut(self):
+    def strut(self) -> OnePort | None:
         """The network (same attribute name as :attr:`Axle.strut`)."""
         return self.network
 
-    def d_rigid(self, n_rigid):
+    def d_rigid(self, n_rigid: int) -> FloatArray:
         """Relative displacement vector ``g_a - g_b`` over the rigid coordinates.
 
         ``n_rigid`` is not needed here (``g_a`` and ``g_b`` have that length already):
@@ -130,33 +136,33 @@ class VehicleSpec:
         vector ``g`` (shape ``(..., n_rigid)``), listed last.
     """
 
-    dofs: tuple
+    dofs: tuple[str, ...]
     mass: np.ndarray
-    axles: tuple
-    loads: tuple
-    disp_outputs: tuple
-    acc_outputs: tuple
-    vel_outputs: tuple = ()
-    links: tuple = ()
-    point_outputs: tuple = ()
+    axles: tuple[Axle, ...]
+    loads: tuple[tuple[str, np.ndarray], ...]
+    disp_outputs: tuple[tuple[str, int], ...]
+    acc_outputs: tuple[tuple[str, int], ...]
+    vel_outputs: tuple[tuple[str, int], ...] = ()
+    links: tuple[Link, ...] = ()
+    point_outputs: tuple[tuple[str, int, np.ndarray], ...] = ()
 
     @property
-    def n_rigid(self):
+    def n_rigid(self) -> int:
         return len(self.dofs)
 
     @property
-    def connections(self):
+    def connections(self) -> tuple[Axle | Link, ...]:
         """Every network of the spec: the axles' struts, then the links."""
         return tuple(self.axles) + tuple(self.links)
 
     @property
-    def inputs(self):
+    def inputs(self) -> tuple[str, ...]:
         """Input names: road displacements, loads, actuator forces."""
         return (tuple(f"zr{a.sfx}" for a in self.axles) + tuple(n for n, _ in self.loads)
                 + tuple(f"Fa{a.sfx}" for a in self.axles))
 
     @property
-    def outputs(self):
+    def outputs(self) -> tuple[str, ...]:
         """Output names: displacements, accelerations, deflections, tire loads, velocities."""
         return (tuple(n for n, _ in self.disp_outputs) + tuple(n for n, _ in self.acc_outputs)
                 + tuple(f"defl{a.sfx}" for a in self.axles)

@@ -15,11 +15,15 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from .._base.validate import check_value
 from ..roads import ISORoad, Sine, WhiteNoiseRoad
+from ..roads.profiles import Road
 from .response import rms, road_response
 from .stochastic import stochastic_rms
 
@@ -80,7 +84,13 @@ class ComparisonTable:
         Metric -> SI unit.
     """
 
-    def __init__(self, models, baseline, metrics, exact, simulated, units, description=""):
+    #: ``{model: {output: one-sigma error of the simulated RMS}}`` (set by :func:`compare`).
+    sampling_error: dict[str, dict[str, float]]
+
+    def __init__(self, models: Sequence[str], baseline: str, metrics: Sequence[str],
+                 exact: dict[str, dict[str, float]] | None,
+                 simulated: dict[str, dict[str, float]] | None, units: Mapping[str, str],
+                 description: str = "") -> None:
         self.models = list(models)
         self.baseline = baseline
         self.metrics = list(metrics)
@@ -89,7 +99,7 @@ class ComparisonTable:
         self.units = dict(units)
         self.description = description
 
-    def change(self, model, kind="exact"):
+    def change(self, model: str, kind: str = "exact") -> dict[str, float]:
         """Percent change of ``model`` vs the baseline per metric (``kind``: exact/simulated)."""
         data = self._data(kind)
         if data is None:
@@ -104,12 +114,12 @@ class ComparisonTable:
             raise ValueError(f"kind must be 'exact' or 'simulated'; got {kind!r}")
         return self.exact if kind == "exact" else self.simulated
 
-    def rows(self):
+    def rows(self) -> list[dict[str, Any]]:
         """The table as a list of dicts (one per metric; keys are the column names)."""
         out = []
         others = [m for m in self.models if m != self.baseline]
         for met in self.metrics:
-            row = {"metric": met, "unit": self.units.get(met, "")}
+            row: dict[str, Any] = {"metric": met, "unit": self.units.get(met, "")}
             for name in self.models:
                 for kind in ("exact", "simulated"):
                     data = self._data(kind)
@@ -122,7 +132,7 @@ class ComparisonTable:
             out.append(row)
         return out
 
-    def to_markdown(self):
+    def to_markdown(self) -> str:
         """GitHub-flavoured markdown table (str)."""
         rows = self.rows()
         cols = list(rows[0]) if rows else ["metric", "unit"]
@@ -137,7 +147,7 @@ class ComparisonTable:
         head = f"{self.description}\n\n" if self.description else ""
         return head + "\n".join(lines) + "\n"
 
-    def to_csv(self, path):
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
         """Write the table to ``path`` as CSV (full precision, UTF-8).
 
         The file is written atomically: to a temporary file in the same folder, renamed
@@ -153,12 +163,12 @@ class ComparisonTable:
             w.writeheader()
             w.writerows(rows)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """``{'exact': ..., 'simulated': ..., 'baseline': ..., 'metrics': ...}``."""
         return {"exact": self.exact, "simulated": self.simulated,
                 "baseline": self.baseline, "metrics": self.metrics}
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The table as a :class:`pandas.DataFrame` indexed by metric (needs pandas).
 
         The columns are those of :meth:`rows` (``unit``, ``<model> exact``,
@@ -238,8 +248,11 @@ def _zero_actuators(model, values):
     return values
 
 
-def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, seed=0,
-            skip=2.0, dt=None, weighting=None, simulate=True, exact=True):
+def compare(models: Mapping[str, Any] | Sequence[Any], road: Road, speed: float, *,
+            baseline: str | None = None, metrics: Sequence[str] | None = None,
+            duration: float = 60.0, seed: int = 0, skip: float = 2.0,
+            dt: float | None = None, weighting: str | None = None, simulate: bool = True,
+            exact: bool = True) -> ComparisonTable:
     r"""Compare suspension models by RMS on one road: exact and simulated, % vs baseline.
 
     Parameters
@@ -313,7 +326,7 @@ def compare(models, road, speed, *, baseline=None, metrics=None, duration=60.0, 
     if nonlinear and not simulate:
         raise ValueError(f"{', '.join(map(repr, nonlinear))}: a nonlinear system has no exact "
                          "RMS; use simulate=True")
-    ex = None
+    ex: dict[str, Any] | None = None          # {model: {metric: rms}}
     if exact and stationary:
         ex = {}
         for n, m in models.items():

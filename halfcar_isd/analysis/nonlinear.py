@@ -22,9 +22,15 @@ Sampling error
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from ..roads.profiles import Profile, Road
+    from ..roads.twotrack import TwoTrackProfile
 
 __all__ = ["Simulation", "simulate"]
 
@@ -43,9 +49,9 @@ class Simulation:
     skip : float
     """
 
-    response: object
-    rms: dict
-    stderr: dict
+    response: Any                # control.TimeResponseData
+    rms: dict[str, float]
+    stderr: dict[str, float]
     skip: float
 
 
@@ -65,8 +71,10 @@ def _batch_rms(t, Y, skip, blocks):
     return rms, err
 
 
-def simulate(sys, road, speed, duration, seed=None, dt=None, *, skip=2.0, blocks=10,
-             x0="static"):
+def simulate(sys: ct.NonlinearIOSystem, road: Road | Profile | TwoTrackProfile,
+             speed: float, duration: float, seed: int | None = None,
+             dt: float | None = None, *, skip: float = 2.0, blocks: int = 10,
+             x0: str | ArrayLike = "static") -> Simulation:
     r"""Drive a (nonlinear) python-control system over a road; RMS with sampling error.
 
     Parameters

@@ -20,8 +20,10 @@ Memory
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._base.validate import MAX_MEMORY as _BUDGET
 from .._base.validate import (
@@ -31,6 +33,12 @@ from .._base.validate import (
 )
 from ..roads import WhiteNoiseRoad
 from .roadinput import check_run_arguments, default_dt, road_samples, road_system, time_grid
+
+if TYPE_CHECKING:
+    import control as ct
+
+    from ..roads.profiles import Profile, Road
+    from ..roads.twotrack import TwoTrackProfile
 
 __all__ = ["MAX_MEMORY", "default_dt", "rms", "road_response"]
 
@@ -85,8 +93,11 @@ def _add_rate_terms(resp, rsys, U, t):
         resp.y[...] = resp.y + (rsys.E @ np.gradient(U, t, axis=1)).reshape(resp.y.shape)
 
 
-def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase=None,
-                  initial_state="static", warn=True, max_memory=None):
+def road_response(model: Any, road: Road | Profile | TwoTrackProfile, speed: float,
+                  duration: float, seed: int | np.random.Generator | None = None,
+                  dt: float | None = None, *, wheelbase: float | None = None,
+                  initial_state: str | ArrayLike = "static", warn: bool = True,
+                  max_memory: float | None = None) -> ct.TimeResponseData:
     r"""Time response of a vehicle driving over a road, by :func:`control.forced_response`.
 
     The road profile is sampled at :math:`x = v t` (front) and :math:`x = v t - L`
@@ -182,7 +193,8 @@ def road_response(model, road, speed, duration, seed=None, dt=None, *, wheelbase
     return resp
 
 
-def rms(resp, skip=0.0, method="samples"):
+def rms(resp: ct.TimeResponseData, skip: float = 0.0,
+        method: str = "samples") -> dict[str, float]:
     r"""RMS of every output of a time response.
 
     .. math:: y_{rms} = \sqrt{\frac{1}{T - t_s}\int_{t_s}^{T} y(t)^2\,dt}

@@ -95,13 +95,17 @@ Work is split into chunks of at most ``chunk`` points, each a picklable descript
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._base.progress import Progress
 from .._base.validate import check_memory, memory_budget
 from ..distributed.dispatch import map_chunks
 from ..roads import ISORoad
+from ..roads.profiles import Road
 from ..roads.twotrack import TwoTrackRoad
 from ..vehicles.firstorder import first_order
 from .grid import RMS_BYTES, grid_axes, map_budget, working_memory
@@ -455,9 +459,13 @@ def _describe_chunk(desc):
     return "points from " + ", ".join(f"{k}={v:g}" for k, v in first.items())
 
 
-def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
-               weighting=None, chunk=CHUNK, scheduler=None, progress=None, label="rms",
-               rtol=MODAL_RTOL, warn=True, fallback=True, max_memory=None):
+def rms_points(build: Callable[..., Any], params: Mapping[str, ArrayLike], road: Road,
+               speed: float, outputs: Sequence[str] = ("body_acc",),
+               fixed: dict[str, Any] | None = None, weighting: str | None = None,
+               chunk: int = CHUNK, scheduler: Any = None, progress: Any = None,
+               label: str = "rms", rtol: float = MODAL_RTOL, warn: bool = True,
+               fallback: bool = True,
+               max_memory: float | None = None) -> tuple[dict[str, NDArray[np.float64]], int]:
     r"""Exact RMS of some outputs for a batch of models given by parameter arrays.
 
     Parameters
@@ -536,11 +544,11 @@ def rms_points(build, params, road, speed, outputs=("body_acc",), fixed=None,
     if not isinstance(params, dict) or not params:
         raise TypeError("params must be a non-empty dict name -> 1-D array")
     arrs = {k: np.asarray(v, float).reshape(-1) for k, v in params.items()}
-    N = {len(v) for v in arrs.values()}
-    if len(N) != 1:
+    sizes = {len(v) for v in arrs.values()}
+    if len(sizes) != 1:
         raise ValueError(f"parameter arrays must have equal lengths; got "
                          f"{ {k: len(v) for k, v in arrs.items()} }")
-    N = N.pop()
+    N = sizes.pop()
     if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
     budget = memory_budget(max_memory)
@@ -601,9 +609,9 @@ class RMSMap(dict):
     (['body_acc', 'defl'], (2, 3), 0)
     """
 
-    n_fallback = 0
+    n_fallback: int = 0
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         m = next(iter(self.values()))
         return (f"RMSMap(outputs={list(self)}, grid {m.y_name} x {m.x_name} = {m.shape}, "
                 f"n_fallback={self.n_fallback})")
@@ -620,8 +628,11 @@ def _probe_ndof(build, xn, xv, yn, yv, fixed):
         return 0
 
 
-def rms_map(build, x, y, road, speed, outputs=("body_acc",), fixed=None, weighting=None,
-            chunk=CHUNK, scheduler=None, progress=None, max_memory=None):
+def rms_map(build: Callable[..., Any], x: tuple[str, ArrayLike], y: tuple[str, ArrayLike],
+            road: Road, speed: float, outputs: Sequence[str] = ("body_acc",),
+            fixed: dict[str, Any] | None = None, weighting: str | None = None,
+            chunk: int = CHUNK, scheduler: Any = None, progress: Any = None,
+            max_memory: float | None = None) -> RMSMap:
     r"""Exact stationary RMS over a grid of two parameters.
 
     Parameters

@@ -32,6 +32,7 @@ import math
 import numbers
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -195,7 +196,7 @@ def _fastest_mode_hz(sys):
     return float(np.max(np.abs(poles))) / (2 * np.pi) if poles.size else 0.0
 
 
-def default_dt(model):
+def default_dt(model: Any) -> float:
     r"""Default time step (s): :math:`1/(20 f_{max})` rounded down to 1, 2 or 5 x 10^k.
 
     :math:`f_{max} = \max_i |p_i|/2\pi` (Hz) over the poles :math:`p_i` of

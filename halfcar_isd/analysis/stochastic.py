@@ -55,13 +55,16 @@ Errors instead of wrong numbers
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .._base.tolerances import LYAPUNOV_RTOL, QUADRATURE_RTOL
 from .._base.validate import check_scalar
 from ..roads import ISORoad, Sine, WhiteNoiseRoad
+from ..roads.profiles import Road
 from ..roads.twotrack import TwoTrackRoad
 from .stochastic_lowfreq import finite_outputs, low_frequency
 from .stochastic_lyapunov import LyapunovFailure, lyapunov_variances, rounding_sensitivity
@@ -79,7 +82,7 @@ __all__ = ["LYAPUNOV_RTOL", "MAX_PANELS", "QUADRATURE_RTOL", "stochastic_rms"]
 @dataclass(frozen=True)
 class _Args:
     speed: float                 # m/s
-    band: tuple | None           # (n1, n2) cycles/m
+    band: Sequence[float] | None     # (n1, n2) cycles/m
     weighting: str | None
     method: str
 
@@ -115,7 +118,8 @@ def _check_band(band):
     return (n1, n2)
 
 
-def check_arguments(road, speed, weighting, band, method):
+def check_arguments(road: object, speed: float, weighting: str | None,
+                    band: Sequence[float] | None, method: str) -> _Args:
     """Checked arguments of :func:`stochastic_rms` (speed in m/s, band in cycles/m).
 
     Raises ``TypeError`` / ``ValueError`` as :func:`stochastic_rms` does; also used by
@@ -161,8 +165,10 @@ def _result(names, var):
     return {n: float(np.sqrt(max(x, 0.0))) for n, x in zip(names, var, strict=True)}
 
 
-def stochastic_rms(model, road, speed, weighting=None, *, wheelbase=None, band=None,
-                   method="auto", outputs=None):
+def stochastic_rms(model: Any, road: Road, speed: float, weighting: str | None = None, *,
+                   wheelbase: float | None = None, band: Sequence[float] | None = None,
+                   method: str = "auto",
+                   outputs: str | Sequence[str] | None = None) -> dict[str, float]:
     r"""Exact expected (stationary) RMS of every output on a random road.
 
     Parameters

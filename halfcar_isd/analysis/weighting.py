@@ -33,7 +33,13 @@ acceleration filtered by :math:`W_k`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    import control as ct
 
 __all__ = ["WK_PARAMETERS", "wk_filter", "wk_gain"]
 
@@ -56,7 +62,7 @@ def _factors():
     ]
 
 
-def wk_gain(f):
+def wk_gain(f: ArrayLike) -> NDArray[np.float64]:
     r"""Magnitude :math:`|W_k(j 2\pi f)|` of the ISO 2631-1 :math:`W_k` weighting.
 
     Parameters
@@ -82,7 +88,7 @@ def wk_gain(f):
     return np.abs(wk_response(2j * np.pi * f))
 
 
-def wk_response(s):
+def wk_response(s: ArrayLike) -> NDArray[np.complex128]:
     """Complex value of the Wk weighting at Laplace points ``s`` (rad/s)."""
     s = np.asarray(s, dtype=complex)
     out = np.ones_like(s)
@@ -91,7 +97,7 @@ def wk_response(s):
     return out
 
 
-def wk_filter():
+def wk_filter() -> ct.StateSpace:
     r"""The ISO 2631-1 :math:`W_k` weighting as a python-control state-space system.
 
     The product :math:`H_h H_l H_t H_s` (module docstring) of order 8, with input
@@ -113,7 +119,7 @@ def wk_filter():
     """
     import control as ct
 
-    sys = None
+    sys: Any = None
     for n, d in _factors():  # a cascade of second-order sections keeps it well conditioned
         sec = ct.ss(ct.tf(n, d))
         sys = sec if sys is None else ct.series(sys, sec)

@@ -256,7 +256,7 @@ class LQRDesign(LinearDesign):
         if not isinstance(iso, ISORoad) or iso.waviness != 2.0:  # type: ignore[attr-defined]
             raise ValueError("riccati_cost needs an ISORoad with waviness 2 (white road "
                              "velocity), or a TwoTrackRoad of one")
-        q = iso.velocity_intensity(self.speed)
+        q = iso.velocity_intensity(self.speed)  # type: ignore[arg-type]  # set with the road
         Bw = self.plant.Bw
         return float(q * np.trace(Bw.T @ self.X @ Bw))
 

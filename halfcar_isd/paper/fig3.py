@@ -124,7 +124,9 @@ class PaperTable2:
         """``{'ISD': {...}, conventional: {...}}`` RMS values (SI, tire load in N)."""
         t = self.tables[(repr(road), conventional)]
         data = t.exact if kind == "exact" else t.simulated
-        return {n: {m: data[n][m] for m in _METRICS} for n in ("ISD", conventional)}
+        # both kinds are computed for these tables
+        return {n: {m: data[n][m] for m in _METRICS}  # type: ignore[index]
+                for n in ("ISD", conventional)}
 
     def rows(self) -> list[dict[str, Any]]:
         """One dict per road, conventional definition and metric (SI units, tire load in N).

@@ -26,6 +26,10 @@ class _Deterministic(Frozen, Road, Profile):
 
 
 class Bump(_Deterministic):
+    height: float
+    length: float
+    start: float
+
     r"""Half-sine bump (``height > 0``) or pothole (``height < 0``).
 
     .. math:: z(x) = h \sin\!\left(\pi \frac{x - x_0}{\ell}\right), \quad
@@ -49,7 +53,7 @@ class Bump(_Deterministic):
     (0.0, 0.0)
     """
 
-    def __init__(self, height=0.05, length=0.5, start=0.0):
+    def __init__(self, height: float = 0.05, length: float = 0.5, start: float = 0.0) -> None:
         self._set(height=real_arg("bump height", height, "m"))
         self._common("bump", length, start)
 
@@ -75,7 +79,9 @@ class Pothole(Bump):
     -0.03
     """
 
-    def __init__(self, depth=0.05, length=0.5, start=0.0):
+    depth: float
+
+    def __init__(self, depth: float = 0.05, length: float = 0.5, start: float = 0.0) -> None:
         depth = scalar_arg("pothole depth", depth, "m", positive=True)
         self._set(depth=depth, height=-depth)
         self._common("pothole", length, start)
@@ -100,7 +106,11 @@ class Ramp(_Deterministic):
     (0.05, 0.1)
     """
 
-    def __init__(self, height=0.05, length=1.0, start=0.0):
+    height: float
+    length: float
+    start: float
+
+    def __init__(self, height: float = 0.05, length: float = 1.0, start: float = 0.0) -> None:
         self._set(height=real_arg("ramp height", height, "m"))
         self._common("ramp", length, start)
 
@@ -137,7 +147,12 @@ class Sine(_Deterministic):
     0.01
     """
 
-    def __init__(self, amplitude=0.01, wavelength=5.0, phase=0.0):
+    amplitude: float
+    wavelength: float
+    phase: float
+
+    def __init__(self, amplitude: float = 0.01, wavelength: float = 5.0,
+                 phase: float = 0.0) -> None:
         self._set(amplitude=scalar_arg("sine amplitude", amplitude, "m", positive=True),
                   wavelength=scalar_arg("sine wavelength", wavelength, "m", positive=True),
                   phase=real_arg("sine phase", phase, "rad"))

@@ -75,8 +75,10 @@ from __future__ import annotations
 
 import math
 import numbers
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._base.frozen import Frozen, readonly
 from .._base.tolerances import PROFILE_CALL_RTOL
@@ -218,13 +220,13 @@ class Profile:
     x_min = -np.inf
     x_max = np.inf
 
-    def __call__(self, x):
+    def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
         """Profile height (m) at distances ``x`` (m, finite, any shape)."""
         x = _distances(x)
         self._check_domain(x)
         return self._eval(x)
 
-    def sample(self, x0, dx, n):
+    def sample(self, x0: float, dx: float, n: int) -> NDArray[np.float64]:
         """Heights (m) on the uniform grid ``x0 + dx * arange(n)`` (m).
 
         Equal (to rounding) to ``self(x0 + dx * np.arange(n))``; subclasses may use a
@@ -285,7 +287,7 @@ class SampledProfile(Frozen, Profile):
     ValueError: road profile is defined on [0, 2] m; asked for x in [3, 3] m (profile ...)
     """
 
-    def __init__(self, x, z):
+    def __init__(self, x: ArrayLike, z: ArrayLike) -> None:
         x = check_value("profile distances x", x, "m", signed=True)
         z = check_value("profile heights z", z, "m", signed=True)
         x, z = np.asarray(x), np.asarray(z)
@@ -296,8 +298,8 @@ class SampledProfile(Frozen, Profile):
             )
         if np.any(np.diff(x) <= 0):
             raise ValueError("profile distances x (m) must be strictly increasing")
-        x, z = readonly(x), readonly(z)
-        self._set(x=x, z=z, x_min=float(x[0]), x_max=float(x[-1]))
+        xr, zr = readonly(x), readonly(z)
+        self._set(x=xr, z=zr, x_min=float(xr[0]), x_max=float(xr[-1]))
 
     def _args(self):
         return (self.x, self.z)
@@ -463,6 +465,11 @@ class HarmonicProfile(Frozen, Profile):
     by the bound plus rounding (~1e-15 of the RMS).
     """
 
+    k0: int
+    amp: NDArray[np.float64]
+    phase: NDArray[np.float64]
+    n: NDArray[np.float64]
+
     def __init__(self, start, length, k0, amp, phase):
         start = real_arg("profile start", start, "m")
         length = scalar_arg("profile length", length, "m", positive=True)
@@ -573,8 +580,13 @@ class Road:
     #: True when the road is a stationary random process with a PSD.
     stationary = False
 
-    def profile(self, length, seed=None, start=0.0, speed=None):
-        """A realisation on ``[start, start + length]`` (m); deterministic roads: ``self``."""
+    def profile(self, length: float, seed: int | np.random.Generator | None = None,
+                start: float = 0.0, speed: float | None = None) -> Any:
+        """A realisation on ``[start, start + length]`` (m); deterministic roads: ``self``.
+
+        Returns a :class:`Profile` (a :class:`~halfcar_isd.TwoTrackProfile` for a
+        two-track road).
+        """
         profile_args(length, seed, start, speed)
         return self
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._base.frozen import Frozen
 from .._base.validate import check_value, show
@@ -97,9 +98,17 @@ class ISORoad(Frozen, Road):
 
     stationary = True
 
-    def __init__(self, road_class=None, *, Gd0=None, waviness=2.0, n_min=0.011, n_max=50.0):
+    road_class: str | None
+    Gd0: float
+    waviness: float
+    n_min: float
+    n_max: float
+
+    def __init__(self, road_class: str | None = None, *, Gd0: float | None = None,
+                 waviness: float = 2.0, n_min: float = 0.011, n_max: float = 50.0) -> None:
         if (road_class is None) == (Gd0 is None):
             raise TypeError("give either an ISO class ('A'..'H') or Gd0 (m^3), not both")
+        key: str | None
         if road_class is not None:
             if not isinstance(road_class, str):
                 raise TypeError(
@@ -137,18 +146,18 @@ class ISORoad(Frozen, Road):
         head = f"{self.road_class!r}, " if self.road_class else ""
         return f"ISORoad({head}Gd0={self.Gd0:g} m^3, waviness={self.waviness:g})"
 
-    def psd(self, n):
+    def psd(self, n: ArrayLike) -> NDArray[np.float64]:
         """One-sided spatial displacement PSD :math:`G_d(n)` in m^3 at ``n`` cycles/m."""
         n = np.asarray(n, dtype=float)
         with np.errstate(divide="ignore"):
             return self.Gd0 * (n / N0) ** (-self.waviness)
 
-    def psd_temporal(self, f, speed):
+    def psd_temporal(self, f: ArrayLike, speed: float) -> NDArray[np.float64]:
         """One-sided temporal PSD :math:`G(f) = G_d(f/v)/v` in m^2/Hz at ``f`` Hz."""
         v = check_value("speed", speed, "m/s", positive=True)
         return self.psd(np.asarray(f, dtype=float) / v) / v
 
-    def band_variance(self, n1, n2):
+    def band_variance(self, n1: ArrayLike, n2: ArrayLike) -> NDArray[np.float64]:
         r"""Exact :math:`\int_{n_1}^{n_2} G_d(n)\,dn` in m^2 (band in cycles/m)."""
         n1, n2 = np.asarray(n1, dtype=float), np.asarray(n2, dtype=float)
         w = self.waviness
@@ -156,7 +165,7 @@ class ISORoad(Frozen, Road):
             return self.Gd0 * N0 * np.log(n2 / n1)
         return self.Gd0 * N0**w * (n2 ** (1 - w) - n1 ** (1 - w)) / (1 - w)
 
-    def velocity_intensity(self, speed):
+    def velocity_intensity(self, speed: float) -> float:
         r"""Two-sided intensity :math:`q` (m^2/s) of the white road *velocity* (waviness 2).
 
         For :math:`w = 2` the time derivative of the road at the wheel is white noise with
@@ -178,7 +187,7 @@ class ISORoad(Frozen, Road):
         v = check_value("speed", speed, "m/s", positive=True)
         return 2 * np.pi**2 * N0**2 * self.Gd0 * v
 
-    def temporal_tail(self, f, speed):
+    def temporal_tail(self, f: float, speed: float) -> float:
         r""":math:`\int_f^\infty G(f')\,df'` in m^2 (``inf`` when ``w <= 1``)."""
         v = check_value("speed", speed, "m/s", positive=True)
         if self.waviness <= 1:
@@ -186,7 +195,7 @@ class ISORoad(Frozen, Road):
         w = self.waviness
         return self.Gd0 * N0**w * (f / v) ** (1 - w) / (w - 1)
 
-    def temporal_rate_tail(self, f, speed):
+    def temporal_rate_tail(self, f: float, speed: float) -> float:
         r""":math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` in m^2/s^2 (``inf`` when ``w <= 3``).
 
         The tail of the road *velocity* spectrum, needed for outputs that the road
@@ -198,7 +207,8 @@ class ISORoad(Frozen, Road):
             return np.inf
         return (2 * np.pi) ** 2 * self.Gd0 * N0**w * v ** (w - 1) * f ** (3 - w) / (w - 3)
 
-    def profile(self, length, seed=None, start=0.0, speed=None):
+    def profile(self, length: float, seed: int | np.random.Generator | None = None,
+                start: float = 0.0, speed: float | None = None) -> HarmonicProfile:
         r"""A reproducible realisation on ``[start, start + length]`` (m).
 
         Sum of harmonics with uniformly random phases (ISO 8608 Annex F):
@@ -327,7 +337,10 @@ class WhiteNoiseRoad(Frozen, Road):
 
     stationary = True
 
-    def __init__(self, std, dt):
+    std: float
+    dt: float
+
+    def __init__(self, std: float, dt: float) -> None:
         self._set(std=scalar_arg("white-noise road std", std, "m", positive=True),
                   dt=scalar_arg("white-noise road sample time dt", dt, "s", positive=True))
 
@@ -337,27 +350,28 @@ class WhiteNoiseRoad(Frozen, Road):
     def __repr__(self):
         return f"WhiteNoiseRoad(std={self.std:g} m, dt={self.dt:g} s)"
 
-    def psd_temporal(self, f, speed=None):
+    def psd_temporal(self, f: ArrayLike, speed: float | None = None) -> NDArray[np.float64]:
         """One-sided time-averaged PSD in m^2/Hz at ``f`` Hz (independent of speed)."""
         f = np.asarray(f, dtype=float)
         return 2.0 * self.std**2 * self.dt * np.sinc(f * self.dt) ** 4
 
-    def psd(self, n, speed):
+    def psd(self, n: ArrayLike, speed: float) -> NDArray[np.float64]:
         """One-sided spatial PSD in m^3 at ``n`` cycles/m for a run at ``speed`` m/s."""
         v = check_value("speed", speed, "m/s", positive=True)
         return self.psd_temporal(np.asarray(n, dtype=float) * v) * v
 
-    def temporal_tail(self, f, speed=None):
+    def temporal_tail(self, f: float, speed: float | None = None) -> float:
         r""":math:`\int_f^\infty G(f')\,df'` in m^2."""
         f = check_value("frequency f", f, "Hz")
         return 2.0 * self.std**2 * _sinc4_tail(f * self.dt)
 
-    def temporal_rate_tail(self, f, speed=None):
+    def temporal_rate_tail(self, f: float, speed: float | None = None) -> float:
         r""":math:`\int_f^\infty (2\pi f')^2 G(f')\,df'` in m^2/s^2 (road-velocity tail)."""
         f = check_value("frequency f", f, "Hz", positive=True)
         return 2.0 * self.std**2 * (2 * np.pi / self.dt) ** 2 * _sinc4_tail(f * self.dt, power=2)
 
-    def profile(self, length, seed=None, start=0.0, speed=None):
+    def profile(self, length: float, seed: int | np.random.Generator | None = None,
+                start: float = 0.0, speed: float | None = None) -> SampledProfile:
         """Samples every ``speed*dt`` m at ``x = k*speed*dt`` covering the interval.
 
         Parameters

@@ -38,9 +38,12 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import scipy.special
+from numpy.typing import ArrayLike, NDArray
 
 from .._base.frozen import Frozen
 from .._base.validate import check_value
@@ -78,7 +81,8 @@ def _one_minus_x_k1(x):
     return out
 
 
-def isotropic_coherence(n, track_width, waviness=2.0):
+def isotropic_coherence(n: ArrayLike, track_width: float,
+                        waviness: float = 2.0) -> NDArray[np.float64]:
     r"""Coherency :math:`\gamma(n)` of two parallel tracks of an isotropic road.
 
     .. math::
@@ -185,7 +189,14 @@ class TwoTrackRoad(Frozen, Road):
 
     stationary = True
 
-    def __init__(self, road, track_width, coherence="isotropic", complement=None):
+    road: ISORoad
+    track_width: float
+    coherence: Any           # 'isotropic', a float or a function of n (see __init__)
+    complement: Callable[[NDArray[np.float64]], ArrayLike] | None
+
+    def __init__(self, road: ISORoad, track_width: float,
+                 coherence: str | float | Callable[[NDArray[np.float64]], ArrayLike] = "isotropic",
+                 complement: Callable[[NDArray[np.float64]], ArrayLike] | None = None) -> None:
         if not isinstance(road, ISORoad):
             raise TypeError(f"road must be an ISORoad (the PSD of each track); got {road!r}")
         B = check_value("track width", track_width, "m", positive=True)
@@ -216,15 +227,15 @@ class TwoTrackRoad(Frozen, Road):
                 f"coherence={self.coherence!r}{extra})")
 
     @property
-    def constant(self):
+    def constant(self) -> float | None:
         """The coherence if it is a constant, else ``None``."""
         return self.coherence if isinstance(self.coherence, float) else None
 
-    def coherence_at(self, n):
+    def coherence_at(self, n: ArrayLike) -> NDArray[np.float64]:
         """Coherency :math:`\\gamma(n)` at spatial frequencies ``n`` (cycles/m)."""
         return 1.0 - self.one_minus_coherence(n)
 
-    def one_minus_coherence(self, n):
+    def one_minus_coherence(self, n: ArrayLike) -> NDArray[np.float64]:
         r""":math:`1 - \gamma(n)`, computed without cancellation where possible."""
         n = np.asarray(n, dtype=float)
         if self.coherence == "isotropic":
@@ -244,7 +255,7 @@ class TwoTrackRoad(Frozen, Road):
             raise ValueError("the coherence function must return finite values in [-1, 1]")
         return 1.0 - np.clip(g, -1.0, 1.0)
 
-    def low_exponent_difference(self):
+    def low_exponent_difference(self) -> float:
         r"""Exponent :math:`p` of :math:`1 - \gamma \propto n^p` as :math:`n \to 0`.
 
         Isotropic: :math:`\min(w, 2)` (a logarithmic factor at :math:`w = 2`); constant
@@ -260,7 +271,8 @@ class TwoTrackRoad(Frozen, Road):
             return 0.0 if max(a, b) > 0 else 2.0
         return float(max(0.0, min(2.0, math.log10(b / a))))
 
-    def profile(self, length, seed=None, start=0.0, speed=None):
+    def profile(self, length: float, seed: int | np.random.Generator | None = None,
+                start: float = 0.0, speed: float | None = None) -> TwoTrackProfile:
         r"""Left and right realisations on ``[start, start + length]`` (m).
 
         The harmonics of :meth:`ISORoad.profile` with amplitude :math:`A_k` are split
@@ -298,7 +310,10 @@ class TwoTrackProfile(Frozen):
     0.02
     """
 
-    def __init__(self, left, right):
+    left: Profile
+    right: Profile
+
+    def __init__(self, left: Profile, right: Profile) -> None:
         for side, p in (("left", left), ("right", right)):
             if not isinstance(p, Profile):
                 raise TypeError(f"{side} must be a Profile; got {p!r}")

@@ -256,3 +256,45 @@ MODAL_RTOL = 3e-10
 #: Interpolation error bound of a harmonic road profile, relative to the profile's RMS
 #: (separates the interpolated profile from the exact sum of harmonics).
 PROFILE_CALL_RTOL = 1e-14
+#: A feedthrough entry (of D, or of E times the fastest pole) below this fraction of the
+#: transfer function's size at the fastest pole is exactly zero: the residue that forming
+#: products like C_a M^-1 B_k leaves of an exact zero, which must not decide finiteness.
+FEEDTHROUGH_ZERO_RTOL = 1e-11
+#: Eigenvalues of a mass matrix below this fraction of the largest are massless
+#: coordinates (rounding of a zero), when bounding the inverse mass norm.
+MASS_EIG_ZERO_RTOL = 1e-12
+#: An output is silent in a two-track channel when ``|H_L +- H_R|`` stays below this
+#: fraction of ``|H_L| + |H_R|`` at every test frequency: symmetry's exact zero, rounded.
+CHANNEL_SILENT_RTOL = 1e-12
+#: Relative difference of a vehicle's track and a two-track road's track width below
+#: which they are the same track (rounding of the geometry).
+TRACK_WIDTH_RTOL = 1e-9
+#: Relative floor of a Lyapunov variance against the scale of its terms in the error
+#: estimate: rounding of the sum c P c^T, so an exactly zero variance has a finite error.
+LYAPUNOV_SCALE_RTOL = 1e-14
+#: A Lyapunov variance more negative than this fraction of its terms' scale is an error,
+#: not the rounding of a zero.
+NEGATIVE_VARIANCE_RTOL = 1e-12
+#: Relative gap below which two initial quadrature panel edges are one (rounding).
+EDGE_MERGE_RTOL = 1e-12
+#: Relative agreement with 2 std^2 dt sinc^4(f dt) that the split (Filon) form of a
+#: white-noise road's spectrum requires of its PSD (rounding, not another spectrum).
+WHITE_NOISE_PSD_RTOL = 1e-12
+#: A batched DC gain below this fraction of its terms' size is zero (rounding noise of a
+#: structural zero, e.g. the rear tire of a decoupled half car on the front road).
+DC_ZERO_RTOL = 1e-10
+#: Relative difference of a given wheelbase from the model's own lf + lr below which
+#: they agree (rounding of the sum).
+WHEELBASE_RTOL = 1e-12
+#: Relative slack of the time-grid rounding (default step against 1, 2, 5 x 10^k; the
+#: number of steps of a duration): a ratio within it of an integer is that integer.
+TIME_GRID_RTOL = 1e-12
+#: Slack of a sample count ``ceil(T / dt - slack)``: a duration within this many steps
+#: of a whole number of steps needs no extra step (rounding of T / dt).
+STEP_COUNT_SLACK = 1e-9
+#: Slack of the coherence checks: values within it of [-1, 1] (and of [0, 2] for
+#: 1 - gamma) are rounding and are clipped, beyond it they are an error.
+COHERENCE_RANGE_TOL = 1e-12
+#: Distance (m) within which a profile's end still covers an asked-for distance (the
+#: rounding of x = v t and of the profile's ends).
+PROFILE_DOMAIN_TOL = 1e-9

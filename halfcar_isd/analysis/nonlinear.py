@@ -28,6 +28,8 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._base.tolerances import STEP_COUNT_SLACK
+
 if TYPE_CHECKING:
     from ..roads.profiles import Profile, Road
     from ..roads.twotrack import TwoTrackProfile
@@ -140,7 +142,7 @@ def simulate(sys: ct.NonlinearIOSystem, road: Road | Profile | TwoTrackProfile,
     ref = bounds[-1] if bounds else None
     if args.dt is None:
         step = default_dt(ref) if ref is not None else 1e-3
-        n = int(np.ceil(args.duration / step - 1e-9)) + 1
+        n = int(np.ceil(args.duration / step - STEP_COUNT_SLACK)) + 1
         step = args.duration / (n - 1)
     else:
         n, step = time_grid(ref if ref is not None else sys, road, args)

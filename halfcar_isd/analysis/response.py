@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._base.tolerances import TIME_GRID_RTOL
 from .._base.validate import MAX_MEMORY as _BUDGET
 from .._base.validate import (
     check_memory,
@@ -237,7 +238,7 @@ def rms(resp: ct.TimeResponseData, skip: float = 0.0,
         y = y[None, :]
     if y.ndim != 2:
         raise ValueError("rms() needs a single-trace response (outputs x time)")
-    keep = t >= skip - 1e-12 * max(1.0, abs(skip))
+    keep = t >= skip - TIME_GRID_RTOL * max(1.0, abs(skip))
     if np.count_nonzero(keep) < 2:
         raise ValueError(f"skip = {skip:g} s leaves fewer than 2 samples (run ends at {t[-1]:g} s)")
     t, y = t[keep], y[:, keep]

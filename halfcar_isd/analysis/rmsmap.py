@@ -102,6 +102,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._base.progress import Progress
+from .._base.tolerances import DC_ZERO_RTOL, EPS, MODAL_RTOL, TRACK_WIDTH_RTOL
 from .._base.validate import check_memory, memory_budget
 from ..distributed.dispatch import map_chunks
 from ..roads import ISORoad
@@ -113,13 +114,12 @@ from .sweep import ResponseMap
 
 __all__ = ["CHUNK", "MODAL_RTOL", "RMSMap", "rms_map", "rms_points"]
 
-#: Estimated relative error of a modal variance above which a point is recomputed by
-#: :func:`~halfcar_isd.stochastic_rms`.
-MODAL_RTOL = 3e-10
+# MODAL_RTOL (imported above, in halfcar_isd._base.tolerances): estimated relative error
+# of a modal variance above which a point is recomputed by stochastic_rms.
+
 #: Default number of models per chunk.
 CHUNK = 1024
 
-_EPS = np.finfo(float).eps
 _FOUR = ("zr_fl", "zr_fr", "zr_rl", "zr_rr")      # road inputs of a full car
 
 
@@ -174,10 +174,10 @@ def _modal_terms(A, B, C, D, E, taus, q):
         scale = (np.abs(D).max(-1, keepdims=True) + np.abs(C).sum(-1, keepdims=True)
                  * np.abs(Bt).max(axis=(-1, -2))[:, None, None])
         g0 = D - C @ Bt                                               # DC gains
-        dc_zero = np.all(np.abs(g0) <= 1e-10 * scale, axis=-1)
+        dc_zero = np.all(np.abs(g0) <= DC_ZERO_RTOL * scale, axis=-1)
         eligible = dc_zero.copy()
         if nch == 2:     # opposite DC gains (the warp of a full car): the box term below
-            eligible |= np.abs(g0.sum(-1)) <= 1e-10 * scale[..., 0]
+            eligible |= np.abs(g0.sum(-1)) <= DC_ZERO_RTOL * scale[..., 0]
             gf = np.where(dc_zero, 0.0, g0[..., 0])                   # (N, p)
         eligible &= np.all(E == 0, axis=-1)
         lam, V = np.linalg.eig(A)
@@ -186,7 +186,7 @@ def _modal_terms(A, B, C, D, E, taus, q):
         # y_i^H = row i of V^-1 (so that y_i^H x_i = 1)
         kap = np.linalg.norm(V, axis=-2) * np.linalg.norm(Vi, axis=-1)
         rho = np.abs(lam).max(-1)
-        stable = lam.real.max(-1) < -1e2 * _EPS * rho
+        stable = lam.real.max(-1) < -1e2 * EPS * rho
         bt = Vi @ Bt                                                  # (N, n, nch)
         ct = C @ V                                                    # (N, p, n)
         u = ct[:, :, None, :] * np.swapaxes(bt, 1, 2)[:, None, :, :]  # (N, p, nch, n)
@@ -222,7 +222,7 @@ def _modal_terms(A, B, C, D, E, taus, q):
                 au * np.abs(box)[:, None, :], -1))                    # rounding of g_f
             err = err + gf**2 * tau + 2 * np.abs(gf) * absbox + np.where(gf != 0, gerr, 0)
         var = q * var
-        abserr = _EPS * (q * err + 10 * n * np.abs(var))
+        abserr = EPS * (q * err + 10 * n * np.abs(var))
     valid = eligible & (stable & regular)[:, None] & np.isfinite(var)
     return var, abserr, valid
 
@@ -371,7 +371,8 @@ def _two_track_channels(mck, model, road, speed, needed):
         return None
     for t in ("tf", "tr"):                  # the wheels must run in the two tracks
         if hasattr(p, t) and np.any(np.abs(2 * np.asarray(getattr(p, t), float)
-                                           - road.track_width) > 1e-9 * road.track_width):
+                                           - road.track_width)
+                                    > TRACK_WIDTH_RTOL * road.track_width):
             return None
     chans = channel_mcks(mck, [("zr_fl", "zr_fr"), ("zr_rl", "zr_rr")], ["zr_f", "zr_r"],
                           outputs=needed, omega=TEST_W[::6])  # 29 of the 170: memory

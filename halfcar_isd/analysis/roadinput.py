@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from .._base.tolerances import STEP_COUNT_SLACK, TIME_GRID_RTOL, WHEELBASE_RTOL
 from .._base.validate import (
     check_bool,
     check_scalar,
@@ -131,7 +132,7 @@ def road_inputs(names, model, wheelbase):
                 )
             wheelbase = own
         wheelbase = check_scalar("wheelbase lf+lr", wheelbase, "m", positive=True)
-        if own is not None and abs(wheelbase - own) > 1e-12 * own:
+        if own is not None and abs(wheelbase - own) > WHEELBASE_RTOL * own:
             raise ValueError(f"wheelbase = {wheelbase:g} m contradicts the model's "
                              f"lf + lr = {own:g} m (leave wheelbase out for models)")
         return front, rear, wheelbase
@@ -218,7 +219,7 @@ def default_dt(model: Any) -> float:
     raw = 1.0 / (20.0 * fmax)
     e = math.floor(math.log10(raw))
     for m in (5, 2, 1):
-        if m * 10.0**e <= raw * (1 + 1e-12):
+        if m * 10.0**e <= raw * (1 + TIME_GRID_RTOL):
             return m * 10.0**e
     return 10.0**e  # pragma: no cover
 
@@ -260,10 +261,10 @@ def time_grid(sys, road, args):
     if dt is None:
         dt = default_dt(sys)
         if isinstance(road, WhiteNoiseRoad):
-            dt = road.dt / max(10, math.ceil(road.dt / dt - 1e-9))
+            dt = road.dt / max(10, math.ceil(road.dt / dt - STEP_COUNT_SLACK))
     else:
         _check_dt(dt, sys)
-    n = math.ceil(args.duration / dt - 1e-9) + 1
+    n = math.ceil(args.duration / dt - STEP_COUNT_SLACK) + 1
     return n, args.duration / (n - 1)
 
 

@@ -34,7 +34,13 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack
 
-from .._base.tolerances import EPS, FLOOR, LYAPUNOV_RTOL
+from .._base.tolerances import (
+    EPS,
+    FLOOR,
+    LYAPUNOV_RTOL,
+    LYAPUNOV_SCALE_RTOL,
+    NEGATIVE_VARIANCE_RTOL,
+)
 from .stochastic_lowfreq import solve_refined
 
 
@@ -91,7 +97,7 @@ def lyapunov_variances(prob, rows, q):
         Ps = {p: Ps[p] + dP[p] for p in pairs}
         var = variances(Ps)
         scale = variances({p: np.abs(Ps[p]) for p in pairs}, absC)
-        err = np.abs(variances(dP)) / np.maximum(np.abs(var), 1e-14 * scale + FLOOR)
+        err = np.abs(variances(dP)) / np.maximum(np.abs(var), LYAPUNOV_SCALE_RTOL * scale + FLOOR)
         if np.all(err <= LYAPUNOV_RTOL * 1e-2) or (_ == 1 and np.all(err <= LYAPUNOV_RTOL)):
             break
     else:
@@ -102,7 +108,7 @@ def lyapunov_variances(prob, rows, q):
             f"from {np.abs(prob.poles).min():.3g} to {np.abs(prob.poles).max():.3g} rad/s)")
     if not np.all(np.isfinite(var)):
         raise LyapunovFailure("a variance is not finite (overflow)")
-    if np.any(var < -1e-12 * scale):
+    if np.any(var < -NEGATIVE_VARIANCE_RTOL * scale):
         i = int(np.argmin(var))
         raise LyapunovFailure(f"the variance of {prob.names[rows[i]]!r} came out negative "
                                f"({var[i]:.3g})")

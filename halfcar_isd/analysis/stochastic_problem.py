@@ -34,7 +34,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg
 
-from .._base.tolerances import EPS
+from .._base.tolerances import EPS, FEEDTHROUGH_ZERO_RTOL, MASS_EIG_ZERO_RTOL
 from .roadinput import road_inputs, road_system
 from .weighting import wk_filter
 
@@ -189,7 +189,7 @@ def _rate_rounding_level(mck, cols):
     M = np.asarray(mck.M, float).reshape(mck.M.shape[-2:])
     mu = np.linalg.eigvalsh(M)
     top = float(mu.max()) if mu.size else 0.0
-    pos = mu[mu > 1e-12 * top] if top > 0 else mu[:0]
+    pos = mu[mu > MASS_EIG_ZERO_RTOL * top] if top > 0 else mu[:0]
     inv_norm = 1.0 / float(pos.min()) if pos.size else 0.0
     Ca = np.asarray(mck.Ca, float).reshape(mck.Ca.shape[-2:])
     Bc = np.asarray(mck.Bc, float).reshape(mck.Bc.shape[-2:])[:, cols]
@@ -275,10 +275,11 @@ def _clean_feedthrough(A, B, C, D, E, poles, e_level=None):
     n = A.shape[0]
     G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) if n else np.zeros(D.shape)
     size = np.abs(D) + np.abs(E) * w + np.abs(G)
-    e_zero = np.abs(E) * w <= 1e-11 * size
+    e_zero = np.abs(E) * w <= FEEDTHROUGH_ZERO_RTOL * size
     if e_level is not None:
         e_zero |= np.abs(E) <= 1e3 * EPS * e_level
-    return np.where(np.abs(D) <= 1e-11 * size, 0.0, D), np.where(e_zero, 0.0, E)
+    return (np.where(np.abs(D) <= FEEDTHROUGH_ZERO_RTOL * size, 0.0, D),
+            np.where(e_zero, 0.0, E))
 
 
 def _check_stable(A, poles):

@@ -40,6 +40,7 @@ import numpy as np
 import scipy.special
 
 from .._base.tolerances import (
+    EDGE_MERGE_RTOL,
     EPS,
     EPS_LONGDOUBLE,
     FLOOR,
@@ -48,6 +49,7 @@ from .._base.tolerances import (
     RMS_F_B,
     RMS_F_EPS,
     TINY,
+    WHITE_NOISE_PSD_RTOL,
 )
 from ..roads import ISORoad
 from .stochastic_lowfreq import direct_f0, direct_static
@@ -90,7 +92,7 @@ def spectrum(road, v):
     dt, std = float(road.dt), float(road.std)
     f = np.array([0.1, 0.7, 1.9]) / dt        # the split form assumes this PSD exactly
     ref = 2.0 * std**2 * dt * np.sinc(f * dt) ** 4
-    if not np.allclose(road.psd_temporal(f), ref, rtol=1e-12, atol=0.0):
+    if not np.allclose(road.psd_temporal(f), ref, rtol=WHITE_NOISE_PSD_RTOL, atol=0.0):
         raise NotImplementedError("WhiteNoiseRoad.psd_temporal is not 2 std^2 dt sinc^4(f dt)")
     return Spectrum(road.psd_temporal, 0.0, dt, std**2 * dt)
 
@@ -159,7 +161,7 @@ def _edges(prob, spec, f_lo, f_hi):
             pts.append(fi + gi * np.concatenate([-k, [0.0], k]))
     e = np.unique(np.concatenate([np.asarray(x, float).ravel() for x in pts]))
     e = e[(e >= start) & (e <= f_hi)]
-    keep = np.concatenate([[True], np.diff(e) > 1e-12 * e[1:]])
+    keep = np.concatenate([[True], np.diff(e) > EDGE_MERGE_RTOL * e[1:]])
     e = e[keep]
     e[-1] = f_hi
     return e

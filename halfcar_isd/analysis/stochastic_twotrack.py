@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._base.tolerances import CHANNEL_SILENT_RTOL, TRACK_WIDTH_RTOL
 from .._base.validate import check_scalar
 from ..roads.twotrack import TwoTrackRoad
 
@@ -96,7 +97,7 @@ def _silent_rows(H, pairs, sign):
     for li, ri in pairs:
         comb = np.abs(H[..., li] + sign * H[..., ri]).max(axis=-2)
         size = (np.abs(H[..., li]) + np.abs(H[..., ri])).max(axis=-2)
-        silent &= comb <= 1e-12 * size
+        silent &= comb <= CHANNEL_SILENT_RTOL * size
     return silent
 
 
@@ -126,7 +127,7 @@ def channel_models(model, road, wheelbase):
     tracks = getattr(model, "track_widths", None)
     if callable(tracks):
         for t in tracks():
-            if abs(t - road.track_width) > 1e-9 * road.track_width:
+            if abs(t - road.track_width) > TRACK_WIDTH_RTOL * road.track_width:
                 raise ValueError(
                     f"the road's track_width = {road.track_width:g} m differs from the "
                     f"vehicle's track {t:g} m: the wheels must run in the two tracks "

@@ -81,7 +81,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._base.frozen import Frozen, readonly
-from .._base.tolerances import PROFILE_CALL_RTOL
+from .._base.tolerances import PROFILE_CALL_RTOL, PROFILE_DOMAIN_TOL
 from .._base.validate import check_scalar as _check_scalar
 from .._base.validate import check_value, show
 
@@ -253,7 +253,8 @@ class Profile:
         return self._eval(x0 + dx * np.arange(n))
 
     def _check_domain(self, x):
-        if x.size and (np.min(x) < self.x_min - 1e-9 or np.max(x) > self.x_max + 1e-9):
+        if x.size and (np.min(x) < self.x_min - PROFILE_DOMAIN_TOL
+                       or np.max(x) > self.x_max + PROFILE_DOMAIN_TOL):
             raise ValueError(
                 f"road profile is defined on [{self.x_min:g}, {self.x_max:g}] m; "
                 f"asked for x in [{np.min(x):g}, {np.max(x):g}] m (profile shorter than the run)"

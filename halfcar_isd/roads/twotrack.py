@@ -46,6 +46,7 @@ import scipy.special
 from numpy.typing import ArrayLike, NDArray
 
 from .._base.frozen import Frozen
+from .._base.tolerances import COHERENCE_RANGE_TOL
 from .._base.validate import check_value
 from .profiles import HarmonicProfile, Profile, Road, profile_args
 from .random_roads import ISORoad
@@ -244,14 +245,15 @@ class TwoTrackRoad(Frozen, Road):
             return np.full(n.shape, 1.0 - self.coherence)
         if self.complement is not None:
             omc = np.broadcast_to(np.asarray(self.complement(n), dtype=float), n.shape).copy()
-            if not np.all(np.isfinite(omc)) or np.any((omc < -1e-12) | (omc > 2 + 1e-12)):
+            if not np.all(np.isfinite(omc)) or np.any((omc < -COHERENCE_RANGE_TOL)
+                                                      | (omc > 2 + COHERENCE_RANGE_TOL)):
                 raise ValueError("the complement 1 - gamma(n) must return finite values in "
                                  "[0, 2]")
             return np.clip(omc, 0.0, 2.0)
         g = np.asarray(self.coherence(n), dtype=float)
         if g.shape != n.shape:
             g = np.broadcast_to(g, n.shape).copy()
-        if not np.all(np.isfinite(g)) or np.any(np.abs(g) > 1 + 1e-12):
+        if not np.all(np.isfinite(g)) or np.any(np.abs(g) > 1 + COHERENCE_RANGE_TOL):
             raise ValueError("the coherence function must return finite values in [-1, 1]")
         return 1.0 - np.clip(g, -1.0, 1.0)
 

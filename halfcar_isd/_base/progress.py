@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import Any
 
 __all__ = ["Progress"]
 
@@ -22,7 +23,7 @@ class Progress:
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.t0 = time.perf_counter()
         self.shown = False
-        self.bar = None
+        self.bar: Any = None        # None: not started; False: plain lines; else tqdm
         self.next_quarter = 1
 
     def __call__(self, done, total):

@@ -86,7 +86,7 @@ import math
 import sys
 import textwrap
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg
@@ -392,6 +392,8 @@ def _analyse(lam, vec, pencil, weights, n_rigid, dofs, dropped):
     groups = [np.flatnonzero(comp == c) for c in np.unique(comp)]
     groups.sort(key=lambda g: (mag[g].mean(), bool(np.all(lam[g].imag == 0)), g[0]))
 
+    eigs: list[Any]
+    shapes: Any                 # the shapes' blocks, then their concatenation
     eigs, shapes, labels, repeated, defective = [], [], [], [], []
     for g in groups:
         start = len(eigs)
@@ -458,7 +460,8 @@ def _modes_mck(mck):
     if np.any(zero):
         # lambda = 0: (K) phi = 0, the directions that move without any static force
         norm_k = max(np.linalg.norm(K, 2), 1.0)
-        null_dirs = _null_space(K, int(np.count_nonzero(zero)), MODE_ZERO_RTOL * norm_k).real
+        null_dirs = _null_space(K, int(np.count_nonzero(zero)),
+                                MODE_ZERO_RTOL * norm_k).real  # type: ignore[operator]
         dropped.extend(_drift(vec[:, zero], null_dirs, weights, nr, mck.dofs, False))
     norm_m, norm_c, norm_k = (np.linalg.norm(x, 2) for x in (M, C, K))
 
@@ -485,7 +488,8 @@ def _modes_statespace(sys):
     dropped = []
     norm_a = max(np.linalg.norm(A, 2), 1.0)
     if np.any(zero):
-        null_dirs = _null_space(A, int(np.count_nonzero(zero)), MODE_ZERO_RTOL * norm_a).real
+        null_dirs = _null_space(A, int(np.count_nonzero(zero)),
+                                MODE_ZERO_RTOL * norm_a).real  # type: ignore[operator]
         dropped = _drift(vec[:, zero], null_dirs, weights, n, dofs, True)
 
     def pencil(lmb):

@@ -296,8 +296,8 @@ class NetworkBuild:
 
         strut = self.strut(**params)
         if self.half:
-            return HalfCar(self.vehicle, strut, strut)
-        return QuarterCar(self.vehicle, strut)
+            return HalfCar(self.vehicle, strut, strut)  # type: ignore[arg-type]  # half
+        return QuarterCar(self.vehicle, strut)  # type: ignore[arg-type]  # not half
 
     def __repr__(self):
         return f"NetworkBuild({self.name!r}, static_stiffness={self.target:g})"

@@ -156,11 +156,12 @@ class LayoutBuild:
         if self.rear is None:
             strut = self.front.factory(**params)
             if self.half:
-                return HalfCar(self.vehicle, strut, strut)
-            return QuarterCar(self.vehicle, strut)
+                return HalfCar(self.vehicle, strut, strut)  # type: ignore[arg-type]  # half
+            return QuarterCar(self.vehicle, strut)  # type: ignore[arg-type]  # not half
         f = {p[:-2]: v for p, v in params.items() if p.endswith("_f")}
         r = {p[:-2]: v for p, v in params.items() if p.endswith("_r")}
-        return HalfCar(self.vehicle, self.front.factory(**f), self.rear.factory(**r))
+        return HalfCar(self.vehicle, self.front.factory(**f),  # type: ignore[arg-type]  # half
+                       self.rear.factory(**r))
 
     def __repr__(self):
         rear = "" if self.rear is None else f", {self.rear.name!r}"
@@ -534,7 +535,7 @@ def _polish(prob, z0, h=1e-5):
             cache[key] = (float(f[0]), fg, [float(c[0]) for c in cons], cg, met)
         return cache[key]
 
-    scale = [None]
+    scale: list[Any] = [None]
 
     def fun(z):
         f, g, *_ = evaluate(z)
@@ -619,7 +620,7 @@ def _evolve(prob, **options):
     raise failed                    # outside the handler: no scipy context attached
 
 
-def optimize_layout(layout: Layout, vehicle: QuarterCarParams | HalfCarParams,
+def optimize_layout(layout: Layout, vehicle: QuarterCarParams | HalfCarParams | None,
                     road: Road, speed: float, objective: Objective = "body_acc",
                     fixed: Mapping[str, float] | None = None,
                     bounds: Mapping[str, tuple[float, float]] | None = None,
@@ -686,10 +687,10 @@ def optimize_layout(layout: Layout, vehicle: QuarterCarParams | HalfCarParams,
     elif isinstance(layout, (tuple, list)):
         if len(layout) != 2:
             raise ValueError(f"layout pair must be (front, rear); got {layout!r}")
-        build = LayoutBuild(vehicle, layout[0], layout[1])
+        build = LayoutBuild(vehicle, layout[0], layout[1])  # type: ignore[arg-type]  # checked
         name = f"{build.front.name}/{build.rear.name}"  # type: ignore[union-attr]  # rear given
     else:
-        build = LayoutBuild(vehicle, layout)
+        build = LayoutBuild(vehicle, layout)  # type: ignore[arg-type]  # checked there
         name = build.front.name
     speed = _check_settings(road, speed, popsize, maxiter, tol)
     prob = _problem(build, road, speed, objective, fixed, bounds, constraints, scheduler)

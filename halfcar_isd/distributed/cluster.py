@@ -110,6 +110,7 @@ def _connect(distributed, target, scheduler):
         return distributed.Client(target, set_as_default=False)
     except OSError as err:                  # refused, timed out, unknown host
         cause = f"{type(err).__name__}: {err}"
+        chain: BaseException | None
         chain, seen = err, set()
         while chain is not None and id(chain) not in seen:
             seen.add(id(chain))
@@ -229,7 +230,7 @@ def _run(fn, chunk, index, record):
             value = fn(chunk)
     except Exception as err:
         try:
-            err.halfcar_isd_chunk = index  # kept through pickling (exception __dict__)
+            err.halfcar_isd_chunk = index  # type: ignore[attr-defined]  # kept by pickling
         except AttributeError:             # pragma: no cover - exceptions with __slots__
             pass
         raise
@@ -272,7 +273,7 @@ def map_chunks(fn: Callable[[Any], Any], chunks: Iterable[Any], scheduler: Any, 
     def deliver(i, value, caught):
         _reissue(caught)
         if results is None:
-            on_result(i, value)
+            on_result(i, value)  # type: ignore[misc]  # given when results is None
         else:
             results[i] = value
 

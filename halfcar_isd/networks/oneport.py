@@ -74,19 +74,20 @@ def _sum_exact(parts):
     """
     from .._base import exact as ex
 
-    groups = {}
+    groups: dict[tuple[int, ...], list[tuple[list[int], int]]] = {}
     for n, d in parts:
         if not n:
             continue
         pd = ex.primitive(d)
         c = d[-1] // pd[-1]                           # d = c * pd exactly
         groups.setdefault(tuple(pd), []).append((n, c))
-    num, den = [], [1]
+    num: list[int] = []
+    den = [1]
     for pd, members in groups.items():
         lcm = 1
         for _, c in members:
             lcm = lcm * abs(c) // math.gcd(lcm, abs(c))
-        gn = []
+        gn: list[int] = []
         for n, c in members:
             gn = ex.add(gn, ex.scale(n, lcm // c))
         gd = ex.scale(list(pd), lcm)

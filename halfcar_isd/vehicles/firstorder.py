@@ -258,7 +258,7 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
     # 4. drift directions: K_o v = 0 and Cd v = 0
     if _definite(Ko):
         nq = np.zeros(len(idx), int)
-        Q = None
+        Q: Any = None                   # drift bases (only where K_o is singular)
     else:
         nq, Q = _drift(Ko, Cd)
     out = []

@@ -184,12 +184,12 @@ def _metric_outputs(name, outputs):
 
 @dataclass(frozen=True)
 class _Problem:
-    build: object
+    build: ModelBuilder
     names: tuple            # free parameter names
     lo: np.ndarray          # log10 bounds
     hi: np.ndarray
     fixed: dict
-    road: object
+    road: Road
     speed: float
     objective: dict         # metric -> weight
     constraints: dict       # metric -> bound

@@ -75,7 +75,6 @@ from .stochastic_twotrack import ChannelRoad, channel_models, road_sides
 __all__ = ["LYAPUNOV_RTOL", "MAX_PANELS", "QUADRATURE_RTOL", "stochastic_rms"]
 
 
-
 # ------------------------------------------------------------------ argument checking
 
 

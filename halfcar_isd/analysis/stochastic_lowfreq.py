@@ -199,7 +199,8 @@ def low_frequency(prob, K, w):
 
 def direct_static(d, f0):
     r""":math:`C_d X + D_d`, :math:`X = Z(j\omega_0)^{-1}B_k` (one refinement, residual and
-    output row in extended precision) for a :class:`DirectFRF`-like ``d``: the DC gains
+    output row in extended precision) for a
+    :class:`~halfcar_isd.analysis.stochastic_problem.DirectFRF`-like ``d``: the DC gains
     (the limit :math:`s \to 0` also where :math:`K` is singular, a node that only dampers
     or inerters hold), and the size :math:`|C_d||X| + |D_d|` of the terms they sum.
     Rows of ``d.Cd`` (a :math:`W_k` row is not included)."""

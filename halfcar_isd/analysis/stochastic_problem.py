@@ -13,10 +13,12 @@ State space
     extremely sensitive to that (a near-rigid tire next to 10 N/m springs: a relative
     change of :math:`10^{-14}` in the entries moves the deflection variance by
     :math:`10^{-5}`). A probe measures it (the white-velocity variances recomputed with
-    the entries perturbed, :func:`rounding_sensitivity`); above
-    :data:`QUADRATURE_RTOL` a vehicle model skips the Lyapunov path and the quadrature
-    evaluates its FRFs by direct solves of :math:`Z(\omega) = K + j\omega C -
-    \omega^2 M`, refined in extended precision: exact with respect to the model.
+    the entries perturbed,
+    :func:`~halfcar_isd.analysis.stochastic_lyapunov.rounding_sensitivity`); above
+    :data:`~halfcar_isd._base.tolerances.QUADRATURE_RTOL` a vehicle model skips the
+    Lyapunov path and the quadrature evaluates its FRFs by direct solves of
+    :math:`Z(\omega) = K + j\omega C - \omega^2 M`, refined in extended precision: exact
+    with respect to the model.
 
 :func:`identify` turns a vehicle model or a ``StateSpace`` into an :class:`RMSProblem`:
 the balanced :math:`A, B, C, D, E` of the road channels (front[, rear], with their
@@ -199,7 +201,8 @@ def _rate_rounding_level(mck, cols):
 
 
 def requested_outputs(outputs):
-    """``outputs`` of :func:`stochastic_rms` as a list of names (``None``: every output)."""
+    """``outputs`` of :func:`~halfcar_isd.stochastic_rms` as a list of names (``None``:
+    every output)."""
     if outputs is None:
         return None
     want = [outputs] if isinstance(outputs, str) else outputs

@@ -229,7 +229,8 @@ class _Integrand:
 
         :math:`g_0 + sC(sI - A)^{-1}A^{-1}B + sE` below the fastest mode (no cancellation
         at low frequency, exact zero DC gains), :math:`D + C(sI-A)^{-1}B + sE` above; or,
-        with ``direct``, the vehicle's exact :class:`DirectFRF`.
+        with ``direct``, the vehicle's exact
+        :class:`~halfcar_isd.analysis.stochastic_problem.DirectFRF`.
         """
         out = np.empty((f.size, self.C.shape[0], self.prob.nch), complex)
         m = self.prob.nch

@@ -35,7 +35,7 @@ Values
     their defining values are equal, and :mod:`pickle` / :func:`copy.deepcopy` rebuild
     them through the constructor (caches are not serialised). ``Pothole(d)`` and
     ``Bump(-d)`` have the same heights but are different classes, hence unequal. For
-    :class:`ISORoad` the defining values are ``Gd0``, ``waviness``, ``n_min`` and
+    :class:`~halfcar_isd.ISORoad` the defining values are ``Gd0``, ``waviness``, ``n_min`` and
     ``n_max``; the class letter is a label derived from ``Gd0``, so
     ``ISORoad(Gd0=6.4e-5) == ISORoad('B')`` (and its ``road_class`` is ``'B'``).
 
@@ -573,9 +573,9 @@ class HarmonicProfile(Frozen, Profile):
 class Road:
     """Base class of road descriptions.
 
-    A road yields spatial profiles (:meth:`profile`) that :func:`road_response`
+    A road yields spatial profiles (:meth:`profile`) that :func:`~halfcar_isd.road_response`
     samples under each wheel; stationary random roads also expose their PSD, which
-    :func:`stochastic_rms` integrates.
+    :func:`~halfcar_isd.stochastic_rms` integrates.
     """
 
     #: True when the road is a stationary random process with a PSD.

@@ -16,7 +16,10 @@ Measured, per module of ``halfcar_isd`` (``__init__`` files included):
 - private imports: names with a leading underscore taken from another module
   (``from .x import _y``), counted when the two modules lie in different
   subpackages ("cross-package") and in all;
-- cycles: strongly connected components of more than one module in the import graph.
+- cycles: strongly connected components of more than one module in the import graph;
+- inline tolerances: numbers written in code (not in docstrings or comments) as a power
+  of ten of at most 1e-6 (``1e-9``, ``1e-300``), and ``finfo(...).eps`` / ``.tiny``,
+  outside ``halfcar_isd/_base/tolerances.py``: the tolerances that are not named.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import argparse
 import ast
 import io
 import pathlib
+import re
 import statistics
 import sys
 import tokenize
@@ -56,6 +60,7 @@ class Module:
     path: pathlib.Path
     lines: int
     functions: dict[str, int] = field(default_factory=dict)    # qualname -> code lines
+    tolerances: list[tuple[int, str]] = field(default_factory=list)   # (line, literal)
     imports: list[tuple[str, int, list[str]]] = field(default_factory=list)  # (module, line, names)
 
     @property
@@ -76,6 +81,26 @@ def _code_lines(source: str) -> set[int]:
         if tok.type not in skip:
             lines.update(range(tok.start[0], tok.end[0] + 1))
     return lines
+
+
+_SMALL = re.compile(r"^\d+(?:\.\d*)?[eE]-(\d+)$")
+
+
+def _inline_tolerances(source: str) -> list[tuple[int, str]]:
+    """Small powers of ten and ``finfo`` eps/tiny written in the code."""
+    found = []
+    toks = list(tokenize.generate_tokens(io.StringIO(source).readline))
+    for i, tok in enumerate(toks):
+        if tok.type == tokenize.NUMBER:
+            m = _SMALL.match(tok.string)
+            if m and int(m.group(1)) >= 6:
+                found.append((tok.start[0], tok.string))
+        elif tok.type == tokenize.NAME and tok.string == "finfo":
+            rest = "".join(t.string for t in toks[i:i + 8])
+            m = re.search(r"\)\.(eps|tiny)", rest)
+            if m:
+                found.append((tok.start[0], f"finfo().{m.group(1)}"))
+    return found
 
 
 def _docstring_lines(node: ast.AST) -> set[int]:
@@ -113,6 +138,8 @@ def measure(root: pathlib.Path = ROOT) -> dict[str, Module]:
         mod = Module(name, path, source.count("\n") + (not source.endswith("\n")))
         tree = ast.parse(source)
         code = _code_lines(source)
+        if path.name != "tolerances.py":
+            mod.tolerances = _inline_tolerances(source)
 
         def visit(node, prefix, mod=mod, code=code):
             for child in ast.iter_child_nodes(node):
@@ -240,6 +267,7 @@ def summary(modules: dict[str, Module]) -> dict[str, object]:
         "private imports across modules": len(private_imports(modules, False)),
         "private imports across subpackages": len(private_imports(modules, True)),
         "cycles": len(cycles(modules)),
+        "inline tolerance literals": sum(len(m.tolerances) for m in modules.values()),
     }
 
 

@@ -79,20 +79,25 @@ _PATH = re.compile(r"(?<![\w./-])((?:[\w-]+/)+[\w.-]+\.(?:py|rst|md|toml|txt|csv
 _NOT_FILES = re.compile(r"(^|/)_generated/|NAME|NN_")
 
 
-def test_referenced_files_exist():
-    missing = []
+def _text_files():
+    yield ROOT / "README.md"
     for folder in ("halfcar_isd", "tests", "benchmarks", "examples", "docs"):
         for path in (ROOT / folder).rglob("*"):
-            if path.suffix not in (".py", ".rst", ".md", ".toml") or "_build" in path.parts \
-                    or "auto_examples" in path.parts or "_generated" in path.parts:
+            skip = {"_build", "auto_examples", "_generated"} & set(path.parts)
+            if path.suffix in (".py", ".rst", ".md", ".toml") and not skip:
+                yield path
+
+
+def test_referenced_files_exist():
+    missing = []
+    for path in _text_files():
+        if path == pathlib.Path(__file__):
+            continue
+        for ref in _PATH.findall(path.read_text(encoding="utf-8")):
+            if _NOT_FILES.search(ref):
                 continue
-            if path == pathlib.Path(__file__):
-                continue
-            for ref in _PATH.findall(path.read_text(encoding="utf-8")):
-                if _NOT_FILES.search(ref):
-                    continue
-                if not any((base / ref).exists() for base in (ROOT, path.parent, ROOT / "docs")):
-                    missing.append((path.relative_to(ROOT), ref))
+            if not any((base / ref).exists() for base in (ROOT, path.parent, ROOT / "docs")):
+                missing.append((path.relative_to(ROOT), ref))
     assert not missing, "references to files that are not in the repository:\n" + _show(missing)
 
 
@@ -171,3 +176,20 @@ def test_sizes_are_code_lines(tmp_path):
 @pytest.mark.parametrize("ref", ["DESIGN.md", "docs/nowhere.rst"])
 def test_a_missing_file_reference_is_caught(ref):
     assert _PATH.findall(f"see {ref} section 3") == [ref]
+
+
+def test_the_readme_names_every_module_in_its_row():
+    """The README's layout table lists every module, in the row of its subpackage."""
+    rows = {}
+    for line in (ROOT / "README.md").read_text(encoding="utf-8").splitlines():
+        m = re.match(r"\|\s*\d\s*\|\s*`halfcar_isd/([\w/]*)`\s*\|(.*)\|\s*$", line)
+        if m:
+            rows[m.group(1).strip("/")] = set(re.findall(r"`(\w+)`", m.group(2)))
+    missing = []
+    for name, mod in MODULES.items():
+        leaf = mod.path.stem
+        if leaf == "__init__" and mod.subpackage:
+            continue
+        if leaf not in rows.get(mod.subpackage, set()):
+            missing.append(name)
+    assert not missing, "modules missing from the README's layout table: " + ", ".join(missing)

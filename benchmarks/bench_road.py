@@ -30,7 +30,7 @@ POINTS = 3000
 
 
 def old_call(p, x):
-    """The direct sum as ``_HarmonicProfile._eval`` computed it before (the baseline)."""
+    """The direct sum as ``HarmonicProfile._eval`` computed it before (the baseline)."""
     n = p.n
     flat = np.asarray(x, dtype=float).ravel() - p.x_min
     out = np.empty(flat.size)

@@ -298,3 +298,12 @@ COHERENCE_RANGE_TOL = 1e-12
 #: Distance (m) within which a profile's end still covers an asked-for distance (the
 #: rounding of x = v t and of the profile's ends).
 PROFILE_DOMAIN_TOL = 1e-9
+#: Relative perturbation of the system's data that measures the rounding noise of a
+#: Taylor coefficient or DC gain (noise = change x EPS / delta): far above rounding,
+#: far below any change that would move a structural zero.
+RMS_PROBE_DELTA = 1e-10
+#: The same for the Lyapunov path's sensitivity to the rounding of A, B, C.
+LYAPUNOV_PROBE_DELTA = 1e-11
+#: Frequency of a vehicle's direct DC gains relative to its slowest pole: the O(w0)
+#: terms are this fraction of the gains (the limit s -> 0 also where K is singular).
+DIRECT_DC_RATIO = 1e-20

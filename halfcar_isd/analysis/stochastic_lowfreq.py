@@ -29,10 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._base.tolerances import (
+    DIRECT_DC_RATIO,
     EPS,
     EPS_LONGDOUBLE,
     RMS_GRAY_NOISE,
     RMS_GRAY_RESIDUE,
+    RMS_PROBE_DELTA,
     RMS_ZERO_NOISE,
     RMS_ZERO_RESIDUE,
 )
@@ -157,7 +159,7 @@ def low_frequency(prob, K, w):
     names = prob.names
     g0, c, X1, g0_res, c_res = _taylor(A, B, C, D, E, prob.taus, K)
     rng = np.random.default_rng(20240611)        # local generator: thread-safe, repeatable
-    delta = 1e-10
+    delta = RMS_PROBE_DELTA
 
     def jiggle(M):
         return M * (1 + delta * rng.uniform(-1, 1, M.shape))
@@ -225,7 +227,7 @@ def direct_static(d, f0):
 def direct_f0(prob):
     mags = np.abs(prob.poles)
     mags = mags[mags > 0]
-    return 1e-20 * (float(mags.min()) if mags.size else 1.0) / (2 * np.pi)
+    return DIRECT_DC_RATIO * (float(mags.min()) if mags.size else 1.0) / (2 * np.pi)
 
 
 def _direct_dc(prob):
@@ -247,7 +249,7 @@ def _direct_dc(prob):
     d = prob.direct
     f0 = direct_f0(prob)
     rng = np.random.default_rng(20240612)        # local generator: thread-safe, repeatable
-    delta = 1e-10
+    delta = RMS_PROBE_DELTA
     dp = copy.copy(d)
     for n in ("M", "C", "K", "Bk", "Cd", "Dd"):
         x = getattr(d, n)

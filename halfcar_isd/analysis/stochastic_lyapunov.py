@@ -37,6 +37,7 @@ import scipy.linalg.lapack
 from .._base.tolerances import (
     EPS,
     FLOOR,
+    LYAPUNOV_PROBE_DELTA,
     LYAPUNOV_RTOL,
     LYAPUNOV_SCALE_RTOL,
     NEGATIVE_VARIANCE_RTOL,
@@ -129,7 +130,7 @@ def rounding_sensitivity(prob, low, finite):
     from dataclasses import replace
 
     rng = np.random.default_rng(7)              # local generator: thread-safe, repeatable
-    delta = 1e-11
+    delta = LYAPUNOV_PROBE_DELTA
     try:
         v0 = lyapunov_variances(prob, rows, 1.0)
         worst = 0.0

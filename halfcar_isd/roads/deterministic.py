@@ -26,10 +26,6 @@ class _Deterministic(Frozen, Road, Profile):
 
 
 class Bump(_Deterministic):
-    height: float
-    length: float
-    start: float
-
     r"""Half-sine bump (``height > 0``) or pothole (``height < 0``).
 
     .. math:: z(x) = h \sin\!\left(\pi \frac{x - x_0}{\ell}\right), \quad
@@ -52,6 +48,10 @@ class Bump(_Deterministic):
     >>> float(b(-1.0)), float(b(1.0))
     (0.0, 0.0)
     """
+
+    height: float
+    length: float
+    start: float
 
     def __init__(self, height: float = 0.05, length: float = 0.5, start: float = 0.0) -> None:
         self._set(height=real_arg("bump height", height, "m"))

@@ -30,7 +30,6 @@ import io
 import pathlib
 import re
 import statistics
-import sys
 import tokenize
 from dataclasses import dataclass, field
 
@@ -195,7 +194,6 @@ def cycles(modules: dict[str, Module]) -> list[list[str]]:
     stack: list[str] = []
     on: set[str] = set()
     found: list[list[str]] = []
-    sys.setrecursionlimit(max(10_000, sys.getrecursionlimit()))
 
     def strong(v):
         index[v] = low[v] = len(index)

@@ -111,8 +111,8 @@ def plot_response_map(m: Any, kind: str = "surface", ax: Axes | None = None,
 
     Examples
     --------
-    >>> from halfcar_isd.vehicles.cars import paper_model
-    >>> from halfcar_isd.analysis.sweep import response_map
+    >>> from halfcar_isd import paper_model
+    >>> from halfcar_isd import response_map
     >>> m = response_map(paper_model, x=('c', [50.0, 1000.0, 2000.0]), y=('b', [20.0, 220.0]))
     >>> ax = plot_response_map(m)
     >>> ax.name, ax.get_xlabel(), ax.get_ylabel()
@@ -400,7 +400,7 @@ def plot_frf(models: Any, input: str = "zr_f", outputs: str | Sequence[str] = ("
 
     Examples
     --------
-    >>> from halfcar_isd.vehicles.cars import paper_model
+    >>> from halfcar_isd import paper_model
     >>> fig, axes = plot_frf([paper_model('isd'), paper_model('conventional')], input='zr_f',
     ...                      outputs=['body_acc', 'tire_f'], Hz=True)
     >>> len(axes), [len(ax.lines) for ax in axes]

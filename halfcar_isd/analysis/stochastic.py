@@ -30,14 +30,10 @@ Modules
     assembles the result.
 
 Outputs with infinite RMS
-    On an ISO road :math:`G \propto f^{-w}`: an output whose first non-zero Taylor
-    coefficient at :math:`s = 0` is :math:`c_k` has a finite RMS only if
-    :math:`2k + 1 > w`. Displacements with a nonzero DC gain (``zs``, ``zu_f``,
-    ``zu_r``) need :math:`w < 1`; the pitch angle ``theta`` (DC gains :math:`\pm 1/L`
-    that cancel: it sees the road difference :math:`z(x) - z(x - L)`) needs
-    :math:`w < 3`. At high frequency a direct feedthrough (the tire load :math:`k_t
-    z_r`) needs :math:`w > 1` and the road-velocity term of a damped tire :math:`w > 3`.
-    Such outputs are reported as ``inf``, also for a band that starts at 0.
+    On an ISO road :math:`G \propto f^{-w}` an output has a finite RMS only if its
+    behaviour at both ends of the spectrum allows it (the rule:
+    :mod:`~halfcar_isd.analysis.stochastic_lowfreq`); the others are reported as
+    ``inf``, also for a band that starts at 0.
 
 Errors instead of wrong numbers
     A system that is not asymptotically stable (a pole within :math:`10^2\epsilon\|A\|`

@@ -78,7 +78,7 @@ class ResponseMap:
 
     Examples
     --------
-    >>> from halfcar_isd.vehicles.cars import paper_model
+    >>> from halfcar_isd import paper_model
     >>> m = response_map(paper_model, x=('c', [500.0, 1500.0]), y=('b', [50.0, 200.0]))
     >>> m.shape, m.x_name, m.y_name
     ((2, 2), 'c', 'b')
@@ -113,7 +113,7 @@ class ResponseMap:
 
         Examples
         --------
-        >>> from halfcar_isd.vehicles.cars import paper_model
+        >>> from halfcar_isd import paper_model
         >>> m = response_map(paper_model, x=('c', [500.0, 1500.0]), y=('b', [50.0, 200.0]))
         >>> bool(np.allclose(m.f_peak * 2 * np.pi, m.omega_peak))
         True
@@ -131,7 +131,7 @@ class ResponseMap:
         Examples
         --------
         >>> import numpy as np
-        >>> from halfcar_isd.vehicles.cars import paper_model
+        >>> from halfcar_isd import paper_model
         >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]),
         ...                  fixed={'c': 1100.0})
         >>> best = m.argmin()
@@ -156,7 +156,7 @@ class ResponseMap:
 
         Examples
         --------
-        >>> from halfcar_isd.vehicles.cars import paper_model
+        >>> from halfcar_isd import paper_model
         >>> m = response_map(paper_model, x=('k1', [20e3, 60e3, 100e3]), y=('b', [20.0, 220.0]))
         >>> ax = m.plot(kind='contour')
         >>> ax.get_xlabel()
@@ -175,7 +175,7 @@ class ResponseMap:
 
         Examples
         --------
-        >>> from halfcar_isd.vehicles.cars import paper_model
+        >>> from halfcar_isd import paper_model
         >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]))
         >>> list(m.to_pandas(Hz=True).columns)      # doctest: +SKIP
         ['k1', 'b', 'peak', 'f_peak']
@@ -222,7 +222,7 @@ class ResponseMap:
         Examples
         --------
         >>> import os, tempfile
-        >>> from halfcar_isd.vehicles.cars import paper_model
+        >>> from halfcar_isd import paper_model
         >>> m = response_map(paper_model, x=('k1', [20e3, 60e3]), y=('b', [20.0, 220.0]))
         >>> path = os.path.join(tempfile.mkdtemp(), 'map.csv')
         >>> m.to_csv(path)
@@ -461,7 +461,7 @@ def response_map(build: Callable[..., Any], x: tuple[str, ArrayLike], y: tuple[s
     Examples
     --------
     >>> import numpy as np
-    >>> from halfcar_isd.vehicles.cars import paper_model
+    >>> from halfcar_isd import paper_model
     >>> m = response_map(paper_model, x=('k1', np.linspace(20e3, 100e3, 5)),
     ...                  y=('b', np.linspace(20, 220, 3)), fixed={'c': 1100.0},
     ...                  input='F_s', output='zs', omega_max=50.0)

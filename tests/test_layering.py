@@ -193,3 +193,10 @@ def test_the_readme_names_every_module_in_its_row():
         if leaf not in rows.get(mod.subpackage, set()):
             missing.append(name)
     assert not missing, "modules missing from the README's layout table: " + ", ".join(missing)
+
+
+def test_the_former_name_plant_still_works_and_says_so():
+    model = halfcar_isd.paper_model()
+    with pytest.warns(DeprecationWarning, match=r"use model\.spec\(\)"):
+        old = model.plant()
+    assert type(old) is type(model.spec()) and old.dofs == model.spec().dofs

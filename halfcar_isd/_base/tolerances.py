@@ -6,8 +6,9 @@ its value does; modules import them from here instead of writing the literal. Va
 that are physical defaults (a frequency step, a road length) are not tolerances and
 live with the code that uses them.
 
-Sections follow the layers that use them: floating point, exact/zero decisions,
-linear algebra, peaks and frequency responses, stochastic RMS, design and control.
+Sections follow the layers that use them, from the bottom: floating point; the base,
+networks, vehicles and design; the peak engine, frequency responses and maps; stochastic
+RMS and roads; control; the paper's report and plots.
 """
 
 from __future__ import annotations
@@ -27,49 +28,6 @@ TINY = float(np.finfo(float).tiny)
 #: "relative to a zero scale" (then only an exact zero passes) from a division by zero.
 #: Far below any physical value in SI units, far above underflow.
 FLOOR = 1e-300
-
-# ------------------------------------------------------------------ control
-# halfcar_isd/control/: relative.py, _linear_design.py, lqr_design.py, passivity.py
-
-#: Zero DC gain from the road (:meth:`~halfcar_isd.control.RelativePlant.zero_dc`): an
-#: output whose DC gain is at most this times its scale (largest entry of its row of C
-#: times that of T, plus its road feedthrough) is rounding away from zero (a deflection,
-#: an acceleration: weightable and measurable); above it the output follows the road.
-ZERO_DC_RTOL = 1e-9
-#: Exact zeros of the static state :math:`T = -A^{-1} B_r`: entries at most this times
-#: its largest are rounding (the velocity rows, exactly zero in exact arithmetic) and are
-#: set to 0, so that a velocity feedback gets no spurious road-displacement feedthrough.
-STATIC_STATE_RTOL = 1e-12
-#: Ill-posed loop: a condition number of :math:`I - D_k D_{mu}` above this separates a
-#: singular algebraic loop (the controller's feedthrough cancels the measurements'
-#: dependence on the actuator force) from a solvable one.
-LOOP_COND_MAX = 1e12
-#: Singular :math:`\tilde R = R + D_z^T W D_z`: a smallest eigenvalue at most this times
-#: its largest entry is rounding (an actuator effectively unweighted), above it a weight.
-RTILDE_SINGULAR_RTOL = 1e-14
-#: Rank decisions of the Riccati existence test, in units of :math:`n\,\epsilon` times the
-#: matrices' norm: a PBH singular value of :math:`[A - \mu I, B]` or a norm of
-#: :math:`Q - N R^{-1} N^T` below it is rounding of zero (an unreachable mode, a vanishing
-#: weight), above it a reachable mode or a weight that sees the mode.
-RICCATI_RANK_FACTOR = 1e3
-#: Safety factor on the first-order rounding bound :math:`n\,\epsilon\,\|A_b\|_F\,\kappa_i`
-#: of an eigenvalue: the radius within which an eigenvalue is indistinguishable from
-#: rounding (stability certificates, "on the imaginary axis").
-EIGEN_RADIUS_FACTOR = 10
-#: Finite from infinite zeros of a SISO channel: a computed zero larger than this times
-#: the largest pole modulus (at least 1 rad/s) is an infinite zero that rounding moved
-#: to a large finite value.
-INFINITE_ZERO_RATIO = 1e7
-#: Real from complex polynomial coefficients (``numpy.real_if_close`` ``tol``, in units of
-#: machine epsilon): imaginary parts below this many EPS are rounding of conjugate roots.
-REAL_IF_CLOSE_EPS = 1e6
-#: Pole/zero cancellation of an equivalent admittance: a zero and a pole closer than this
-#: (relative to ``max(1, |pole|)``) are a common factor split by rounding; farther apart,
-#: two distinct roots.
-CANCEL_RTOL = 1e-7
-#: Termination of the passive fit's least squares (``xtol``, ``ftol``, ``gtol``): steps
-#: and cost changes below this are rounding of the relative admittance error.
-PASSIVE_FIT_TOL = 1e-14
 
 # -------------------------------------------------- base, networks, vehicles, design
 # (and analysis.modal)
@@ -134,7 +92,6 @@ MODE_RANK_TOL = 1e-6
 #: Ties (analysis.modal): values within this (relative) of the largest count as equal
 #: (the first one is taken), so that rounding does not flip a choice between equals.
 MODE_TIE_RTOL = 1e-9
-
 
 # ------------------------------------------------- peaks, frequency responses, maps
 # (halfcar_isd.analysis: peaks, peakmodal, peakdirect, peakexact, frequency, lowfreq,
@@ -210,16 +167,6 @@ STATIC_BLOCK_COND_MAX = 1e13
 #: Imaginary part of a root of the undamped-mode polynomial (relative to its modulus)
 #: below which the root is real: rounding of np.roots from a complex pair.
 REAL_ROOT_RTOL = 1e-8
-
-
-# ------------------------------------------------------------------ paper, report, plots, builder
-
-#: Exact invariant points (halfcar_isd/paper/report.py): ``js`` equal to ``ms lf lr`` (the
-#: axles decouple) and equal front and rear wheel-hop frequencies ``kt/mu`` within this
-#: relative difference make the report's invariant points exact; a larger difference is a car
-#: for which they are approximate. Separates the rounding of the parameter products from a
-#: different car.
-INVARIANT_RTOL = 1e-12
 
 # ------------------------------------------------------- stochastic RMS, roads
 # (the stochastic_* and rmsmap modules of halfcar_isd.analysis, halfcar_isd.roads)
@@ -307,3 +254,55 @@ LYAPUNOV_PROBE_DELTA = 1e-11
 #: Frequency of a vehicle's direct DC gains relative to its slowest pole: the O(w0)
 #: terms are this fraction of the gains (the limit s -> 0 also where K is singular).
 DIRECT_DC_RATIO = 1e-20
+
+# ------------------------------------------------------------------ control
+# halfcar_isd/control/: relative.py, _linear_design.py, lqr_design.py, passivity.py
+
+#: Zero DC gain from the road (:meth:`~halfcar_isd.control.RelativePlant.zero_dc`): an
+#: output whose DC gain is at most this times its scale (largest entry of its row of C
+#: times that of T, plus its road feedthrough) is rounding away from zero (a deflection,
+#: an acceleration: weightable and measurable); above it the output follows the road.
+ZERO_DC_RTOL = 1e-9
+#: Exact zeros of the static state :math:`T = -A^{-1} B_r`: entries at most this times
+#: its largest are rounding (the velocity rows, exactly zero in exact arithmetic) and are
+#: set to 0, so that a velocity feedback gets no spurious road-displacement feedthrough.
+STATIC_STATE_RTOL = 1e-12
+#: Ill-posed loop: a condition number of :math:`I - D_k D_{mu}` above this separates a
+#: singular algebraic loop (the controller's feedthrough cancels the measurements'
+#: dependence on the actuator force) from a solvable one.
+LOOP_COND_MAX = 1e12
+#: Singular :math:`\tilde R = R + D_z^T W D_z`: a smallest eigenvalue at most this times
+#: its largest entry is rounding (an actuator effectively unweighted), above it a weight.
+RTILDE_SINGULAR_RTOL = 1e-14
+#: Rank decisions of the Riccati existence test, in units of :math:`n\,\epsilon` times the
+#: matrices' norm: a PBH singular value of :math:`[A - \mu I, B]` or a norm of
+#: :math:`Q - N R^{-1} N^T` below it is rounding of zero (an unreachable mode, a vanishing
+#: weight), above it a reachable mode or a weight that sees the mode.
+RICCATI_RANK_FACTOR = 1e3
+#: Safety factor on the first-order rounding bound :math:`n\,\epsilon\,\|A_b\|_F\,\kappa_i`
+#: of an eigenvalue: the radius within which an eigenvalue is indistinguishable from
+#: rounding (stability certificates, "on the imaginary axis").
+EIGEN_RADIUS_FACTOR = 10
+#: Finite from infinite zeros of a SISO channel: a computed zero larger than this times
+#: the largest pole modulus (at least 1 rad/s) is an infinite zero that rounding moved
+#: to a large finite value.
+INFINITE_ZERO_RATIO = 1e7
+#: Real from complex polynomial coefficients (``numpy.real_if_close`` ``tol``, in units of
+#: machine epsilon): imaginary parts below this many EPS are rounding of conjugate roots.
+REAL_IF_CLOSE_EPS = 1e6
+#: Pole/zero cancellation of an equivalent admittance: a zero and a pole closer than this
+#: (relative to ``max(1, |pole|)``) are a common factor split by rounding; farther apart,
+#: two distinct roots.
+CANCEL_RTOL = 1e-7
+#: Termination of the passive fit's least squares (``xtol``, ``ftol``, ``gtol``): steps
+#: and cost changes below this are rounding of the relative admittance error.
+PASSIVE_FIT_TOL = 1e-14
+
+# ------------------------------------------------------------------ paper, report, plots, builder
+
+#: Exact invariant points (halfcar_isd/paper/report.py): ``js`` equal to ``ms lf lr`` (the
+#: axles decouple) and equal front and rear wheel-hop frequencies ``kt/mu`` within this
+#: relative difference make the report's invariant points exact; a larger difference is a car
+#: for which they are approximate. Separates the rounding of the parameter products from a
+#: different car.
+INVARIANT_RTOL = 1e-12

@@ -196,7 +196,15 @@ class ModelBase(Frozen):
             """Every network of the model (``None``: no connection)."""
 
     def spec(self) -> VehicleSpec:
+        """The generic description of this vehicle (bodies, axles, links, loads)."""
         raise NotImplementedError
+
+    def plant(self) -> VehicleSpec:
+        """Former name of :meth:`spec` (deprecated: *plant* now means only the system a
+        controller acts on, :class:`halfcar_isd.control.RelativePlant`)."""
+        warnings.warn("model.plant() is deprecated; use model.spec() (the vehicle's "
+                      "description)", DeprecationWarning, stacklevel=2)
+        return self.spec()
 
     def matrices(self) -> MCK:
         r"""Direct :math:`M, C, K` model (the paper's eq. 2-7), see :class:`~halfcar_isd.MCK`.

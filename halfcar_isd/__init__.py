@@ -6,6 +6,7 @@ Compose struts from :class:`Spring`, :class:`Damper`, :class:`Inerter` and
 named signals.
 """
 
+from . import symbolic
 from .analysis.comparison import ComparisonTable, compare
 from .analysis.frequency import Admittance, admittance_matrix, frf_peak
 from .analysis.modal import Modes, modes
@@ -123,6 +124,7 @@ __all__ = [
     "road_response",
     "search_layouts",
     "stochastic_rms",
+    "symbolic",
     "wk_filter",
     "wk_gain",
 ]

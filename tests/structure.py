@@ -46,6 +46,7 @@ LAYERS = {
     "roads": 1,
     "vehicles": 2,
     "analysis": 3,
+    "symbolic": 3,
     "design": 4,
     "control": 5,
     "paper": 6,

@@ -14,6 +14,7 @@ so that its admittance :math:`Y(s) = b s` is the mechanical dual of a capacitor.
 
 from __future__ import annotations
 
+import keyword
 from collections.abc import Iterator
 
 import numpy as np
@@ -25,6 +26,16 @@ from .._base.validate import check_value
 from .oneport import OnePort, Parallel
 
 __all__ = ["Damper", "Element", "Inerter", "Spring", "Tire"]
+
+
+def _check_name(name, label):
+    """A symbol name: ``None`` or a Python identifier (not a keyword)."""
+    if name is None:
+        return None
+    if not (isinstance(name, str) and name.isidentifier() and not keyword.iskeyword(name)):
+        raise ValueError(f"the {label} element's name must be a Python identifier "
+                         f"(such as 'k1'); got {name!r}")
+    return name
 
 
 def _fmt(v):
@@ -39,19 +50,21 @@ class Element(OnePort):
     the validation messages use.
     """
 
-    __slots__ = ("value",)
+    __slots__ = ("name", "value")
     value: Value        #: the element's value (SI unit :attr:`unit`), float or array
+    name: str | None    #: symbol name (a Python identifier) or ``None``
     is_element = True
     kind = "?"          #: matrix the element enters: 'K', 'C' or 'M'
     symbol = "?"        #: keyword of the value
     label = "?"         #: words used in messages
     unit = "?"          #: SI unit of the value
 
-    def __init__(self, value: ArrayLike) -> None:
-        self._set(value=readonly(check_value(f"{self.label} {self.symbol}", value, self.unit)))
+    def __init__(self, value: ArrayLike, name: str | None = None) -> None:
+        self._set(value=readonly(check_value(f"{self.label} {self.symbol}", value, self.unit)),
+                  name=_check_name(name, self.label))
 
     def _args(self):
-        return (self.value,)
+        return (self.value,) if self.name is None else (self.value, self.name)
 
     def leaves(self) -> Iterator[Element]:
         yield self
@@ -71,7 +84,8 @@ class Element(OnePort):
         return self.value if self.kind == "K" else 0.0 * self.value
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.symbol}={_fmt(self.value)})"
+        named = "" if self.name is None else f", name={self.name!r}"
+        return f"{type(self).__name__}({self.symbol}={_fmt(self.value)}{named})"
 
 
 class Spring(Element):
@@ -81,11 +95,20 @@ class Spring(Element):
     ----------
     k : float or array_like
         Stiffness, N/m, ``>= 0`` (0 is an open connection).
+    name : str, optional
+        Symbol name of the element (a Python identifier), used by
+        :mod:`halfcar_isd.symbolic`; part of the element's value (equality, hash, repr).
 
     Examples
     --------
     >>> Spring(22e3)
     Spring(k=22000)
+    >>> Spring(22e3, name='k1')
+    Spring(k=22000, name='k1')
+    >>> Spring(22e3, name='k 1')
+    Traceback (most recent call last):
+    ...
+    ValueError: the stiffness element's name must be a Python identifier (such as 'k1'); got 'k 1'
     >>> Spring(k=-5)
     Traceback (most recent call last):
     ...
@@ -95,8 +118,8 @@ class Spring(Element):
     __slots__ = ()
     kind, symbol, label, unit = "K", "k", "stiffness", "N/m"
 
-    def __init__(self, k: ArrayLike) -> None:
-        super().__init__(k)
+    def __init__(self, k: ArrayLike, name: str | None = None) -> None:
+        super().__init__(k, name)
 
     @property
     def k(self) -> Value:
@@ -111,6 +134,8 @@ class Damper(Element):
     ----------
     c : float or array_like
         Damping coefficient, N s/m, ``>= 0``.
+    name : str, optional
+        Symbol name (a Python identifier), see :class:`Spring`.
 
     Examples
     --------
@@ -121,8 +146,8 @@ class Damper(Element):
     __slots__ = ()
     kind, symbol, label, unit = "C", "c", "damping", "N s/m"
 
-    def __init__(self, c: ArrayLike) -> None:
-        super().__init__(c)
+    def __init__(self, c: ArrayLike, name: str | None = None) -> None:
+        super().__init__(c, name)
 
     @property
     def c(self) -> Value:
@@ -137,6 +162,8 @@ class Inerter(Element):
     ----------
     b : float or array_like
         Inertance, kg, ``>= 0``.
+    name : str, optional
+        Symbol name (a Python identifier), see :class:`Spring`.
 
     Examples
     --------
@@ -147,8 +174,8 @@ class Inerter(Element):
     __slots__ = ()
     kind, symbol, label, unit = "M", "b", "inertance", "kg"
 
-    def __init__(self, b: ArrayLike) -> None:
-        super().__init__(b)
+    def __init__(self, b: ArrayLike, name: str | None = None) -> None:
+        super().__init__(b, name)
 
     @property
     def b(self) -> Value:

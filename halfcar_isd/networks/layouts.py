@@ -22,6 +22,7 @@ References (the keys of :attr:`LayoutInfo.reference`):
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -228,10 +229,35 @@ class LayoutInfo:
     def __call__(self, **params: Any) -> OnePort:
         return self.factory(**params)
 
+    def named(self, **params: Any) -> OnePort:
+        """The strut with each element named after its parameter (symbol names).
+
+        The same network as ``self(**params)``, its elements carrying the names of
+        :attr:`parameters` (``paper_isd``: ``k1``, ``k2``, ``c``, ``b``), the symbols
+        :mod:`halfcar_isd.symbolic` uses. The plain factories leave their elements
+        unnamed, so their values and reprs are those of the hand-built networks.
+
+        Examples
+        --------
+        >>> get('series_inerter').named(k=60e3, c=3e3, b=50)
+        Spring(k=60000, name='k') | (Damper(c=3000, name='c') + Inerter(b=50, name='b'))
+        """
+        return _rename(self.factory(**params), iter(_NAME.findall(self.expression)))
+
     def __repr__(self) -> str:
         return (f"LayoutInfo({self.name!r}: {self.expression}, parameters="
                 f"{', '.join(self.parameters)}, static={self.static}, "
                 f"reference={self.reference!r})")
+
+
+_NAME = re.compile(r"[A-Za-z_]\w*")
+
+
+def _rename(net, names):
+    """``net`` with its elements renamed, in order of appearance, from ``names``."""
+    if net.is_element:
+        return type(net)(net.value, next(names))
+    return type(net)(*(_rename(child, names) for child in net.children))
 
 
 def _kind(p):

@@ -1,0 +1,153 @@
+"""The symbolic layer (halfcar_isd.symbolic) against the numeric path.
+
+Admittances against ``OnePort.admittance()``, equations of motion against
+``model.matrices()``, transfer functions against ``ct.frequency_response`` of
+``model.system()``; element names and the import side effects.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import halfcar_isd as hc
+
+sp = pytest.importorskip("sympy")
+
+from strategies import networks  # noqa: E402
+
+from halfcar_isd import symbolic  # noqa: E402
+
+W_TEST = np.array([0.3, 1.0, 7.0, 30.0, 200.0])     # rad/s
+LAYOUTS = [info.name for info in hc.layouts.catalogue()]
+
+
+def _rel(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    scale = np.maximum(np.abs(b), np.max(np.abs(b)) * 1e-300 + 1e-300)
+    return float(np.max(np.abs(a - b) / scale))
+
+
+# ---------------------------------------------------------------------- element names ---
+def test_element_names_are_validated_and_part_of_the_value():
+    k = hc.Spring(22e3, name="k1")
+    assert k.name == "k1" and repr(k) == "Spring(k=22000, name='k1')"
+    assert repr(hc.Spring(22e3)) == "Spring(k=22000)" and hc.Spring(22e3).name is None
+    assert k != hc.Spring(22e3) and k == hc.Spring(22e3, name="k1")
+    assert hash(k) == hash(hc.Spring(22e3, name="k1"))
+    assert repr(hc.Damper(10, name="c")) == "Damper(c=10, name='c')"
+    assert repr(hc.Inerter(5, name="b_f")) == "Inerter(b=5, name='b_f')"
+    for bad in ("1k", "k 1", "", "lambda", 3):
+        with pytest.raises(ValueError, match="name must be a Python identifier"):
+            hc.Spring(1.0, name=bad)
+    import pickle
+    assert pickle.loads(pickle.dumps(k | hc.Damper(1, name="c"))) == k | hc.Damper(1, name="c")
+
+
+@pytest.mark.parametrize("name", LAYOUTS)
+def test_catalogue_names_its_elements_after_its_parameters(name):
+    info = hc.layouts.get(name)
+    strut = info.named()
+    names = [leaf.name for leaf in strut.leaves()]
+    assert sorted(names) == sorted(info.parameters)
+    assert all(n[0] == {"K": "k", "C": "c", "M": "b"}[leaf.kind]
+               for n, leaf in zip(names, strut.leaves(), strict=True))
+    assert repr(info()) == repr(info.factory())      # the factories stay unnamed
+    np.testing.assert_array_equal(strut.admittance().num_array[0, 0],
+                                  info().admittance().num_array[0, 0])
+
+
+def test_import_does_not_load_sympy():
+    import subprocess
+    import sys
+
+    code = ("import sys, halfcar_isd, halfcar_isd.symbolic; "
+            "assert 'sympy' not in sys.modules; "
+            "halfcar_isd.symbolic.admittance; assert 'sympy' in sys.modules")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+# ------------------------------------------------------------------------- admittance ---
+def _check_admittance(strut):
+    Y = symbolic.admittance(strut, subs=True)
+    s = sp.Symbol("s")
+    f = sp.lambdify(s, Y, "numpy")
+    ref = np.array([complex(strut.admittance()(1j * w)) for w in W_TEST])
+    got = np.array([complex(f(1j * w)) for w in W_TEST])
+    assert _rel(got, ref) < 1e-12, (strut, Y)
+
+
+@pytest.mark.parametrize("name", LAYOUTS)
+def test_admittance_of_every_layout(name):
+    info = hc.layouts.get(name)
+    Y = symbolic.admittance(info.named())
+    assert {str(x) for x in Y.free_symbols} == set(info.parameters) | {"s"}
+    _check_admittance(info.named())
+    _check_admittance(info())
+
+
+def test_admittance_of_unnamed_elements_and_open_ones():
+    s = sp.Symbol("s")
+    k1, k2, c1, b1 = (sp.Symbol(n, positive=True) for n in ("k_1", "k_2", "c_1", "b_1"))
+    Y = symbolic.admittance(hc.Spring(1) | (hc.Damper(2) + hc.Inerter(3)) | hc.Spring(4))
+    assert sp.simplify(Y - (k1 / s + k2 / s + 1 / (1 / c1 + 1 / (b1 * s)))) == 0
+    assert symbolic.admittance(hc.Spring(1) + hc.Damper(0)) == 0
+    assert symbolic.parameter_values(hc.Spring(1) + hc.Damper(0)) == {k1: 1.0, c1: 0.0}
+    with pytest.raises(ValueError, match="named 'k'"):
+        symbolic.admittance(hc.Spring(1, name="k") | hc.Spring(2, name="k"))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(net=networks(max_leaves=6))
+def test_admittance_of_random_networks(net):
+    if not net.admittance().num_array[0, 0].any():
+        assert symbolic.admittance(net) == 0
+        return
+    _check_admittance(net)
+
+
+# -------------------------------------------------------------------- equations of motion ---
+def _check_equations(model):
+    eq = symbolic.equations(model)
+    mck = model.matrices()
+    assert (eq.dofs, eq.inputs, eq.outputs) == (mck.dofs, mck.inputs, mck.outputs)
+    num = eq.numeric()
+    for name in eq.FIELDS:
+        ref = getattr(mck, name)
+        assert num[name].shape == ref.shape, name
+        np.testing.assert_allclose(num[name], ref, rtol=1e-12, atol=0, err_msg=name)
+    return eq
+
+
+@pytest.mark.parametrize("name", LAYOUTS)
+def test_quarter_car_equations_of_every_layout(name):
+    info = hc.layouts.get(name)
+    p = hc.QuarterCarParams(ms=310.0, mu=45.5, kt=190e3, ct=12.0)
+    eq = _check_equations(hc.QuarterCar(p, info.named()))
+    assert {"m_s", "m_u", "k_t", "c_t"} | set(info.parameters) == {str(x) for x in eq.symbols}
+    _check_equations(hc.QuarterCar(hc.QuarterCarParams(), info()))
+
+
+def test_half_car_equations():
+    eq = _check_equations(hc.paper_model())
+    assert eq.dofs == ("zs", "theta", "zu_f", "zu_r", "zn_f1", "zn_r1")
+    assert {"m_s", "J_s", "l_f", "l_r", "k_tf", "k_tr", "m_uf", "m_ur", "b_1_f"} <= {
+        str(x) for x in eq.symbols}
+    p = hc.HalfCarParams(ms=650, js=1000, lf=1.1, lr=1.4, ct_f=20.0, mu_r=40.0)
+    _check_equations(hc.HalfCar(p, hc.layouts.get("tuned_inerter").named(),
+                                hc.layouts.get("series_inerter_parallel_spring").named()))
+    with pytest.warns(RuntimeWarning, match="not statically supported"):
+        unsupported = hc.HalfCar(p, hc.conventional(), None)
+    _check_equations(unsupported)
+    latex = eq._repr_latex_()
+    assert latex.startswith("$$") and r"\ddot" in latex and "m_{s}" in latex
+
+
+def test_equations_refuse_what_they_cannot_do():
+    with pytest.raises(TypeError, match="QuarterCar or a HalfCar"):
+        symbolic.equations(hc.FullCar(hc.FullCarParams(), hc.conventional()))
+    with pytest.raises(ValueError, match="scalar"):
+        symbolic.equations(hc.QuarterCar(hc.QuarterCarParams(ms=np.array([300.0, 400.0])),
+                                         hc.conventional()))

@@ -7,6 +7,8 @@ Admittances against ``OnePort.admittance()``, equations of motion against
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -151,3 +153,70 @@ def test_equations_refuse_what_they_cannot_do():
     with pytest.raises(ValueError, match="scalar"):
         symbolic.equations(hc.QuarterCar(hc.QuarterCarParams(ms=np.array([300.0, 400.0])),
                                          hc.conventional()))
+
+
+# ---------------------------------------------------------------------- transfer functions ---
+QC_INPUTS = ("zr", "F_s")
+QC_OUTPUTS = ("zs", "zu", "defl", "tire", "body_acc")
+
+
+def _random_quarter_car(info, rng):
+    params = {p: float(_default(info, p) * np.exp(rng.uniform(
+        math.log(0.3), math.log(3.0)))) for p in info.parameters}
+    vehicle = {"ms": rng.uniform(200, 600), "mu": rng.uniform(25, 80),
+               "kt": rng.uniform(1e5, 4e5)}
+    return params, vehicle, hc.QuarterCar(hc.QuarterCarParams(**vehicle), info(**params))
+
+
+def _default(info, p):
+    import inspect
+
+    return inspect.signature(info.factory).parameters[p].default
+
+
+@pytest.mark.parametrize("name", LAYOUTS)
+def test_quarter_car_transfer_functions_against_the_numeric_path(name):
+    import control as ct
+
+    info = hc.layouts.get(name)
+    derived = {(i, o): symbolic.transfer_function(hc.QuarterCar(strut=info.named()), i, o)
+               for i in QC_INPUTS for o in QC_OUTPUTS}
+    rng = np.random.default_rng(sum(map(ord, name)))
+    for _ in range(2):
+        params, vehicle, model = _random_quarter_car(info, rng)
+        sys = model.system()
+        omega = np.sort(rng.uniform(0.5, 300.0, 6))
+        values = {**params, "m_s": vehicle["ms"], "m_u": vehicle["mu"], "k_t": vehicle["kt"]}
+        for (i, o), H in derived.items():
+            sub = sys[sys.output_labels.index(o), sys.input_labels.index(i)]
+            ref = ct.frequency_response(sub, omega).complex.reshape(-1)
+            got = H.lambdify()(1j * omega, **values)
+            assert _rel(got, ref) < 1e-10, (name, i, o, params, vehicle)
+
+
+def test_transfer_function_form_and_refusals():
+    model = hc.QuarterCar(strut=hc.layouts.get("paper_isd").named())
+    H = symbolic.transfer_function(model, "zr", "zs")
+    s = sp.Symbol("s")
+    assert H.degrees() == (3, 6)
+    num, den = H.coefficients()
+    assert len(den) == 7
+    assert sp.expand(sum(c * s**k for k, c in enumerate(reversed(num))) - H.num) == 0
+    assert sp.gcd(sp.Poly(H.num, s), sp.Poly(H.den, s)).degree() == 0
+    assert H.seconds >= 0 and "frac" in H._repr_latex_()
+    # the static gain of the road input on the body is 1 (the strut carries the body)
+    assert sp.simplify(H.expr.subs(s, 0)) == 1
+    with pytest.raises(ValueError, match="unknown output"):
+        symbolic.transfer_function(model, "zr", "nope")
+    with pytest.raises(TypeError, match="unknown parameter"):
+        H.lambdify()(1j, nope=1.0)
+    with pytest.raises(TypeError, match="QuarterCar"):
+        symbolic.transfer_function(hc.paper_model(), "zr_f", "zs")
+    # a damped tire enters as c_t; every channel still agrees with the direct M, C, K path
+    p = hc.QuarterCarParams(ct=150.0)
+    damped = hc.QuarterCar(p, hc.layouts.get("series_inerter").named())
+    T = symbolic.transfer_function(damped, "zr", "tire")
+    assert "c_t" in {str(x) for x in T.values}
+    w = np.array([2.0, 20.0])
+    ref = damped.matrices().frf(w, inputs="zr", outputs="tire")[:, 0, 0]
+    assert _rel(T.lambdify()(1j * w), ref) < 1e-10

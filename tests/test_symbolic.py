@@ -210,8 +210,9 @@ def test_transfer_function_form_and_refusals():
         symbolic.transfer_function(model, "zr", "nope")
     with pytest.raises(TypeError, match="unknown parameter"):
         H.lambdify()(1j, nope=1.0)
-    with pytest.raises(TypeError, match="QuarterCar"):
-        symbolic.transfer_function(hc.paper_model(), "zr_f", "zs")
+    with pytest.raises(TypeError, match="QuarterCar or a HalfCar"):
+        symbolic.transfer_function(hc.FullCar(hc.FullCarParams(), hc.conventional()), "zr_fl",
+                                   "zs")
     # a damped tire enters as c_t; every channel still agrees with the direct M, C, K path
     p = hc.QuarterCarParams(ct=150.0)
     damped = hc.QuarterCar(p, hc.layouts.get("series_inerter").named())
@@ -220,3 +221,42 @@ def test_transfer_function_form_and_refusals():
     w = np.array([2.0, 20.0])
     ref = damped.matrices().frf(w, inputs="zr", outputs="tire")[:, 0, 0]
     assert _rel(T.lambdify()(1j * w), ref) < 1e-10
+
+
+def test_half_car_transfer_functions_against_the_numeric_path():
+    import control as ct
+
+    rng = np.random.default_rng(19)
+    named = hc.layouts.get("paper_isd").named()
+    # not the default car: there J_s = m_s l_f l_r decouples the axles (zr_f -> defl_r is 0)
+    model = hc.HalfCar(hc.HalfCarParams(ms=650.0, js=1000.0, lf=1.1, lr=1.4), named, named)
+    sys = model.system()
+    omega = np.sort(rng.uniform(0.5, 300.0, 5))
+    channels = [("zr_r", "pitch_acc"), ("zr_f", "defl_r"), ("M_s", "theta")]
+    for i, o in channels:
+        H = symbolic.transfer_function(model, i, o)
+        assert H.form == "expanded" and H.reason == "" and H.seconds < 10.0
+        sub = sys[sys.output_labels.index(o), sys.input_labels.index(i)]
+        ref = ct.frequency_response(sub, omega).complex.reshape(-1)
+        assert _rel(H.lambdify()(1j * omega), ref) < 1e-10, (i, o)
+    # front and rear struts with their own symbols, at other values than the derivation's
+    H = symbolic.transfer_function(model, "zr_f", "body_acc")
+    p = hc.HalfCarParams(ms=720.0, js=1200.0, lf=1.2, lr=1.35)
+    other = hc.HalfCar(p, hc.paper_isd(k1=25e3, b=150.0), hc.paper_isd(c=1500.0))
+    values = {"m_s": 720.0, "J_s": 1200.0, "l_f": 1.2, "l_r": 1.35, "k1_f": 25e3, "b_f": 150.0,
+              "c_r": 1500.0}
+    sys = other.system()
+    sub = sys[sys.output_labels.index("body_acc"), sys.input_labels.index("zr_f")]
+    ref = ct.frequency_response(sub, omega).complex.reshape(-1)
+    assert _rel(H.lambdify()(1j * omega, **values), ref) < 1e-10
+
+
+def test_large_models_get_determinant_ratios(monkeypatch):
+    from halfcar_isd.symbolic import channels
+
+    model = hc.QuarterCar(strut=hc.layouts.get("series_inerter").named())
+    full = symbolic.transfer_function(model, "zr", "zs")
+    monkeypatch.setattr(channels, "MAX_EXPANDED_DOFS", 2)
+    H = symbolic.transfer_function(model, "zr", "zs")
+    assert H.form == "determinants" and "MAX_EXPANDED_DOFS" in H.reason
+    assert sp.cancel(H.num.doit() / H.den.doit() - full.expr) == 0

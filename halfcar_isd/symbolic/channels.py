@@ -10,6 +10,15 @@ by Cramer's rule: :math:`H = \big(\sum_j c_j \det Z_j + d \det Z\big) / \det Z`,
 :math:`Z_j` is :math:`Z` with column :math:`j` replaced by the input column; common
 factors are cancelled and numerator and denominator are collected in powers of
 :math:`s`.
+
+The determinants are expanded along rows in the polynomial ring of the symbols
+(sympy's sparse polynomials), each minor computed once (memoised on its columns): the
+matrices of a vehicle are sparse (a strut node couples only to its neighbours), so this
+takes milliseconds where a general symbolic determinant followed by ``expand`` takes
+most of a minute (the paper's half car: 0.02 s against 49 s, measured). Its cost grows
+as :math:`n 2^n` minors for :math:`n` coordinates; above :data:`MAX_EXPANDED_DOFS`
+coordinates the channel is returned as a ratio of unexpanded determinants, with the
+reason, instead of after minutes of silence.
 """
 
 from __future__ import annotations
@@ -21,12 +30,17 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
+from sympy.polys.constructor import construct_domain
 
-from ..vehicles.cars import QuarterCar
-from .motion import equations
+from ..vehicles.cars import HalfCar, QuarterCar
+from .motion import Equations, equations
 from .naming import laplace_s
 
-__all__ = ["RationalFunction", "transfer_function"]
+__all__ = ["MAX_EXPANDED_DOFS", "RationalFunction", "transfer_function"]
+
+#: Largest number of coordinates whose channels are expanded (memoised row expansion:
+#: ``n 2**n`` minors); larger models get a ratio of unexpanded determinants.
+MAX_EXPANDED_DOFS = 12
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +58,11 @@ class RationalFunction:
         Symbol -> number (SI) of every parameter.
     seconds : float
         Wall time the derivation took, s.
+    form : str
+        ``'expanded'`` (polynomials in ``s``) or ``'determinants'`` (``num`` and ``den``
+        left as determinants, see :func:`transfer_function`).
+    reason : str
+        Why the channel was not expanded (empty when it was).
     """
 
     num: sp.Expr
@@ -52,6 +71,8 @@ class RationalFunction:
     output: str
     values: dict = field(default_factory=dict)
     seconds: float = 0.0
+    form: str = "expanded"
+    reason: str = ""
 
     @property
     def s(self) -> sp.Symbol:
@@ -94,8 +115,66 @@ class RationalFunction:
                 rf"\frac{{{sp.latex(self.num)}}}{{{sp.latex(self.den)}}}$$")
 
 
-def transfer_function(model: QuarterCar, input: str, output: str) -> RationalFunction:
-    r"""One channel of a quarter car as a rational function of :math:`s`.
+def _ring_det(rows, K):
+    """Determinant of a square list-of-lists over the ring ``K``: expansion along rows,
+    each minor (a set of remaining columns) computed once, zero entries skipped."""
+    n = len(rows)
+    memo: dict[tuple[int, ...], Any] = {}
+
+    def minor(r, cols):
+        if r == n:
+            return K.one
+        key = cols
+        if key in memo:
+            return memo[key]
+        total = K.zero
+        for pos, col in enumerate(cols):
+            a = rows[r][col]
+            if a:
+                sub = minor(r + 1, cols[:pos] + cols[pos + 1:])
+                if sub:
+                    total = total + a * sub if pos % 2 == 0 else total - a * sub
+        memo[key] = total
+        return total
+
+    return minor(0, tuple(range(n)))
+
+
+def _channel(eq: Equations, i: int, o: int):
+    """``(num, den, form, reason)`` of channel ``(o, i)`` of the equations."""
+    s = laplace_s()
+    Z = eq.M * s**2 + eq.C * s + eq.K
+    b = eq.Bk[:, i] + s * eq.Bc[:, i]
+    c = eq.Cd[o, :] + s * eq.Cv[o, :] + s**2 * eq.Ca[o, :]
+    d = eq.Dd[o, i] + s * eq.Dv[o, i]
+    n = Z.shape[0]
+    cols = [j for j in range(n) if c[j] != 0]
+    if n > MAX_EXPANDED_DOFS:
+        def replaced(j):
+            Zj = Z.copy()
+            Zj[:, j] = b
+            return sp.Determinant(Zj)
+        num = d * sp.Determinant(Z) + sp.Add(*(c[j] * replaced(j) for j in cols))
+        return num, sp.Determinant(Z), "determinants", (
+            f"{n} coordinates exceed MAX_EXPANDED_DOFS = {MAX_EXPANDED_DOFS}: the "
+            "expansion is left undone (call .doit() on num and den to try)")
+    K, elems = construct_domain(list(Z) + list(b) + list(c) + [d])
+    Zr = [elems[r * n:(r + 1) * n] for r in range(n)]
+    br, cr, dr = elems[n * n:n * n + n], elems[n * n + n:n * n + 2 * n], elems[-1]
+    den = _ring_det(Zr, K)
+    num = dr * den if dr else K.zero
+    for j in cols:
+        Zj = [row[:j] + [br[r]] + row[j + 1:] for r, row in enumerate(Zr)]
+        num = num + cr[j] * _ring_det(Zj, K)
+    if hasattr(num, "cancel"):
+        num, den = num.cancel(den)
+    num_e, den_e = sp.expand(K.to_sympy(num)), sp.expand(K.to_sympy(den))
+    return sp.collect(num_e, s), sp.collect(den_e, s), "expanded", ""
+
+
+def transfer_function(model: QuarterCar | HalfCar, input: str,
+                      output: str) -> RationalFunction:
+    r"""One channel of a quarter or half car as a rational function of :math:`s`.
 
     .. math::
         H(s) = (C_d + s C_v + s^2 C_a)(M s^2 + C s + K)^{-1}(B_k + s B_c) + D_d + s D_v
@@ -108,8 +187,9 @@ def transfer_function(model: QuarterCar, input: str, output: str) -> RationalFun
 
     Parameters
     ----------
-    model : QuarterCar
-        Scalar parameters. A tire damping that is not zero enters as ``c_t`` (the road
+    model : QuarterCar or HalfCar
+        Scalar parameters (a half car: the channels of ``model.system()``, such as
+        ``'zr_f'`` to ``'pitch_acc'``). A tire damping that is not zero enters as ``c_t`` (the road
         velocity then feeds through to ``tire``, a term ``model.system()`` omits).
     input : str
         ``'zr'`` (road, m), ``'F_s'`` (load on the body, N) or ``'Fa'`` (actuator, N).
@@ -133,10 +213,6 @@ def transfer_function(model: QuarterCar, input: str, output: str) -> RationalFun
     >>> float(abs(H.lambdify()(1j * 0.0)))
     1.0
     """
-    if not isinstance(model, QuarterCar):
-        raise TypeError("transfer_function() takes a QuarterCar for now; the half car's "
-                        "channels need a time-limit strategy (issue 19); got "
-                        f"{type(model).__name__}")
     t0 = time.perf_counter()
     eq = equations(model)
     for name, pool in (("input", eq.inputs), ("output", eq.outputs)):
@@ -144,18 +220,6 @@ def transfer_function(model: QuarterCar, input: str, output: str) -> RationalFun
         if value not in pool:
             raise ValueError(f"unknown {name} {value!r}; available: {', '.join(pool)}")
     i, o = eq.inputs.index(input), eq.outputs.index(output)
-    s = laplace_s()
-    Z = eq.M * s**2 + eq.C * s + eq.K
-    b = eq.Bk[:, i] + s * eq.Bc[:, i]
-    c = eq.Cd[o, :] + s * eq.Cv[o, :] + s**2 * eq.Ca[o, :]
-    d = eq.Dd[o, i] + s * eq.Dv[o, i]
-    den = Z.det(method="berkowitz")
-    num = d * den
-    for j in range(Z.shape[0]):
-        if c[j] != 0:
-            Zj = Z.copy()
-            Zj[:, j] = b
-            num += c[j] * Zj.det(method="berkowitz")
-    num, den = sp.fraction(sp.cancel(sp.expand(num) / sp.expand(den)))
-    return RationalFunction(sp.collect(sp.expand(num), s), sp.collect(sp.expand(den), s),
-                            input, output, dict(eq.values), time.perf_counter() - t0)
+    num, den, form, reason = _channel(eq, i, o)
+    return RationalFunction(num, den, input, output, dict(eq.values),
+                            time.perf_counter() - t0, form, reason)

@@ -140,7 +140,7 @@ def _ring_det(rows, K):
     return minor(0, tuple(range(n)))
 
 
-def _channel(eq: Equations, i: int, o: int):
+def _channel(eq: Equations, i: int, o: int) -> tuple[Any, Any, str, str]:
     """``(num, den, form, reason)`` of channel ``(o, i)`` of the equations."""
     s = laplace_s()
     Z = eq.M * s**2 + eq.C * s + eq.K

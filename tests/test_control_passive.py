@@ -127,10 +127,13 @@ def test_issue_network_real_part_is_positive_at_50_digits():
     mpmath.mp.dps = 50
     num, den = _exact_pair(ISSUE_NETWORKS[2])
 
+    def mp(c):                 # exact Fraction -> mpf (mpmath < 1.4 takes no Fraction)
+        return mpmath.mpf(c.numerator) / c.denominator
+
     def re_y(w):
         s = mpmath.mpc(0, w)
-        n = sum(mpmath.mpf(c) * s ** k for k, c in enumerate(reversed(num)))
-        d = sum(mpmath.mpf(c) * s ** k for k, c in enumerate(reversed(den)))
+        n = sum(mp(c) * s ** k for k, c in enumerate(reversed(num)))
+        d = sum(mp(c) * s ** k for k, c in enumerate(reversed(den)))
         return (n / d).real
 
     vals = [re_y(w) for w in np.geomspace(1e-4, 1e5, 400)]

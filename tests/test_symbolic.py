@@ -17,7 +17,7 @@ import halfcar_isd as hc
 
 sp = pytest.importorskip("sympy")
 
-from strategies import networks  # noqa: E402
+from strategies import networks, struts  # noqa: E402
 
 from halfcar_isd import symbolic  # noqa: E402
 
@@ -130,6 +130,17 @@ def test_quarter_car_equations_of_every_layout(name):
     eq = _check_equations(hc.QuarterCar(p, info.named()))
     assert {"m_s", "m_u", "k_t", "c_t"} | set(info.parameters) == {str(x) for x in eq.symbols}
     _check_equations(hc.QuarterCar(hc.QuarterCarParams(), info()))
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(strut=struts(max_leaves=8))
+def test_quarter_car_equations_of_random_struts(strut):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # unsupported bodies are fine here
+        model = hc.QuarterCar(hc.QuarterCarParams(ct=3.0), strut)
+    _check_equations(model)
 
 
 def test_half_car_equations():

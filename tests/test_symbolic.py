@@ -271,3 +271,61 @@ def test_large_models_get_determinant_ratios(monkeypatch):
     H = symbolic.transfer_function(model, "zr", "zs")
     assert H.form == "determinants" and "MAX_EXPANDED_DOFS" in H.reason
     assert sp.cancel(H.num.doit() / H.den.doit() - full.expr) == 0
+
+
+# -- derivations: invariant points, comfort index, optimal damper ---------------------------------
+
+def _conventional_car(c=1500.0, k=22e3, **vehicle):
+    strut = hc.Spring(k, name="k") | hc.Damper(c, name="c")
+    return hc.QuarterCar(hc.QuarterCarParams(**vehicle), strut)
+
+
+def _body_acc_gain(model, w):
+    import control as ct
+    sys = model.system()
+    i, o = sys.input_labels.index("zr"), sys.output_labels.index("body_acc")
+    return np.abs(ct.frequency_response(sys, np.atleast_1d(w)).complex[o, i])
+
+
+def test_invariant_points_against_the_numeric_path():
+    vehicle = dict(ms=320.0, mu=42.0, kt=210e3)
+    pts = symbolic.invariant_points(_conventional_car(**vehicle))
+    assert len(pts.numeric) >= 2 and np.all(np.diff(pts.numeric) > 0)
+    cars = [_conventional_car(c, **vehicle) for c in (300.0, 1000.0, 2500.0, 6000.0)]
+    gains = np.array([_body_acc_gain(m, pts.numeric) for m in cars])
+    assert np.all(_rel(gains, gains[0]) < 1e-9)
+    between = np.sqrt(pts.numeric[0] * pts.numeric[1])
+    varied = np.array([_body_acc_gain(m, between)[0] for m in cars])
+    assert np.ptp(varied) > 1e-2 * np.max(varied)
+    floats = [float(w.evalf(subs=pts.values)) for w in pts.omega]
+    assert np.allclose(floats, pts.numeric, rtol=1e-12)
+
+
+def test_comfort_index_matches_the_closed_form_and_the_iso_road():
+    model = _conventional_car(ms=330.0, mu=48.0, kt=180e3)
+    J = symbolic.comfort_index(model)
+    sym = {str(k): k for k in J.values}
+    k, c, ms, mu, kt = (sym[n] for n in ("k", "c", "m_s", "m_u", "k_t"))
+    known = 4 * sp.pi**2 * J.kappa * J.V * (c**2 * kt + k**2 * (ms + mu)) / (2 * c * ms**2)
+    assert sp.simplify(J.variance - known) == 0
+    Gd0, speed = 64e-6, 22.0
+    kappa = Gd0 * 0.1**2 / 2                   # two-sided S_d(n) = kappa n^-2
+    rms = hc.stochastic_rms(model, hc.ISORoad(Gd0=Gd0, waviness=2), speed,
+                            outputs="body_acc")["body_acc"]
+    assert abs(J.rms(kappa, speed)**2 / rms**2 - 1) < 1e-8
+
+
+def test_optimal_damper_against_a_numeric_minimisation():
+    from scipy.optimize import minimize_scalar
+    vehicle = dict(ms=300.0, mu=40.0, kt=200e3)
+    expr, value = symbolic.optimal_damper(_conventional_car(**vehicle))
+    sym = {str(s): s for s in expr.free_symbols}
+    assert sp.simplify(expr - sym["k"] * sp.sqrt((sym["m_s"] + sym["m_u"]) / sym["k_t"])) == 0
+    road = hc.ISORoad(Gd0=16e-6, waviness=2)
+
+    def rms(c):
+        return hc.stochastic_rms(_conventional_car(c, **vehicle), road, 20.0,
+                                 outputs="body_acc")["body_acc"]
+    best = minimize_scalar(rms, bounds=(100.0, 5000.0), method="bounded",
+                           options={"xatol": 1e-4})
+    assert abs(best.x / value - 1) < 1e-4

@@ -306,3 +306,10 @@ PASSIVE_FIT_TOL = 1e-14
 #: for which they are approximate. Separates the rounding of the parameter products from a
 #: different car.
 INVARIANT_RTOL = 1e-12
+
+# ---------------------------------------------------- halfcar_isd/symbolic/derivations.py
+
+#: Real roots (halfcar_isd/symbolic/derivations.py): a root in omega^2 of the invariant-point
+#: polynomial, evaluated at the model's numbers, whose imaginary part is below this fraction of
+#: its modulus is real (rounding of the radicals' evaluation); larger, a complex root.
+REAL_ROOT_RTOL = 1e-12

@@ -9,6 +9,9 @@ first use.
   quarter or half car, the strut's internal nodes as extra coordinates;
 * :func:`transfer_function` -- one channel of a quarter car as a rational function of
   :math:`s`, numerator and denominator collected in powers of :math:`s`;
+* :func:`invariant_points`, :func:`comfort_index`, :func:`optimal_damper` -- the
+  quarter car's invariant points, its comfort index :math:`J_1` on a white road
+  velocity and the damper minimising it;
 * :func:`parameter_values`, :func:`vehicle_symbols` -- the symbols and their numbers.
 
 Element symbols come from the elements' names (``hc.Spring(22e3, name='k1')``) or by
@@ -21,12 +24,16 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["Equations", "RationalFunction", "admittance", "equations", "parameter_values",
-           "transfer_function", "vehicle_symbols"]
+__all__ = ["ComfortIndex", "Equations", "InvariantPoints", "RationalFunction", "admittance",
+           "comfort_index", "equations", "invariant_points", "optimal_damper",
+           "parameter_values", "transfer_function", "vehicle_symbols"]
 
 _WHERE = {"admittance": "admittances", "parameter_values": "admittances",
           "Equations": "motion", "equations": "motion", "vehicle_symbols": "motion",
-          "RationalFunction": "channels", "transfer_function": "channels"}
+          "RationalFunction": "channels", "transfer_function": "channels",
+          "ComfortIndex": "derivations", "InvariantPoints": "derivations",
+          "comfort_index": "derivations", "invariant_points": "derivations",
+          "optimal_damper": "derivations"}
 
 
 def __getattr__(name: str) -> Any:

@@ -200,3 +200,14 @@ def test_the_former_name_plant_still_works_and_says_so():
     with pytest.warns(DeprecationWarning, match=r"use model\.spec\(\)"):
         old = model.plant()
     assert type(old) is type(model.spec()) and old.dofs == model.spec().dofs
+
+
+def test_every_tolerance_is_named_once():
+    """A second assignment to a name in tolerances.py would silently change the first."""
+    import ast
+
+    tree = ast.parse((ROOT / "halfcar_isd/_base/tolerances.py").read_text(encoding="utf-8"))
+    names = [t.id for node in tree.body if isinstance(node, ast.Assign)
+             for t in node.targets if isinstance(t, ast.Name)]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    assert not twice, f"assigned more than once in _base/tolerances.py: {twice}"

@@ -8,7 +8,7 @@ live with the code that uses them.
 
 Sections follow the layers that use them, from the bottom: floating point; the base,
 networks, vehicles and design; the peak engine, frequency responses and maps; stochastic
-RMS and roads; control; the paper's report and plots.
+RMS and roads; symbolic derivations; control; the paper's report and plots.
 """
 
 from __future__ import annotations
@@ -255,6 +255,13 @@ LYAPUNOV_PROBE_DELTA = 1e-11
 #: terms are this fraction of the gains (the limit s -> 0 also where K is singular).
 DIRECT_DC_RATIO = 1e-20
 
+# ------------------------------------------------------------------ symbolic
+
+#: Real roots of the invariant-point polynomial (``halfcar_isd.symbolic.derivations``): a
+#: root in omega^2, evaluated at the model's numbers, whose imaginary part is below this
+#: fraction of its modulus is real (rounding of the radicals' evaluation); larger, complex.
+INVARIANT_ROOT_RTOL = 1e-12
+
 # ------------------------------------------------------------------ control
 # halfcar_isd/control/: relative.py, _linear_design.py, lqr_design.py, passivity.py
 
@@ -306,10 +313,3 @@ PASSIVE_FIT_TOL = 1e-14
 #: for which they are approximate. Separates the rounding of the parameter products from a
 #: different car.
 INVARIANT_RTOL = 1e-12
-
-# ---------------------------------------------------- halfcar_isd/symbolic/derivations.py
-
-#: Real roots (halfcar_isd/symbolic/derivations.py): a root in omega^2 of the invariant-point
-#: polynomial, evaluated at the model's numbers, whose imaginary part is below this fraction of
-#: its modulus is real (rounding of the radicals' evaluation); larger, a complex root.
-REAL_ROOT_RTOL = 1e-12

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from .._base.tolerances import REAL_ROOT_RTOL
+from .._base.tolerances import INVARIANT_ROOT_RTOL
 from ..vehicles.cars import QuarterCar
 from .admittances import admittance, parameter_values
 from .channels import transfer_function
@@ -138,7 +138,7 @@ def invariant_points(model: QuarterCar) -> InvariantPoints:
             continue
         for r in sp.solve(factor, x):
             num = complex(r.evalf(subs=values))
-            if abs(num.imag) <= REAL_ROOT_RTOL * abs(num) and num.real > 0:
+            if abs(num.imag) <= INVARIANT_ROOT_RTOL * abs(num) and num.real > 0:
                 roots.append((np.sqrt(num.real), sp.sqrt(sp.simplify(r))))
     roots.sort(key=lambda t: t[0])
     return InvariantPoints(tuple(r for _, r in roots), np.array([v for v, _ in roots]),

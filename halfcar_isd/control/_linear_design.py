@@ -18,6 +18,7 @@ from .._base.tolerances import (
     INFINITE_ZERO_RATIO,
     REAL_IF_CLOSE_EPS,
 )
+from .._base.validate import check_scalar
 from ..roads import Road
 
 if TYPE_CHECKING:
@@ -54,8 +55,6 @@ def parse_weights(plant, weights):
 
 
 def check_road(road, speed):
-    from .._base.validate import check_scalar
-
     if road is None:
         if speed is not None:
             raise TypeError("speed given without a road")

@@ -51,6 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._base.tolerances import FLOOR, LOOP_COND_MAX, STATIC_STATE_RTOL, ZERO_DC_RTOL
+from .._base.validate import check_scalar
 
 if TYPE_CHECKING:
     from ..vehicles.base import ModelBase
@@ -500,8 +501,6 @@ def closed_loop_rms(sys, road, speed, weighting=None, outputs=None):
     if not exact:
         return stochastic_rms(sys, road, speed, weighting=weighting,
                               outputs=None if outputs is None else wanted)
-    from .._base.validate import check_scalar
-
     speed = check_scalar("speed", speed, "m/s", positive=True)
     zero = [i for i, nm in enumerate(names) if nm in sys.zero_dc_outputs and nm in wanted]
     rest = [i for i, nm in enumerate(names) if i not in zero and nm in wanted]

@@ -26,6 +26,8 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from .._base.linalg import balance
+
 if TYPE_CHECKING:
     import control
 
@@ -133,10 +135,8 @@ def strut_block(strut: OnePort | None, name: str) -> tuple[control.StateSpace, f
         A, B, C = np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0))
         D = np.array([[split.k0, split.num[-1] / split.den[-1] if split.num.any() else 0.0]])
     else:
-        # exact powers of 2 (LAPACK's balancing gave invalid scale factors for degree ~120)
-        from .._base.linalg import balance
-
         Ar, Br, Cr, Dr = scipy.signal.tf2ss(split.num, split.den)
+        # exact powers of 2 (LAPACK's balancing gave invalid scale factors for degree ~120)
         Ar, scale = balance(Ar)
         Br, Cr = Br / scale[:, None], Cr * scale
         A = Ar

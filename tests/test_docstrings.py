@@ -29,6 +29,7 @@ def test_nothing_happens_at_import():
     code = ("import sys, matplotlib; before = dict(matplotlib.rcParams); import halfcar_isd; "
             "assert dict(matplotlib.rcParams) == before; "
             "assert 'matplotlib.pyplot' not in sys.modules; "
+            "assert 'halfcar_isd.distributed.cluster' not in sys.modules; "
             "import halfcar_isd.symbolic; assert 'sympy' not in sys.modules")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

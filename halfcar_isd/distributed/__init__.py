@@ -55,8 +55,25 @@ machine; ``docs/distributed.rst`` gives the measurements and the two settings th
 removed the difference.
 """
 
-from .cluster import LOCAL_SCHEDULERS, SchedulerUnreachable, resolve_scheduler
+from typing import Any
+
 from .dispatch import map_chunks, map_tasks, session
 
 __all__ = ["LOCAL_SCHEDULERS", "SchedulerUnreachable", "map_chunks", "map_tasks",
            "resolve_scheduler", "session"]
+
+_CLUSTER = ("LOCAL_SCHEDULERS", "SchedulerUnreachable", "resolve_scheduler")
+
+
+def __getattr__(name: str) -> Any:
+    # the Dask back end's names, loaded on first use: every sweep imports dispatch, and
+    # the back end is needed only for a scheduler other than None
+    if name in _CLUSTER:
+        from . import cluster
+
+        return getattr(cluster, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_CLUSTER})

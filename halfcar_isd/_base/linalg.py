@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["balance"]
+__all__ = ["abs2", "balance", "eig_conditions"]
 
 
 def balance(A):
@@ -46,3 +46,19 @@ def balance(A):
         if not changed:
             break
     return B, np.ldexp(1.0, e)
+
+
+def abs2(z):
+    """``|z|^2`` of a complex array, elementwise (without the complex products and
+    conjugate copies of ``np.linalg.norm``)."""
+    return z.real ** 2 + z.imag ** 2
+
+
+def eig_conditions(V, Vi):
+    r"""Condition numbers :math:`\kappa_i = \|v_i\|\,\|u_i\|` of the eigenvalues and
+    :math:`\|V\|_F \|V^{-1}\|_F` of the eigenvector matrix, from the eigenvectors ``V``
+    (columns) and their inverse ``Vi`` (rows :math:`u_i^H`, so that :math:`u_i^H v_i = 1`),
+    batched over leading axes: ``(kap (..., n), cond (...))``."""
+    v2 = abs2(V).sum(axis=-2)
+    u2 = abs2(Vi).sum(axis=-1)
+    return np.sqrt(v2 * u2), np.sqrt(v2.sum(axis=-1) * u2.sum(axis=-1))

@@ -96,71 +96,58 @@ def samples(p, wmin, wmax, width, level=None):
         cl = np.where((np.abs(top) > 1.01 * lev)[:, :, None], cl, wmax)
         parts.append(cl.reshape(N, -1))
     S = np.sort(np.clip(np.concatenate(parts, axis=1), wmin, wmax), axis=1)
-    # samples within 1e-11 of each other become one value (the largest of the run, so
-    # that wmax itself survives the rounding of the grids): brackets then span distinct
-    # frequencies and equal samples have equal magnitudes
-    K = S.shape[1]
-    new = np.ones(S.shape, bool)
-    new[:, 1:] = S[:, 1:] > S[:, :-1] * (1 + SAMPLE_MERGE_RTOL)
-    J = np.where(new, np.arange(K), K)
-    nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
-    last = np.concatenate([nxt[:, 1:], np.full((S.shape[0], 1), K)], axis=1) - 1
-    S = np.take_along_axis(S, last, axis=1)
-    # ... except the first run, which is wmin itself (an end of the interval is reported
-    # as that end, not one ulp inside it)
-    S[S == S[:, :1]] = wmin
-    return _distinct(S)
+    return _distinct(S, wmin)
 
 
-def _distinct(S):
-    """Each row's distinct samples, in order, padded to the longest row with its last one.
+def _distinct(S, wmin):
+    r"""The distinct frequencies of sorted samples ``S`` (N, K), in order, padded per row
+    to the longest row with its last one.
 
-    The grids and clusters overlap (clusters clipped to an end of the interval, the
-    identical clusters of a repeated pole: every pole of a symmetric half car is double),
-    so a third to a half of the samples repeat another; the sums are evaluated once per
-    distinct frequency. The padding repeats the row's largest sample (``wmax``): equal
-    samples are one sample for :func:`candidates`.
+    Samples within ``SAMPLE_MERGE_RTOL`` of the next one are one frequency, the largest
+    of the run (so that ``wmax`` itself survives the rounding of the grids), except the
+    first run, which is ``wmin`` itself (an end of the interval is reported as that end,
+    not one ulp inside it): brackets then span distinct frequencies. The grids and
+    clusters overlap (clusters clipped to an end of the interval, the identical clusters
+    of a repeated pole: every pole of a symmetric half car is double), so a third to a
+    half of the samples repeat another; the sums are evaluated once per distinct
+    frequency. The padding repeats the row's last frequency (``wmax``); :func:`candidates`
+    relies on this form (distinct in order, then the padding).
     """
-    K = S.shape[1]
-    new = np.ones(S.shape, bool)
-    new[:, 1:] = S[:, 1:] > S[:, :-1]
-    count = new.sum(axis=1)
+    last = np.empty(S.shape, bool)                 # the last (largest) sample of its run
+    last[:, -1] = True
+    np.greater(S[:, 1:], S[:, :-1] * (1 + SAMPLE_MERGE_RTOL), out=last[:, :-1])
+    count = last.sum(axis=1)
     m = int(count.max(initial=1))
-    if m == K:
-        return S
-    first = np.argsort(~new, axis=1, kind="stable")[:, :m]       # the new ones, in order
-    first = np.where(np.arange(m) < count[:, None], first, K - 1)
-    return np.take_along_axis(S, first, axis=1)
-
-
-def _neighbours(S):
-    """Indices of the previous smaller and next larger sample (S sorted along axis 1).
-
-    Equal samples (merged by :func:`samples`: repeated poles, a symmetric half car has
-    every pole twice) are one sample; brackets span distinct frequencies.
-    """
-    N, K = S.shape
-    ar = np.arange(K)
-    new = np.ones((N, K), bool)
-    new[:, 1:] = S[:, 1:] > S[:, :-1]
-    first = np.maximum.accumulate(np.where(new, ar, 0), axis=1)     # start of each run
-    J = np.where(new, ar, K)
-    nxt = np.minimum.accumulate(J[:, ::-1], axis=1)[:, ::-1]
-    nxt = np.concatenate([nxt[:, 1:], np.full((N, 1), K)], axis=1)
-    return new, np.maximum(first - 1, 0), np.minimum(nxt, K - 1)
+    # the runs' last samples first, in order (a second sort: cheaper than a compaction)
+    D = np.sort(np.where(last, S, np.inf), axis=1)[:, :m]
+    D[:, 0] = wmin
+    return np.where(np.arange(m) < count[:, None], D,
+                    np.take_along_axis(D, count[:, None] - 1, axis=1))
 
 
 def candidates(S, G):
-    """Largest local maxima of G along axis 1: indices and their neighbours (-1: none)."""
-    new, prv, nxt = _neighbours(S)
-    gp = np.take_along_axis(G, prv, axis=1)
-    gn = np.take_along_axis(G, nxt, axis=1)
+    """Largest local maxima of ``G`` along axis 1: indices and their neighbours (-1: none).
+
+    ``S`` is in the form :func:`samples` returns (per row distinct frequencies in
+    order, then a padding that repeats the last one), ``G`` the values on it; the
+    neighbours of a sample are the previous and the next distinct one (the last one's
+    next is the last column, a copy of it).
+    """
+    N, K = S.shape
+    new = np.ones((N, K), bool)
+    np.greater(S[:, 1:], S[:, :-1], out=new[:, 1:])
+    last = (new.sum(axis=1) - 1)[:, None]         # the last distinct sample
+    gp = np.empty_like(G)
+    gp[:, 0], gp[:, 1:] = G[:, 0], G[:, :-1]
+    gn = np.empty_like(G)
+    gn[:, :-1], gn[:, -1] = G[:, 1:], G[:, -1]
+    np.put_along_axis(gn, last, G[:, -1:], axis=1)
     val = np.where(new & (G >= gp) & (G >= gn), G, -np.inf)
     k = min(_N_CAND, G.shape[1])
     idx = np.argpartition(-val, k - 1, axis=1)[:, :k]
     ok = np.isfinite(np.take_along_axis(val, idx, axis=1))
-    lo = np.take_along_axis(prv, idx, axis=1)
-    hi = np.take_along_axis(nxt, idx, axis=1)
+    lo = np.maximum(np.minimum(idx, last) - 1, 0)
+    hi = np.where(idx < last, idx + 1, K - 1)
     return np.where(ok, idx, -1), lo, hi
 
 

@@ -54,7 +54,7 @@ import warnings
 
 import numpy as np
 
-from .._base.linalg import balance
+from .._base.linalg import abs2, balance, eig_conditions
 from .._base.tolerances import (
     EPS,
     FIRST_ORDER_DOUBT_RTOL,
@@ -133,7 +133,7 @@ def _eig_batch(A):
     return p, V, Vi
 
 
-def classify(A, B, C, p, V, Vi, wmin, wmax):
+def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     r"""Residues and the pole classes of a batch of diagonalised channels.
 
     The rounding level of eigenvalue :math:`p_i` is :math:`\delta_i = 10\,n\,\epsilon
@@ -159,10 +159,9 @@ def classify(A, B, C, p, V, Vi, wmin, wmax):
     modal curve is not the FRF to that accuracy.
     """
     ns = p.shape[1]
-    kap = np.linalg.norm(V, axis=1) * np.linalg.norm(Vi, axis=2)
     delta = rounding_levels(A, kap)
     r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
-    rnoise = 10 * ns * EPS * kap * (np.linalg.norm(C, axis=1) * np.linalg.norm(B, axis=1))[:, None]
+    rnoise = 10 * ns * EPS * kap * np.sqrt((C * C).sum(axis=1) * (B * B).sum(axis=1))[:, None]
     r_single = r
     r, rnoise, absorbed, lead = _merge_repeated(p, r, rnoise, delta, kap)
     visible = np.abs(r) > 10 * rnoise
@@ -339,17 +338,22 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         return
     p, V, Vi = _eig_batch(A)
     with np.errstate(all="ignore"):
-        cond = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vi, axis=(1, 2))
+        kap, cond = eig_conditions(V, Vi)
     ok = np.isfinite(cond) & (cond < PEAK_COND_MAX)
     if ok.any():
         k = np.flatnonzero(ok)
-        r, und, static, width, delta, lost = classify(A[k], B[k], C[k], p[k], V[k], Vi[k],
-                                                       wmin, wmax)
+        def sub(x):
+            """The rows ``k`` of a batch array (the whole array, not a copy, for all)."""
+            return x if k.size == N else x[k]
+
+        dk, ek = sub(d), sub(e)
+        r, und, static, width, delta, lost = classify(
+            *(sub(x) for x in (A, B, C, p, V, Vi, kap)), wmin, wmax)
         r0 = np.where(und, 0.0, r)
         # a term with a zero residue is no term: move its pole out of the way, so that
         # 0/0 cannot arise exactly on it (a free drift at w = 0)
-        pe = np.where(r0 == 0, -np.abs(p[k]) - 1.0, p[k])
-        pk, wk = search_modal(pe, r0, d[k], e[k], wmin, wmax, width, delta)
+        pe = np.where(r0 == 0, -np.abs(sub(p)) - 1.0, sub(p))
+        pk, wk = search_modal(pe, r0, dk, ek, wmin, wmax, width, delta)
         # a residue dropped as rounding noise next to a slow pole still moves the curve
         # by up to |r|/|Re p| (a near-cancelling pole-zero pair at 0.0056 rad/s: 3e-5 of
         # the transmissibility near w = 0, where the modal curve then peaks wrongly):
@@ -360,7 +364,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         # no residue above its rounding level (an exactly decoupled channel: the front
         # road seen at the rear wheel of a symmetric car): where the channel is provably
         # rounding noise on every sample, its peak is 0, as the direct search finds
-        quiet = np.flatnonzero(searched & (r0 == 0).all(axis=1) & (d[k] == 0) & (e[k] == 0)
+        quiet = np.flatnonzero(searched & (r0 == 0).all(axis=1) & (dk == 0) & (ek == 0)
                                & ~und.any(axis=1) & ~static.any(axis=1))
         silent = np.zeros(len(k), bool)        # rounding noise on every sample, w = 0 too
         if quiet.size:
@@ -373,7 +377,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         for j in np.flatnonzero(searched):
             pk[j], wk[j] = search(k[j], direct(k[j]))
         # points whose modal value may have lost digits: re-evaluate by refined solves
-        bad = np.flatnonzero(_inaccurate(pe, r0, d[k], e[k], wk, delta) & (wk > 0)
+        bad = np.flatnonzero(_inaccurate(pe, r0, dk, ek, wk, delta) & (wk > 0)
                              & ~searched)
         if bad.size:
             kb = k[bad]
@@ -444,29 +448,23 @@ def rounding_noise(p, V, Vi, B, C, S):
         cv = np.einsum("kj,kji->ki", C, V)                             # C V
         r = cv * vb
         h = np.abs((q @ r[:, :, None])[..., 0])
-        aq2 = _abs2(q)
+        aq2 = abs2(q)
         err = 10 * n * EPS * ((np.sqrt(aq2) @ np.abs(r)[:, :, None])[..., 0])
         cnorm = np.linalg.norm(C, axis=1)[:, None]
         # first with a lower bound of |x| = |V y| >= |y| / |V^-1|_F, y = V^-1 x =
         # q vb, |y|^2 = |q|^2 |vb|^2 (a real product over the samples): where it
         # decides, the exact |x| decides the same; the rows it leaves open get the exact
         # |x| (a product with V per sample)
-        low = np.sqrt((aq2 @ _abs2(vb)[:, :, None])[..., 0]) / (
-            np.sqrt(_abs2(Vi).sum(axis=(1, 2)))[:, None] * (1 + 4 * n * EPS))
+        low = np.sqrt((aq2 @ abs2(vb)[:, :, None])[..., 0]) / (
+            np.sqrt(abs2(Vi).sum(axis=(1, 2)))[:, None] * (1 + 4 * n * EPS))
         noise = np.all(h + err <= TERMS_NOISE_RTOL * cnorm * low, axis=1)
         rest = np.flatnonzero(~noise)
         if rest.size:
             y = q[rest] * vb[rest, None, :]                            # V^-1 x
-            x = np.sqrt(_abs2(y @ np.swapaxes(V[rest], 1, 2)).sum(axis=2))
+            x = np.sqrt(abs2(y @ np.swapaxes(V[rest], 1, 2)).sum(axis=2))
             noise[rest] = np.all(h[rest] + err[rest] <= TERMS_NOISE_RTOL * cnorm[rest] * x,
                                  axis=1)
         return noise
-
-
-def _abs2(z):
-    """``|z|^2`` of a complex array, elementwise (without the complex products of
-    ``np.linalg.norm``, which dominated the noise test)."""
-    return z.real ** 2 + z.imag ** 2
 
 
 def _decide_undamped(h, p, V, und, delta, wmin, wmax, labels, out, f, peak, omega):

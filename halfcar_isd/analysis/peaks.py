@@ -160,7 +160,8 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     """
     ns = p.shape[1]
     delta = rounding_levels(A, kap)
-    r = np.einsum("kj,kji->ki", C, V) * np.einsum("kij,kj->ki", Vi, B)
+    vb, cv = _modal_factors(V, Vi, B, C)
+    r = cv * vb
     rnoise = 10 * ns * EPS * kap * np.sqrt((C * C).sum(axis=1) * (B * B).sum(axis=1))[:, None]
     r_single = r
     r, rnoise, absorbed, lead = _merge_repeated(p, r, rnoise, delta, kap)
@@ -192,6 +193,13 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     return r, undamped, static, width, delta, lost
 
 
+def _modal_factors(V, Vi, B, C):
+    """``V^-1 B`` and ``C V`` of a batch of SISO channels (N, n) each: the residues are
+    their product."""
+    return ((Vi @ B[:, :, None].astype(complex))[..., 0],
+            (C[:, None, :].astype(complex) @ V)[:, 0])
+
+
 def rounding_levels(A, kap):
     r"""The eigenvalues' rounding levels :math:`\delta_i = 10\,n\,\epsilon\,\|A\|_F
     \kappa_i` of a batch of state matrices ``A`` (N, n, n), ``kap`` (N, n) their
@@ -221,13 +229,18 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     parallel eigenvectors whose residues sum to the :math:`1/s` coefficient only; kept
     apart, their large residues still tell that the channel sees the drift.
     """
-    member = repeated_clusters(p, delta, kap)
-    if member is None:                             # no pole is close to another one
+    lead = repeated_clusters(p, delta, kap, leads=True)
+    if lead is None:                               # no pole is close to another one
         return r, rnoise, np.zeros(p.shape, bool), None
-    rsum = np.einsum("kij,ki->kj", member, r)
-    nsum = np.einsum("kij,ki->kj", member, rnoise + EPS * np.abs(r))
-    first = np.einsum("kii->ki", member)            # each cluster's first pole
-    lead = np.argmax(member, axis=2)               # the first pole of each pole's cluster
+    N, n = p.shape
+    at = (np.arange(N)[:, None] * n + lead).ravel()    # sums onto each cluster's lead
+
+    def summed(x):
+        return np.bincount(at, x.ravel(), minlength=N * n).reshape(N, n)
+
+    rsum = summed(r.real) + 1j * summed(r.imag)
+    nsum = summed(rnoise + EPS * np.abs(r))
+    first = lead == np.arange(n)                    # each cluster's first pole
     return np.where(first, rsum, 0.0), np.where(first, nsum, rnoise), ~first, lead
 
 
@@ -273,7 +286,7 @@ def _merge_moved(p, r, lead, absorbed, skip, wmin, wmax):
     return np.where(use, moved, 0.0).sum(axis=1)
 
 
-def repeated_clusters(p, delta, kap):
+def repeated_clusters(p, delta, kap, leads=False):
     r"""Clusters of poles closer than their rounding levels (one repeated pole each).
 
     Poles :math:`p_i, p_j` with :math:`|p_i - p_j| \le \delta_i + \delta_j` (``delta``:
@@ -282,7 +295,8 @@ def repeated_clusters(p, delta, kap):
     is no repeated one) are one pole; chains of close poles are one cluster, led by its
     first pole. Returns ``member`` (N, n, n), ``member[k, i, j]`` when pole ``i`` of row
     ``k`` is in the cluster led by pole ``j`` (column ``j`` is empty unless ``j`` leads),
-    or ``None`` when no pole of any row is close to another one.
+    or with ``leads`` the index of each pole's cluster lead (N, n); ``None`` when no pole
+    of any row is close to another one.
     """
     N, ns = p.shape
     if ns < 2:
@@ -295,7 +309,7 @@ def repeated_clusters(p, delta, kap):
     rep = np.argmax(close, axis=2)                 # first close pole (itself at the latest)
     for _ in range(3):                             # chains of close poles: one cluster
         rep = np.take_along_axis(rep, rep, axis=1)
-    return rep[:, :, None] == np.arange(ns)
+    return rep if leads else rep[:, :, None] == np.arange(ns)
 
 
 def peaks_state(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=None):
@@ -443,9 +457,11 @@ def rounding_noise(p, V, Vi, B, C, S):
     """
     n = p.shape[1]
     with np.errstate(all="ignore"):
-        q = 1.0 / (1j * S[:, :, None] - p[:, None, :])                 # (N, K, n)
-        vb = np.einsum("kij,kj->ki", Vi, B)                            # V^-1 B
-        cv = np.einsum("kj,kji->ki", C, V)                             # C V
+        q = np.empty(S.shape + (n,), complex)                         # (N, K, n)
+        q.real = -p.real[:, None, :]
+        q.imag = S[:, :, None] - p.imag[:, None, :]
+        np.reciprocal(q, out=q)                                        # 1/(iw - p)
+        vb, cv = _modal_factors(V, Vi, B, C)
         r = cv * vb
         h = np.abs((q @ r[:, :, None])[..., 0])
         aq2 = abs2(q)

@@ -154,8 +154,12 @@ def candidates(S, G):
 def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
     """Safeguarded Newton/bisection on g'(w) = 0 in [lo, hi]; vectorised over rows."""
     def gprime(w, rows=slice(None)):
-        H, H1, H2 = _modal_eval(p[rows], r[rows], d[rows], e[rows], w[:, None], order=2)
-        H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
+        """g' and g'' at ``w`` (rows,) or (rows, k)."""
+        one = w.ndim == 1
+        H, H1, H2 = _modal_eval(p[rows], r[rows], d[rows], e[rows],
+                                w[:, None] if one else w, order=2)
+        if one:
+            H, H1, H2 = H[:, 0], H1[:, 0], H2[:, 0]
         g1 = 2.0 * (np.conj(H) * H1).real
         g2 = 2.0 * (np.abs(H1) ** 2 + (np.conj(H) * H2).real)
         # a real channel has an even |H(iw)|^2: g'(0) = 0 exactly (its computed value is
@@ -164,9 +168,7 @@ def _refine_modal(p, r, d, e, lo, hi, w0, iters=80):
         g1 = np.where(w == 0.0, np.sign(g2) * TINY, g1)
         return g1, g2
 
-    g1_lo, _ = gprime(lo)
-    g1_hi, _ = gprime(hi)
-    g1_0, _ = gprime(w0)
+    g1_lo, g1_hi, g1_0 = gprime(np.stack([lo, hi, w0], axis=1))[0].T
     # keep the half bracket in which g' changes sign from + to -
     up = g1_0 > 0
     lo = np.where(up, w0, lo)

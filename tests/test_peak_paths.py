@@ -187,6 +187,64 @@ def test_nearly_decoupled_channel_is_not_taken_for_noise(monkeypatch, rel):
     assert dense_max(mck, "zr_f", "zu_r", 0.0, 50.0) <= peak * (1 + 1e-9)
 
 
+def _modal_batch(mck, inp, out, wmin, wmax):
+    """The peak engine's modal data of one channel over a flat batch of models."""
+    from halfcar_isd._base.linalg import eig_conditions
+    from halfcar_isd.analysis.peakmodal import samples
+    from halfcar_isd.vehicles.firstorder import first_order
+
+    (g,) = first_order(mck.select(inp, out))
+    A, B, C = g.A, g.B[..., 0], g.C[..., 0, :]
+    p, V, Vi = pk._eig_batch(A)
+    kap, _ = eig_conditions(V, Vi)
+    _, _, _, width, delta, _ = pk.classify(A, B, C, p, V, Vi, kap, wmin, wmax)
+    return p, V, Vi, B, C, delta, kap, samples(p, wmin, wmax, width, delta)
+
+
+NOISE_GRID = dict(k1=np.linspace(20e3, 100e3, 5)[None, :], b=np.linspace(20.0, 220.0, 4)[:, None],
+                  c=1100.0)
+
+
+@pytest.mark.parametrize("inp, out", DECOUPLED)
+@pytest.mark.parametrize("wmin, wmax", [(0.0, 50.0), (3.0, 400.0)])
+def test_frequency_free_noise_bound_decides_decoupled_channels(inp, out, wmin, wmax):
+    """The bound of ``peaks._noise_bound`` (one test per point, no frequency) proves the
+    exactly decoupled channels rounding noise on the whole interval, as the sampled test
+    of ``rounding_noise`` (72 samples x 12 terms per point) does on its samples, and as
+    dense solves of Z(w) confirm independently."""
+    mck = hc.paper_model(**NOISE_GRID).matrices()
+    flat = mck.take(np.arange(mck.size))
+    p, V, Vi, B, C, delta, kap, S = _modal_batch(flat, inp, out, wmin, wmax)
+    assert pk._noise_bound(p, V, Vi, B, C, wmin, wmax, delta, kap).all()
+    assert pk.rounding_noise(p, V, Vi, B, C, S).all()
+    one = hc.paper_model(k1=60e3, b=220.0, c=1100.0).matrices()
+    assert dense_noise(one, inp, out, np.linspace(max(wmin, 0.01), wmax, 501)) <= 1e-12
+
+
+@pytest.mark.parametrize("rel", [0.0, 1e-8, 1e-4])
+@pytest.mark.parametrize("inp, out", DECOUPLED[:5] + [("zr_f", "zs"), ("F_s", "zs")])
+def test_frequency_free_noise_bound_claims_no_real_response(inp, out, rel):
+    """A refusal to call a channel zero is checked like the claim: where the bound says
+    noise, the sampled test of ``rounding_noise`` says so too (it can only be stricter
+    than the samples); a real response (a coupled channel, or js off ms lf lr by 1e-8
+    or 1e-4, whose weak coupling the dense solves see) is never called noise."""
+    hp = hc.HalfCarParams()
+    mck = hc.paper_model(**NOISE_GRID, js=hp.ms * hp.lf * hp.lr * (1 + rel)).matrices()
+    flat = mck.take(np.arange(mck.size))
+    p, V, Vi, B, C, delta, kap, S = _modal_batch(flat, inp, out, 0.0, 50.0)
+    bound = pk._noise_bound(p, V, Vi, B, C, 0.0, 50.0, delta, kap)
+    sampled = pk.rounding_noise(p, V, Vi, B, C, S)
+    assert not (bound & ~sampled).any()
+    real = rel > 0 or (inp, out) not in DECOUPLED
+    if real:
+        one = hc.paper_model(k1=60e3, b=120.0, c=1100.0,
+                             js=hp.ms * hp.lf * hp.lr * (1 + rel)).matrices()
+        assert dense_noise(one, inp, out, np.linspace(0.01, 50.0, 501)) > 1e-9
+        assert not bound.any()
+    else:
+        assert bound.all()
+
+
 # ----------------------------------------- poles closer than rounding, yet not repeated ---
 #: two creep poles 1.1e-9 apart next to a stiff one (-5e6 rad/s: the rounding level of
 #: the others is 3.3e-8); residues +-9.23e-3 that cancel to 9.2e-11

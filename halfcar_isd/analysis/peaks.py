@@ -356,6 +356,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
     ok = np.isfinite(cond) & (cond < PEAK_COND_MAX)
     if ok.any():
         k = np.flatnonzero(ok)
+
         def sub(x):
             """The rows ``k`` of a batch array (the whole array, not a copy, for all)."""
             return x if k.size == N else x[k]
@@ -384,7 +385,8 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         if quiet.size:
             kq = k[quiet]
             noise = rounding_noise(p[kq], V[kq], Vi[kq], B[kq], C[kq],
-                                   samples(p[kq], wmin, wmax, width[quiet], delta[quiet]))
+                                   samples(p[kq], wmin, wmax, width[quiet], delta[quiet]),
+                                   delta[quiet], kap[kq])
             silent[quiet[noise]] = True
             pk[silent] = 0.0
             searched[silent] = False
@@ -441,7 +443,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         search(j, direct(j))
 
 
-def rounding_noise(p, V, Vi, B, C, S):
+def rounding_noise(p, V, Vi, B, C, S, delta=None, kap=None):
     r"""Rows whose channel is rounding noise at every frequency of ``S`` (N, K): bool (N,).
 
     The direct search's own test of noise, applied to the modal values: at each
@@ -454,8 +456,19 @@ def rounding_noise(p, V, Vi, B, C, S):
     value is rounding of the terms summed into it (an exactly decoupled channel: the
     front road seen at the rear wheel of a symmetric car, where a merged repeated pole's
     residues cancel to rounding), and the direct search reports a zero peak.
+
+    With the poles' rounding levels ``delta`` and condition numbers ``kap``, a bound
+    that holds on the whole interval of ``S`` decides first (:func:`_noise_bound`);
+    the rows it leaves open get the test above.
     """
     n = p.shape[1]
+    if delta is not None:
+        noise = _noise_bound(p, V, Vi, B, C, S[:, 0].min(), S[:, -1].max(), delta, kap)
+        rest = np.flatnonzero(~noise)
+        if rest.size:
+            noise[rest] = rounding_noise(p[rest], V[rest], Vi[rest], B[rest], C[rest],
+                                         S[rest])
+        return noise
     with np.errstate(all="ignore"):
         q = np.empty(S.shape + (n,), complex)                         # (N, K, n)
         q.real = -p.real[:, None, :]
@@ -481,6 +494,49 @@ def rounding_noise(p, V, Vi, B, C, S):
             noise[rest] = np.all(h[rest] + err[rest] <= TERMS_NOISE_RTOL * cnorm[rest] * x,
                                  axis=1)
         return noise
+
+
+def _noise_bound(p, V, Vi, B, C, wmin, wmax, delta, kap):
+    r"""Rows that are rounding noise in the sense of :func:`rounding_noise` at *every*
+    frequency of ``[wmin, wmax]``, by a bound that needs no frequency: bool (N,).
+
+    With each pole's cluster lead :math:`l(i)` (:func:`repeated_clusters`), the residues
+    :math:`R_l` summed onto the leads, :math:`q_i = 1/(i\omega - p_i)` and
+    :math:`q_i - q_l = (p_i - p_l)\,q_i\,q_l`, the channel and its evaluation error obey
+
+    .. math:: |h| + 11\,n\,\epsilon \sum_i |r_i||q_i| \le \sum_i a_i |q_i|, \qquad
+              a_i = [i = l(i)]\,|R_i| + rac{|r_i|\,|p_i - p_l|}{d_l}
+              + 11\,n\,\epsilon\,|r_i|,
+
+    :math:`d_l` the least :math:`|i\omega - p_l|` on the interval; the state response
+    :math:`|x| \ge |y| / \|V^{-1}\|_F` with :math:`y_i = q_i (V^{-1}B)_i`, and by
+    Cauchy-Schwarz :math:`\sum_i a_i |q_i| \le \|a / |V^{-1}B|\|\,|y|`. So where
+    :math:`\|a / |V^{-1}B|\| \le` ``TERMS_NOISE_RTOL`` :math:`\|C\| / \|V^{-1}\|_F` (with a
+    margin for the rounding of these sums), :math:`|h|` plus its error stays below
+    ``TERMS_NOISE_RTOL`` :math:`\|C\|\,|x|` at every frequency: the test of
+    :func:`rounding_noise` passes on any samples. For an exactly decoupled channel (large
+    residues of a repeated pole that cancel) the :math:`a_i` are at the rounding level,
+    where :math:`\sum_i |r_i||q_i|` is not. Rows it does not decide are False.
+    """
+    N, n = p.shape
+    vb, cv = _modal_factors(V, Vi, B, C)
+    r = cv * vb
+    lead = repeated_clusters(p, delta, kap, leads=True)
+    if lead is None:
+        lead = np.broadcast_to(np.arange(n), (N, n))
+    at = (np.arange(N)[:, None] * n + lead).ravel()
+    R = np.abs(np.bincount(at, r.real.ravel(), minlength=N * n)
+               + 1j * np.bincount(at, r.imag.ravel(), minlength=N * n)).reshape(N, n)
+    pl = np.take_along_axis(p, lead, axis=1)
+    dl = np.abs(1j * np.clip(pl.imag, wmin, wmax) - pl)
+    ar = np.abs(r)
+    with np.errstate(all="ignore"):
+        a = (np.where(lead == np.arange(n), R, 0.0) + ar * np.abs(p - pl) / dl
+             + 11 * n * EPS * ar)
+        ratio = np.sqrt((np.where(a == 0, 0.0, a / np.abs(vb)) ** 2).sum(axis=1))
+        limit = TERMS_NOISE_RTOL * np.sqrt((C * C).sum(axis=1)) / (
+            np.sqrt(abs2(Vi).sum(axis=(1, 2))) * (1 + 4 * n * EPS))
+        return (1 + 4 * n * EPS) * ratio <= limit
 
 
 def _decide_undamped(h, p, V, und, delta, wmin, wmax, labels, out, f, peak, omega):

@@ -11,11 +11,14 @@ On the paper's half car (``js = ms lf lr``: every pole is double), on a grid of
 
 1. the floor: the grid's first-order state matrices (the ones the peak engine
    diagonalises), timed as bare batched ``np.linalg.eigvals``, ``np.linalg.eig`` and
-   ``eig`` followed by ``np.linalg.inv`` of the eigenvector matrices (best of 5);
+   ``eig`` followed by ``np.linalg.inv`` of the eigenvector matrices (best of 5), and
+   what every exact modal map computes before it evaluates a single frequency (the
+   first-order assembly, ``eig``, ``inv`` and the eigenvalues' condition numbers);
 2. :func:`~halfcar_isd.response_map` per grid point for every input/output channel
    (force and road inputs), printed as microseconds per point and as ratios to the
-   floor (the goal: at most 1.3 x bare ``eig``), with the number of points that the
-   peak engine searched one by one by direct solves;
+   floor (the goal: at most 1.3 x bare ``eig``) and to the least exact work of 1.
+   ('least'), with the number of points that the peak engine searched one by one by
+   direct solves;
 3. :func:`~halfcar_isd.rms_map` (ISO 8608 class B, 40 km/h, six outputs) per point,
    its fallback points (computed one by one by ``stochastic_rms``) and the share of
    the map's time they take (the map timed with and without the fallback).
@@ -37,6 +40,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 
 import halfcar_isd as hc
+from halfcar_isd._base.linalg import eig_conditions
 from halfcar_isd.analysis import peaks as peak_engine
 from halfcar_isd.analysis.rmsmap import rms_points
 from halfcar_isd.analysis.sweep import response_map
@@ -80,6 +84,22 @@ def floor(A, repeat=5):
     return t_vals / n, t_eig / n, t_inv / n
 
 
+def least_exact(ks, bs, repeat=5):
+    """Per point time of what any exact modal map computes before its first frequency:
+    the first-order form of the grid's models, ``eig``, the inverse of the eigenvector
+    matrices and the eigenvalues' condition numbers (the rounding levels that every
+    classification and refusal rests on); best of ``repeat``."""
+    mck = build(ks[None, :], bs[:, None]).matrices()
+    sub = mck.take(np.arange(mck.size)).select("F_s", "zs")
+
+    def run():
+        for g in first_order(sub):
+            _, V = np.linalg.eig(g.A)
+            eig_conditions(V, np.linalg.inv(V))
+
+    return best_of(run, repeat)[0] / mck.size
+
+
 class Counter:
     """Counts the points the peak engine searches one by one (direct solves)."""
 
@@ -117,6 +137,10 @@ def main(argv=None):
     t_vals, t_eig, t_inv = floor(A)
     print(f"floor, {n}x{n} grid of {ns}x{ns} first-order matrices, per point: eigvals "
           f"{t_vals * 1e6:.1f} us, eig {t_eig * 1e6:.1f} us, eig+inv {t_inv * 1e6:.1f} us")
+    t_least = least_exact(ks, bs)
+    print(f"the least an exact modal map computes before its first frequency (first-order "
+          f"assembly + eig + inv + eigenvalue condition numbers): {t_least * 1e6:.1f} us "
+          f"per point = {t_least / t_eig:.2f} x eig")
     probe = build(20e3, 20.0).matrices()
     inputs = args.inputs or list(probe.inputs)
     outputs = args.outputs or list(probe.outputs)
@@ -135,16 +159,20 @@ def main(argv=None):
             if t < 2.0:
                 t = min(t, best_of(one, 2)[0])
             t_vals, t_eig, t_inv = floor(A, 3)
+            t_least = least_exact(ks, bs, 3)
             tp = t / (n * n)
-            worst.append((tp / t_eig, inp, out))
+            worst.append((tp / t_eig, tp / t_least, inp, out))
             print(f"  {inp:>5} -> {out:<10} {tp * 1e6:9.1f} us  {tp / t_eig:7.2f} x eig  "
                   f"{tp / t_inv:6.2f} x eig+inv  {tp / t_vals:6.2f} x eigvals  "
-                  f"direct {cnt.n}")
+                  f"{tp / t_least:6.2f} x least  direct {cnt.n}")
     worst.sort()
     r = np.array([w[0] for w in worst])
+    rl = np.array([w[1] for w in worst])
     print(f"  over {len(r)} channels: ratio to eig median {np.median(r):.2f}, max "
-          f"{r.max():.2f} ({worst[-1][1]} -> {worst[-1][2]}); channels within 1.3 x eig: "
+          f"{r.max():.2f} ({worst[-1][2]} -> {worst[-1][3]}); channels within 1.3 x eig: "
           f"{int(np.sum(r <= 1.3))}")
+    print(f"  ratio to the least exact work ('least' above) median {np.median(rl):.2f}, "
+          f"max {rl.max():.2f}; channels within 1.3 x of it: {int(np.sum(rl <= 1.3))}")
 
     m = args.rms_n
     K1, B = np.meshgrid(np.linspace(20e3, 100e3, m), np.linspace(20.0, 220.0, m))

@@ -108,10 +108,19 @@ def _scale(X):
 
 def _groups(keys):
     """Indices of equal rows of an integer key array (N, k), in first-seen order."""
+    if np.all(keys == keys[:1]):                   # one structure (the usual grid)
+        return [(tuple(int(v) for v in keys[0]), np.arange(len(keys)))] if len(keys) else []
     uniq, inv = np.unique(keys, axis=0, return_inverse=True)
     inv = np.asarray(inv).reshape(-1)
     return [(tuple(int(v) for v in uniq[g]), np.flatnonzero(inv == g))
             for g in range(len(uniq))]
+
+
+def _rows(idx, n):
+    """Takes the rows ``idx`` of a batch of ``n``: the batch itself (no copy) for all."""
+    if idx.size == n:
+        return lambda x: x
+    return lambda x: x[idx]
 
 
 def _definite(X):
@@ -182,11 +191,12 @@ def first_order(mck: MCK) -> list[FirstOrder]:
         nm = _null_count(mu, _scale(M))
     out = []
     for (m0,), idx in _groups(nm[:, None]):
-        sub = {k: v[idx] for k, v in f.items()}
+        rows = _rows(idx, N)
+        sub = {k: rows(v) for k, v in f.items()}
         if m0 == 0:
-            out += _regular_or_drift(idx, M[idx], C[idx], K[idx], sub)
+            out += _regular_or_drift(idx, rows(M), rows(C), rows(K), sub)
         else:
-            out += _singular(idx, U[idx], m0, M[idx], C[idx], K[idx], sub)
+            out += _singular(idx, rows(U), m0, rows(M), rows(C), rows(K), sub)
     return out
 
 
@@ -263,9 +273,10 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
         nq, Q = _drift(Ko, Cd)
     out = []
     for (q0,), g in _groups(nq[:, None]):
+        rows = _rows(g, len(idx))
         P = Q[g][..., q0:] if q0 else None
-        A, B, Cm, D, E = _state(nr, nd, Mo[g], Co[g], Ko[g], Bko[g], Bco[g], Cd[g], Cv[g],
-                                Ca[g], Dd[g], Dv[g], P)
+        A, B, Cm, D, E = _state(nr, nd, *(rows(x) for x in (Mo, Co, Ko, Bko, Bco, Cd, Cv,
+                                                             Ca, Dd, Dv)), P)
         out.append(FirstOrder(idx[g], A, B, Cm, D, E, nr, nd, na, q0))
     return out
 

@@ -1901,6 +1901,32 @@ def test_slow_pole_with_a_dropped_residue_goes_to_the_direct_search():
     assert got[1] == pytest.approx(0.052, rel=1e-2)
 
 
+@pytest.mark.filterwarnings("ignore:the body is not statically supported")
+def test_floating_body_creep_terms_below_rounding_reach_the_static_limit():
+    """Found by the 3000-case survey (``benchmarks/harness_peaks.py``): a body held only by
+    an inerter and a Maxwell element (``Inerter(1e5) | (Spring(4e7) + Damper(1))``) creeps
+    on two real poles of ~4e-5 rad/s whose rounding level is 1e-2 (zero poles), with
+    residues below their rounding level. Their terms lift the transmissibility from
+    0.99651 to its static limit 1 as w -> 0, but zero poles were left out of the bound
+    of dropped residues, so the modal curve peaked at omega_max: 0.99850 at 1 rad/s, 1.5e-3
+    low and silent. A zero pole's dropped term now counts with its distance from the
+    interval less its rounding level (unbounded from w = 0: the direct search decides).
+    Exact rational arithmetic of the float model is the independent side."""
+    model = hc.QuarterCar(hc.QuarterCarParams(),
+                          hc.Inerter(1e5) | (hc.Spring(4e7) + hc.Damper(1.0)))
+    mck = model.matrices()
+    peak, w = hc.frf_peak(model, "zr", "zs", omega_max=1.0)
+    assert w == 0.0 and abs(peak - 1.0) <= 1e-12
+    # exact values: 1 at w -> 0 falling to 0.99651 near 1e-2 rad/s, 0.99850 at 1 rad/s
+    ws = [1e-9, 1e-6, 1e-4, 1e-2, 0.5, 1.0]
+    vals = [exact_frf(mck, "zr", "zs", x) for x in ws]
+    assert abs(vals[0] - 1.0) <= 1e-10 and max(vals) <= peak * (1 + 1e-12)
+    assert vals[3] == pytest.approx(0.9965124, rel=1e-6)
+    # from omega_min = 0.01 the peak is the value at omega_max, exact too
+    peak, w = hc.frf_peak(model, "zr", "zs", omega_min=0.01, omega_max=1.0)
+    assert w == 1.0 and abs(peak - vals[-1]) <= 1e-12 * peak
+
+
 def test_slow_well_conditioned_pole_is_not_a_free_drift():
     """Issue 16 (found by the harness under OPENBLAS_CORETYPE=Prescott and Sandybridge,
     fails on every kernel): a symmetric half car whose Maxwell strut nodes creep at

@@ -156,7 +156,13 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     The last result is, per point, the largest effect of a residue dropped as noise
     plus the bound of what merging repeated poles changed (:func:`_merge_moved`), both
     over the interval: where it exceeds ``PEAK_DROPPED_RTOL`` of the modal peak, the
-    modal curve is not the FRF to that accuracy.
+    modal curve is not the FRF to that accuracy. A dropped term reaches
+    :math:`(|r_i| + \text{noise})/|\mathrm{Re}\,p_i|`; that of a zero pole, or of an
+    undamped one outside the interval, whose place is known only to within
+    :math:`\delta_i`, reaches that over :math:`d_i - \delta_i`, :math:`d_i` its least
+    distance from :math:`i[\omega_{min}, \omega_{max}]`: unbounded from :math:`\omega = 0`
+    (a body floating on a damper creeps on zero poles whose terms carry the
+    transmissibility to its static limit).
     """
     ns = p.shape[1]
     delta = rounding_levels(A, kap)
@@ -181,9 +187,16 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     # the partners of a merged repeated pole drop no residue: theirs (and their rounding
     # levels) are carried by the cluster's first pole, whose own test covers them; but
     # moving them onto that pole changes the curve (_merge_moved), which is counted too
+    # a zero pole (|p| <= delta) or an undamped one outside the interval is only known to
+    # within delta of where it is: its dropped term reaches (|r| + noise) over its least
+    # distance from the interval less delta, unbounded where the interval comes within
+    # delta (a body floating on a damper: creep poles at 4e-5 rad/s with a rounding level
+    # of 1e-2, whose terms lift the transmissibility from 0.9965 to 1 as w -> 0)
+    near = np.abs(1j * np.clip(p.imag, wmin, wmax) - p) - delta
     with np.errstate(all="ignore"):
-        lost = np.where(visible | zero | osc | absorbed, 0.0,
-                        (np.abs(r) + rnoise) / np.maximum(np.abs(p.real), TINY))
+        lost = np.where(visible | (osc & inside) | absorbed, 0.0,
+                        (np.abs(r) + rnoise) / np.maximum(
+                            np.where(zero | osc, near, np.abs(p.real)), TINY))
     lost = lost.max(axis=1, initial=0.0)
     if lead is not None:
         lost = lost + _merge_moved(p, r_single, lead, absorbed, zero | (osc & inside),
@@ -381,15 +394,10 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         # rounding noise on every sample, its peak is 0, as the direct search finds
         quiet = np.flatnonzero(searched & (r0 == 0).all(axis=1) & (dk == 0) & (ek == 0)
                                & ~und.any(axis=1) & ~static.any(axis=1))
-        silent = np.zeros(len(k), bool)        # rounding noise on every sample, w = 0 too
-        if quiet.size:
-            kq = k[quiet]
-            noise = rounding_noise(p[kq], V[kq], Vi[kq], B[kq], C[kq],
-                                   samples(p[kq], wmin, wmax, width[quiet], delta[quiet]),
-                                   delta[quiet], kap[kq])
-            silent[quiet[noise]] = True
-            pk[silent] = 0.0
-            searched[silent] = False
+        # rounding noise on every sample, w = 0 too
+        silent = _silent(quiet, k, p, V, Vi, B, C, kap, width, delta, wmin, wmax)
+        pk[silent] = 0.0
+        searched[silent] = False
         for j in np.flatnonzero(searched):
             pk[j], wk[j] = search(k[j], direct(k[j]))
         # points whose modal value may have lost digits: re-evaluate by refined solves
@@ -441,6 +449,20 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
         out.peak[flat[k]], out.omega[flat[k]] = pk, wk
     for j in np.flatnonzero(~ok):
         search(j, direct(j))
+
+
+def _silent(quiet, k, p, V, Vi, B, C, kap, width, delta, wmin, wmax):
+    """Mask over the rows ``k`` of the batch: the candidates ``quiet`` (positions in
+    ``k``; ``width``, ``delta`` are over ``k``) whose channel :func:`rounding_noise`
+    proves rounding noise."""
+    silent = np.zeros(len(k), bool)
+    if quiet.size:
+        kq = k[quiet]
+        noise = rounding_noise(p[kq], V[kq], Vi[kq], B[kq], C[kq],
+                               samples(p[kq], wmin, wmax, width[quiet], delta[quiet]),
+                               delta[quiet], kap[kq])
+        silent[quiet[noise]] = True
+    return silent
 
 
 def rounding_noise(p, V, Vi, B, C, S, delta=None, kap=None):

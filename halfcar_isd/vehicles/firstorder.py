@@ -275,8 +275,8 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
     for (q0,), g in _groups(nq[:, None]):
         rows = _rows(g, len(idx))
         P = Q[g][..., q0:] if q0 else None
-        A, B, Cm, D, E = _state(nr, nd, *(rows(x) for x in (Mo, Co, Ko, Bko, Bco, Cd, Cv,
-                                                             Ca, Dd, Dv)), P)
+        A, B, Cm, D, E = _state(nr, nd, rows(Mo), rows(Co), rows(Ko), rows(Bko), rows(Bco),
+                                rows(Cd), rows(Cv), rows(Ca), rows(Dd), rows(Dv), P)
         out.append(FirstOrder(idx[g], A, B, Cm, D, E, nr, nd, na, q0))
     return out
 

@@ -799,6 +799,87 @@ def _pdiv(p, q):
     return r
 
 
+def _fraction_det(A):
+    """Determinant of a square matrix of Fractions (exact Gaussian elimination)."""
+    from fractions import Fraction as F
+
+    A = [list(row) for row in A]
+    n, d = len(A), F(1)
+    for c in range(n):
+        piv = next((i for i in range(c, n) if A[i][c] != 0), None)
+        if piv is None:
+            return F(0)
+        if piv != c:
+            A[c], A[piv], d = A[piv], A[c], -d
+        d *= A[c][c]
+        for i in range(c + 1, n):
+            f = A[i][c] / A[c][c]
+            if f:
+                A[i] = [x - f * y for x, y in zip(A[i], A[c], strict=True)]
+    return d
+
+
+def _exact_poly(fn, deg):
+    """Monomial coefficients of the polynomial of degree <= ``deg`` whose values at the
+    integers 0..deg are ``fn(s)`` (Fractions): Newton divided differences, exact."""
+    from fractions import Fraction as F
+
+    xs = [F(k) for k in range(deg + 1)]
+    coef = [fn(x) for x in xs]
+    for j in range(1, deg + 1):
+        for i in range(deg, j - 1, -1):
+            coef[i] = (coef[i] - coef[i - 1]) / (xs[i] - xs[i - j])
+    P = [F(0)] * (deg + 1)
+    basis = [F(1)]
+    for j in range(deg + 1):
+        for k, b in enumerate(basis):
+            P[k] += coef[j] * b
+        basis = [F(0)] + basis                       # basis * (s - xs[j])
+        for k in range(len(basis) - 1):
+            basis[k] -= xs[j] * basis[k + 1]
+    return P
+
+
+def exact_static_limit(mck):
+    """:math:`\\lim_{s \\to 0} H(s)` of a one-channel MCK, exactly (independent of the
+    package's deflation): ``H = N/D`` with ``D = det Z(s)`` and ``N = -det [[Z, f], [r, 0]]
+    + (d_d + s d_v) D`` (``f = b_k + s b_c``, ``r = c_d + s c_v + s^2 c_a``), both
+    interpolated exactly at integer ``s``; the orders of their zeros at ``s = 0`` decide:
+    ``inf`` (a divergence), 0, or the ratio of the lowest coefficients. ``None`` where
+    ``det Z(s)`` vanishes identically."""
+    from fractions import Fraction as F
+
+    n = mck.ndof
+    M, C, K = ([[F(float(v)) for v in row] for row in np.asarray(X, float)]
+               for X in (mck.M, mck.C, mck.K))
+    bk, bc, cd, cv, ca = ([F(float(v)) for v in np.asarray(x, float).reshape(-1)]
+                          for x in (mck.Bk, mck.Bc, mck.Cd, mck.Cv, mck.Ca))
+    dd, dv = F(float(mck.Dd.reshape(-1)[0])), F(float(mck.Dv.reshape(-1)[0]))
+
+    def Z(sv):
+        return [[K[i][j] + sv * C[i][j] + sv * sv * M[i][j] for j in range(n)]
+                for i in range(n)]
+
+    def bordered(sv):
+        rows = [z + [bk[i] + sv * bc[i]] for i, z in enumerate(Z(sv))]
+        return _fraction_det(rows + [[cd[j] + sv * cv[j] + sv * sv * ca[j]
+                                      for j in range(n)] + [F(0)]])
+
+    D = _exact_poly(lambda sv: _fraction_det(Z(sv)), 2 * n)
+    Bd = _exact_poly(bordered, 2 * n + 2)
+    N = [-b for b in Bd]
+    for k, c in enumerate(D):                          # + (dd + s dv) D
+        N[k] += dd * c
+        N[k + 1] += dv * c
+    if not any(D):
+        return None
+    if not any(N):
+        return 0.0
+    kn = next(k for k, c in enumerate(N) if c)
+    kd = next(k for k, c in enumerate(D) if c)
+    return math.inf if kn < kd else 0.0 if kn > kd else float(abs(N[kn] / D[kd]))
+
+
 def exact_undamped_count(mck, lo, hi):
     """Number of distinct undamped modes ``lo < omega <= hi`` of the float model, decided
     exactly and independently of the package's subspace method: ``s = i omega`` is a root
@@ -810,38 +891,9 @@ def exact_undamped_count(mck, lo, hi):
     M, C, K = ([[F(float(v)) for v in row] for row in np.asarray(X, float)]
                for X in (mck.M, mck.C, mck.K))
 
-    def det(sv):
-        A = [[K[i][j] + sv * C[i][j] + sv * sv * M[i][j] for j in range(n)] for i in range(n)]
-        d = F(1)
-        for c in range(n):
-            piv = next((i for i in range(c, n) if A[i][c] != 0), None)
-            if piv is None:
-                return F(0)
-            if piv != c:
-                A[c], A[piv], d = A[piv], A[c], -d
-            d *= A[c][c]
-            for i in range(c + 1, n):
-                f = A[i][c] / A[c][c]
-                if f:
-                    A[i] = [x - f * y for x, y in zip(A[i], A[c], strict=True)]
-        return d
-
-    deg = 2 * n
-    xs = [F(k) for k in range(deg + 1)]
-    ys = [det(x) for x in xs]
-    # Newton divided differences, then the monomial coefficients
-    coef = list(ys)
-    for j in range(1, deg + 1):
-        for i in range(deg, j - 1, -1):
-            coef[i] = (coef[i] - coef[i - 1]) / (xs[i] - xs[i - j])
-    D = [F(0)] * (deg + 1)
-    basis = [F(1)]
-    for j in range(deg + 1):
-        for k, b in enumerate(basis):
-            D[k] += coef[j] * b
-        basis = [F(0)] + basis                       # basis * (s - xs[j])
-        for k in range(len(basis) - 1):
-            basis[k] -= xs[j] * basis[k + 1]
+    D = _exact_poly(lambda sv: _fraction_det(
+        [[K[i][j] + sv * C[i][j] + sv * sv * M[i][j] for j in range(n)] for i in range(n)]),
+        2 * n)
     E = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 0]
     O_ = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 1]
     for poly in (E, O_):
@@ -911,6 +963,29 @@ def refute_reference_inf(ref, peak, omega, atol_scale=None):
     return Verdict(True, "reference inf refuted (exact arithmetic)",
                    f"no exactly undamped mode near {ref.undamped}; package {peak:.10g} at "
                    f"{omega:.10g} attained, exact beside the modes <= {max(probes):.6g}")
+
+
+def judge_static(ref, peak, omega, atol_scale=None):
+    """A finite package peak against a reference "diverges as omega -> 0": the exact static
+    limit (:func:`exact_static_limit`) decides. A finite limit refutes the reference when
+    the package's peak is at least that limit and is attained at its omega (at 0: is the
+    limit); an infinite one confirms the reference. ``None``: undecided (too large)."""
+    one = _ref_mck(ref)
+    if one.ndof > 16:
+        return None
+    lim = exact_static_limit(one)
+    if lim is None:
+        return None
+    if lim == math.inf:
+        return Verdict(False, "finite where the static limit diverges (exact arithmetic)",
+                       f"got {peak!r} at {omega!r}; exact limit at 0: inf")
+    a = ATOL_SCALE if atol_scale is None else atol_scale
+    tol = RTOL * peak + a * _scale(ref, omega)
+    e_got = lim if omega == 0 else _exact_at(ref, omega)
+    if np.isfinite(e_got) and abs(e_got - peak) <= tol and peak >= lim - tol:
+        return Verdict(True, "reference static divergence refuted (exact arithmetic)",
+                       f"exact limit {lim:.10g}; package {peak:.10g} at {omega:.10g}")
+    return None
 
 
 def confirm_unresolved(ref, wmin, wmax, omega):
@@ -1001,6 +1076,8 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
                                f"ref: {ref.reason}; warnings: {msgs}")
             return Verdict(False, "inf without a warning", ref.reason)
         v = refute_reference_inf(ref, peak, omega, atol_scale) if np.isfinite(peak) else None
+        if v is None and ref.static_inf and np.isfinite(peak):
+            v = judge_static(ref, peak, omega, atol_scale)
         if v is not None:
             return v
         return Verdict(False, "finite where the reference is inf",
@@ -1013,6 +1090,11 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
                 _names_mode(msgs, ref.near_undamped)
                 or (grid and any(_CAUSE.search(m) for m in msgs))):
             return Verdict(True)
+        if (peak == math.inf and omega == 0.0 and wmin == 0.0
+                and any(re.search(r"static response .* infinite", m) for m in msgs)
+                and _ref_mck(ref).ndof <= 16
+                and exact_static_limit(_ref_mck(ref)) == math.inf):
+            return Verdict(True, "static divergence confirmed (exact arithmetic)")
         return Verdict(False, f"{peak!r} where the reference is finite (peak at {where})",
                        f"ref {ref.peak:.10g} at {ref.omega:.10g} rad/s; warnings: "
                        f"{[m[:120] for m in msgs]}")
@@ -1925,6 +2007,35 @@ def test_floating_body_creep_terms_below_rounding_reach_the_static_limit():
     # from omega_min = 0.01 the peak is the value at omega_max, exact too
     peak, w = hc.frf_peak(model, "zr", "zs", omega_min=0.01, omega_max=1.0)
     assert w == 1.0 and abs(peak - vals[-1]) <= 1e-12 * peak
+
+
+@pytest.mark.filterwarnings("ignore:the body is not statically supported")
+def test_drift_below_the_static_bound_is_decided_exactly():
+    """Found by the 3000-case survey, unconfirmed until the exact static limit of the
+    test side (``exact_static_limit``): struts of ``Damper(7e6) + Inerter(200) +
+    (Damper(3000) | (Inerter(50) + Spring(10)))`` leave the body floating, and the pitch
+    rate under a constant body force grows like 1.04e-4/omega. The package's bound of
+    that 1/s coefficient (1.35e-4: a 10 N/m spring beside a 7e6 N s/m damper leaves the
+    null space of K known to 3e-5 only) could not prove it non-zero, and the channel was
+    taken as finite: 2.3236 at 4.47e-5 rad/s, silently. Such an undetermined coefficient
+    is now decided in rational arithmetic (``lowfreq._exact_divergence``); the test side
+    checks the divergence by exact values over four decades."""
+    strut = (hc.Damper(7e6) + hc.Inerter(200.0)
+             + (hc.Damper(3000.0) | (hc.Inerter(50.0) + hc.Spring(10.0))))
+    car = hc.HalfCar(hc.HalfCarParams(lr=0.438, kt_r=746700.0), strut, strut)
+    mck = car.matrices()
+    with pytest.warns(RuntimeWarning, match="static response .* is infinite"):
+        peak, w = hc.frf_peak(car, "F_s", "pitch_vel", omega_max=8.39e7)
+    assert peak == math.inf and w == 0.0
+    assert exact_static_limit(mck.select("F_s", "pitch_vel")) == math.inf
+    vals = [exact_frf(mck, "F_s", "pitch_vel", x) for x in (1e-9, 1e-7, 1e-5)]
+    assert vals[0] == pytest.approx(100 * vals[1], rel=1e-6)        # ~ 1/omega
+    assert vals[1] == pytest.approx(100 * vals[2], rel=1e-6)
+    assert vals[2] > 10.0
+    # a channel that the same drift leaves finite stays finite (exact limit = package's)
+    ref = exact_static_limit(mck.select("zr_f", "zs"))
+    peak0 = hc.frf_peak(car, "zr_f", "zs", omega_max=1e-6)[0]
+    assert np.isfinite(ref) and peak0 >= ref * (1 - 1e-9)
 
 
 def test_slow_well_conditioned_pole_is_not_a_free_drift():

@@ -93,6 +93,42 @@ def from_floats(coeffs):
     return trim([Fraction(c) for c in reversed(list(coeffs))])
 
 
+def det(A):
+    """Determinant of a square matrix of rationals (lists of rows; exact elimination)."""
+    A = [list(row) for row in A]
+    n, d = len(A), Fraction(1)
+    for c in range(n):
+        piv = next((i for i in range(c, n) if A[i][c] != 0), None)
+        if piv is None:
+            return Fraction(0)
+        if piv != c:
+            A[c], A[piv], d = A[piv], A[c], -d
+        d *= A[c][c]
+        for i in range(c + 1, n):
+            f = A[i][c] / A[c][c]
+            if f:
+                A[i] = [x - f * y for x, y in zip(A[i], A[c], strict=True)]
+    return d
+
+
+def through_integers(values):
+    """The polynomial of degree ``< len(values)`` taking ``values[k]`` at ``s = k``
+    (Newton's divided differences, exact; lowest power first, trimmed)."""
+    n = len(values)
+    coef = [Fraction(v) for v in values]
+    for j in range(1, n):
+        for i in range(n - 1, j - 1, -1):
+            coef[i] = (coef[i] - coef[i - 1]) / j
+    out, basis = [Fraction(0)] * n, [Fraction(1)]
+    for j in range(n):
+        for k, b in enumerate(basis):
+            out[k] += coef[j] * b
+        basis = [Fraction(0)] + basis                # basis * (s - j)
+        for k in range(len(basis) - 1):
+            basis[k] -= j * basis[k + 1]
+    return trim(out)
+
+
 # ----------------------------------------------------------- integer polynomials --------
 
 

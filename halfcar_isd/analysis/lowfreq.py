@@ -68,16 +68,36 @@ representable small frequency says nothing about the exact limit.
    errors, i.e. on every machine: an infinite limit is never the last bits of one
    machine's arithmetic.
    One below :math:`\beta_m` is not determined by the deflated structure (whose null
-   space is known to :math:`\theta_K` only) and is no divergence.
+   space is known to :math:`\theta_K` only).
+5. **Exact decision.** Where a coefficient is below its bound but above the rounding of
+   its own terms (``1e3 eps`` times their sum), rational arithmetic of the model's
+   float entries decides (up to ``EXACT_STATIC_MAX_DOFS`` coordinates):
+   :math:`H = N/D` with :math:`D = \det Z(s)` and, for the divergent part,
+   :math:`N \simeq -\det\begin{bmatrix} Z & f \\ r & 0 \end{bmatrix}`, both
+   interpolated exactly at integer :math:`s`; :math:`H` diverges as :math:`s \to 0`
+   exactly when :math:`N` has the lower order of zero there (the feedthrough
+   :math:`(d_d + s d_v) D` never has). A strut of ``Damper(7e6) + Inerter(200) +
+   (Damper(3000) | (Inerter(50) + Spring(10)))``: :math:`h_{-1} = 1.04 \cdot 10^{-4}`
+   against a bound of :math:`1.35 \cdot 10^{-4}` (a 10 N/m spring beside a 7e6 N s/m
+   damper: the null space of :math:`K` is turned by up to 3e-5), where the pitch rate
+   diverges like :math:`1.04 \cdot 10^{-4}/\omega`. Larger models keep the answer of the
+   bound (no divergence).
 """
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
+from .._base import exact
 from .._base.tolerances import EPS, FLOOR, STATIC_BLOCK_COND_MAX, STATIC_NULL_RTOL
 
 __all__ = ["static_limit"]
+
+#: largest model (coordinates) whose undetermined static divergence is decided exactly
+#: (rational determinants: about 40 ms at 10 coordinates)
+EXACT_STATIC_MAX_DOFS = 16
 
 
 def _clean(v, null):
@@ -206,12 +226,44 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
     norms += [float(np.linalg.norm(v)) for v in (bk, bc, cd, cv, ca)]
     bounds = _coefficient_bounds(_basis_turn(lam_raw, null, mu, free[nidx], C),
                                  (Z0, Z1, Z2), expo, norms, xs, R)
+    undetermined = False
     for m in (-2, -1):
         v, size = coeff(m)
         if abs(v) > max(1e3 * EPS * size, bounds[m]):
             return complex(np.inf)
+        undetermined |= abs(v) > 1e3 * EPS * size
+    if undetermined and _exact_divergence(M, C, K, bk, bc, cd, cv, ca):
+        return complex(np.inf)
     h0, _ = coeff(0)
     return complex(h0 + dd)
+
+
+def _exact_divergence(M, C, K, bk, bc, cd, cv, ca):
+    r"""Whether the channel diverges as :math:`s \to 0`, in rational arithmetic of the
+    float entries (module notes, step 5): True or False; None for a model larger than
+    ``EXACT_STATIC_MAX_DOFS`` or with :math:`\det Z(s) \equiv 0`."""
+    n = len(M)
+    if n > EXACT_STATIC_MAX_DOFS:
+        return None
+    Mf, Cf, Kf = ([[Fraction(float(v)) for v in row] for row in np.asarray(X, float)]
+                  for X in (M, C, K))
+    bkf, bcf, cdf, cvf, caf = ([Fraction(float(v)) for v in np.asarray(x, float)]
+                               for x in (bk, bc, cd, cv, ca))
+
+    def Z(s):
+        return [[Kf[i][j] + s * Cf[i][j] + s * s * Mf[i][j] for j in range(n)]
+                for i in range(n)]
+
+    def bordered(s):
+        rows = [z + [bkf[i] + s * bcf[i]] for i, z in enumerate(Z(s))]
+        return exact.det(rows + [[cdf[j] + s * cvf[j] + s * s * caf[j] for j in range(n)]
+                                 + [Fraction(0)]])
+
+    D = exact.through_integers([exact.det(Z(s)) for s in range(2 * n + 1)])
+    if not D:
+        return None
+    N = exact.through_integers([bordered(s) for s in range(2 * n + 3)])
+    return bool(N) and exact.lowest_power(N) < exact.lowest_power(D)
 
 
 def _basis_turn(lam, null, mu, free, C):

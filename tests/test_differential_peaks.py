@@ -1602,6 +1602,43 @@ def test_response_map_with_an_open_branch_equals_single_points():
             assert _close(m2.peak[a, b], ref.peak), (x, y, m2.peak[a, b], ref.peak)
 
 
+def test_response_map_with_a_floating_spring_equals_single_points():
+    """Found by the 3000-case survey: zero inertances in series (``Inerter(0) + Spring(k) +
+    Inerter(0)``) leave a spring between two strut nodes that float together (a
+    direction with no mass, damping, stiffness or force, not a coordinate: the open
+    branch above is the special case of a unit direction). The map's models keep those
+    nodes (the scalar probe's ``simplify()`` prunes them); the direct solves of Z(w)
+    were singular at every frequency, and the undamped verdict on the body mode at
+    0.0926 rad/s, fed nothing but inf, kept the wheel-hop terms' 1.07e-6 at omega_max,
+    silently, where the mode is undamped and seen (exact count). One coordinate per
+    empty direction is now held at zero in those solves."""
+    def build(k1, k3, c=0.0):
+        strut = (hc.Inerter(0.0) + hc.Spring(k1) + hc.Inerter(0.0)) | hc.Spring(k3)
+        strut = strut | hc.Damper(c) if c else strut
+        return hc.HalfCar(hc.HalfCarParams(), strut, strut)
+
+    k1s, k3s = np.array([1e3, 1e5]), np.array([3.0, 30.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = hc.response_map(build, x=("k1", k1s), y=("k3", k3s), input="zr_f",
+                            output="zs", omega_max=1.0)
+        md = hc.response_map(build, x=("k1", k1s), y=("k3", k3s), fixed={"c": 40.0},
+                             input="zr_f", output="zs", omega_max=1.0)
+    assert np.all(np.isinf(m.peak))
+    one = build(1e3, 3.0).matrices()
+    assert exact_undamped_count(one, 0.09, 0.095) == 1
+    assert exact_frf(one, "zr_f", "zs", 0.0925813) > 1e6          # seen: it grows there
+    for a, k3 in enumerate(k3s):
+        for b, k1 in enumerate(k1s):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ref, w = hc.frf_peak(build(k1, k3, 40.0), "zr_f", "zs", omega_max=1.0)
+            assert abs(md.peak[a, b] - ref) <= 1e-9 * ref, (k1, k3, md.peak[a, b], ref)
+            exact = exact_frf(build(k1, k3, 40.0).matrices(), "zr_f", "zs",
+                              md.omega_peak[a, b])
+            assert abs(exact - md.peak[a, b]) <= 1e-9 * ref
+
+
 def test_zero_channels_of_symmetric_unsupported_cars():
     """Found by the harness once unsupported bodies ran in the suite: the body force seen
     in pitch of a symmetric car (exactly 0) next to hidden undamped poles (1.3e10 of

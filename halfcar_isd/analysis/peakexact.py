@@ -25,8 +25,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg
 
-from .._base.tolerances import EXACT_STEP_RTOL, FLOOR, STATIC_NULL_RTOL
+from .._base.tolerances import EXACT_STEP_RTOL, FLOOR, MCK_RANK_RTOL, STATIC_NULL_RTOL
 from .exactmodes import undamped_modes
 from .lowfreq import static_limit
 
@@ -181,6 +182,39 @@ class ZSolver:
         return solve, hit
 
 
+def _held_coordinates(M, C, K, bk, bc):
+    r"""Coordinates to keep so that :math:`Z(s)` is regular, or ``None`` (keep all).
+
+    An *empty direction* :math:`v` has no mass, damping or stiffness
+    (:math:`Mv = Cv = Kv = 0`; the matrices are positive semi-definite, so it is found
+    by restricting to the null space of each in turn) and no force: an open branch of
+    a grid point, e.g. ``Spring(0) + Spring(0)`` (one empty coordinate), or a spring
+    between two nodes that zero inertances leave floating (``Inerter(0) + Spring(k) +
+    Inerter(0)``: the pair moves together freely). It is decoupled and undetermined;
+    :mod:`~halfcar_isd.vehicles.firstorder` condenses it to zero (pseudo-inverse),
+    and here one coordinate per empty direction is held at zero (those with the
+    largest components, by pivoted QR of the directions), which keeps the remaining
+    entries exact and the outputs, which do not see such a direction, the same.
+    With a force along an empty direction (no solution) nothing is removed.
+    """
+    n = len(M)
+    U = np.eye(n)
+    for X in (M, C, K):
+        if U.shape[1] == 0:
+            return None
+        lam, W = np.linalg.eigh(U.T @ X @ U)
+        U = U @ W[:, np.abs(lam) <= MCK_RANK_RTOL * max(float(np.abs(X).max(initial=0.0)),
+                                                         FLOOR)]
+    e = U.shape[1]
+    if e == 0:
+        return None
+    for f in (bk, bc):
+        if np.linalg.norm(U.T @ f) > MCK_RANK_RTOL * max(float(np.linalg.norm(f)), FLOOR):
+            return None
+    pinned = scipy.linalg.qr(U.T, pivoting=True)[2][:e]
+    return np.setdiff1d(np.arange(n), pinned)
+
+
 def mck_exact(m, i):
     r"""Factory of accurate ``h(w)`` for point ``i`` of a single-channel MCK batch.
 
@@ -199,13 +233,8 @@ def mck_exact(m, i):
     M, C, K = (np.asarray(getattr(m, f)[i], float) for f in ("M", "C", "K"))
     bk, bc = m.Bk[i][:, 0], m.Bc[i][:, 0]
     cd, cv, ca = m.Cd[i][0], m.Cv[i][0], m.Ca[i][0]
-    # an empty coordinate (an open branch of this grid point, e.g. Spring(0) + Spring(0):
-    # no mass, damping, stiffness or force) is decoupled and undetermined; first_order
-    # condenses it to zero (pseudo-inverse), the solves leave it out (Z would be singular)
-    empty = ~(np.any(M != 0, axis=1) | np.any(C != 0, axis=1) | np.any(K != 0, axis=1)
-              | (bk != 0) | (bc != 0))
-    if empty.any():
-        keep = np.flatnonzero(~empty)
+    keep = _held_coordinates(M, C, K, bk, bc)
+    if keep is not None:
         M, C, K = (X[np.ix_(keep, keep)] for X in (M, C, K))
         bk, bc, cd, cv, ca = (v[keep] for v in (bk, bc, cd, cv, ca))
     dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]

@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from .._base.linalg import eig_conditions
 from .._base.tolerances import (
     EPS,
     HALF_POWER_RTOL,
@@ -475,7 +476,7 @@ def _eig_kappa(V):
             Vi = np.linalg.inv(V)
         except np.linalg.LinAlgError:
             return np.full(V.shape[-1], np.inf)
-        kap = np.linalg.norm(V, axis=0) * np.linalg.norm(Vi, axis=1)
+        kap, _ = eig_conditions(V, Vi)
     return np.where(np.isfinite(kap), kap, np.inf)
 
 

@@ -104,6 +104,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._base.linalg import eig_conditions
 from .._base.progress import Progress
 from .._base.tolerances import DC_ZERO_RTOL, EPS, MODAL_RTOL, TINY, TRACK_WIDTH_RTOL
 from .._base.validate import check_memory, memory_budget
@@ -189,7 +190,7 @@ def _modal_terms(A, B, C, D, E, taus, q):
         Vi = np.linalg.inv(V)
         # condition number of each eigenvalue (and of its residue): |x_i| |y_i| with
         # y_i^H = row i of V^-1 (so that y_i^H x_i = 1)
-        kap = np.linalg.norm(V, axis=-2) * np.linalg.norm(Vi, axis=-1)
+        kap, _ = eig_conditions(V, Vi)
         rho = np.abs(lam).max(-1)
         stable = lam.real.max(-1) < -1e2 * EPS * rho
         bt = Vi @ Bt                                                  # (N, n, nch)

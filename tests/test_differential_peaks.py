@@ -1632,7 +1632,7 @@ def test_response_map_with_a_floating_spring_equals_single_points():
         for b, k1 in enumerate(k1s):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                ref, w = hc.frf_peak(build(k1, k3, 40.0), "zr_f", "zs", omega_max=1.0)
+                ref, _ = hc.frf_peak(build(k1, k3, 40.0), "zr_f", "zs", omega_max=1.0)
             assert abs(md.peak[a, b] - ref) <= 1e-9 * ref, (k1, k3, md.peak[a, b], ref)
             exact = exact_frf(build(k1, k3, 40.0).matrices(), "zr_f", "zs",
                               md.omega_peak[a, b])
@@ -2047,7 +2047,8 @@ def test_floating_body_creep_terms_below_rounding_reach_the_static_limit():
 
 
 @pytest.mark.filterwarnings("ignore:the body is not statically supported")
-def test_drift_below_the_static_bound_is_decided_exactly():
+@pytest.mark.parametrize("c", [7e6, 7.467e6])
+def test_drift_below_the_static_bound_is_decided_exactly(c):
     """Found by the 3000-case survey, unconfirmed until the exact static limit of the
     test side (``exact_static_limit``): struts of ``Damper(7e6) + Inerter(200) +
     (Damper(3000) | (Inerter(50) + Spring(10)))`` leave the body floating, and the pitch
@@ -2055,24 +2056,32 @@ def test_drift_below_the_static_bound_is_decided_exactly():
     that 1/s coefficient (1.35e-4: a 10 N/m spring beside a 7e6 N s/m damper leaves the
     null space of K known to 3e-5 only) could not prove it non-zero, and the channel was
     taken as finite: 2.3236 at 4.47e-5 rad/s, silently. Such an undetermined coefficient
-    is now decided in rational arithmetic (``lowfreq._exact_divergence``); the test side
-    checks the divergence by exact values over four decades."""
-    strut = (hc.Damper(7e6) + hc.Inerter(200.0)
+    is now decided in rational arithmetic (``lowfreq._exact_divergence``) where the
+    float stiffness is exactly singular (7e6); with 7.467e6 it is singular to rounding
+    only (its exact limit is a finite 3.3e9, from that rounding), and the direct search
+    finds the divergence of the deflated structure instead: |h| grows tenfold per decade
+    down to its floor, where no pole but the zero ones is left. The test side checks the
+    divergence by exact values over four decades."""
+    strut = (hc.Damper(c) + hc.Inerter(200.0)
              + (hc.Damper(3000.0) | (hc.Inerter(50.0) + hc.Spring(10.0))))
     car = hc.HalfCar(hc.HalfCarParams(lr=0.438, kt_r=746700.0), strut, strut)
     mck = car.matrices()
     with pytest.warns(RuntimeWarning, match="static response .* is infinite"):
         peak, w = hc.frf_peak(car, "F_s", "pitch_vel", omega_max=8.39e7)
     assert peak == math.inf and w == 0.0
-    assert exact_static_limit(mck.select("F_s", "pitch_vel")) == math.inf
+    lim = exact_static_limit(mck.select("F_s", "pitch_vel"))
+    assert lim == math.inf if c == 7e6 else lim > 1e9
     vals = [exact_frf(mck, "F_s", "pitch_vel", x) for x in (1e-9, 1e-7, 1e-5)]
     assert vals[0] == pytest.approx(100 * vals[1], rel=1e-6)        # ~ 1/omega
     assert vals[1] == pytest.approx(100 * vals[2], rel=1e-6)
     assert vals[2] > 10.0
-    # a channel that the same drift leaves finite stays finite (exact limit = package's)
-    ref = exact_static_limit(mck.select("zr_f", "zs"))
+    # a channel that the same drift leaves finite stays finite (with K exactly singular
+    # the exact limit is the deflated one; with 7.467e6 the float model's own limit is
+    # that of its rounding-level stiffness, reached only below ~1e-13 rad/s)
     peak0 = hc.frf_peak(car, "zr_f", "zs", omega_max=1e-6)[0]
-    assert np.isfinite(ref) and peak0 >= ref * (1 - 1e-9)
+    assert np.isfinite(peak0)
+    if c == 7e6:
+        assert peak0 >= exact_static_limit(mck.select("zr_f", "zs")) * (1 - 1e-9)
 
 
 def test_slow_well_conditioned_pole_is_not_a_free_drift():

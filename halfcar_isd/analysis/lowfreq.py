@@ -108,7 +108,7 @@ def _clean(v, null):
     return v
 
 
-def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
+def static_limit(M, C, K, bk, bc, cd, cv, ca, dd, doubt=None):
     """Exact :math:`\\lim_{\\omega\\to 0} H(i\\omega)` of one channel (see the module notes).
 
     Parameters
@@ -121,6 +121,12 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
         Output row on displacements, velocities and accelerations.
     dd : float
         Feedthrough of the input (that of its rate, ``s d_v``, vanishes at 0).
+    doubt : list, optional
+        Gets ``True`` appended when a divergent coefficient was neither proven nor
+        decided exactly (below its bound, above the rounding of its terms, and the float
+        stiffness only singular to rounding): the finite value returned then rests on
+        taking that coefficient as zero, which solves at small frequencies can refute
+        (:func:`~halfcar_isd.analysis.peakdirect.peak_direct`); ``False`` otherwise.
 
     Returns
     -------
@@ -226,22 +232,38 @@ def static_limit(M, C, K, bk, bc, cd, cv, ca, dd):
     norms += [float(np.linalg.norm(v)) for v in (bk, bc, cd, cv, ca)]
     bounds = _coefficient_bounds(_basis_turn(lam_raw, null, mu, free[nidx], C),
                                  (Z0, Z1, Z2), expo, norms, xs, R)
-    undetermined = False
-    for m in (-2, -1):
-        v, size = coeff(m)
-        if abs(v) > max(1e3 * EPS * size, bounds[m]):
-            return complex(np.inf)
-        undetermined |= abs(v) > 1e3 * EPS * size
-    if undetermined and _exact_divergence(M, C, K, bk, bc, cd, cv, ca):
+    # the deflated structure's det Z(s) vanishes at s = 0 to the order d + 2 u
+    verdict = _divergence(coeff, bounds, lambda: _exact_divergence(
+        M, C, K, bk, bc, cd, cv, ca, order=d.size + 2 * u.size))
+    if doubt is not None:
+        doubt.append(verdict is None)
+    if verdict:
         return complex(np.inf)
     h0, _ = coeff(0)
     return complex(h0 + dd)
 
 
-def _exact_divergence(M, C, K, bk, bc, cd, cv, ca):
+def _divergence(coeff, bounds, exact_verdict):
+    """True when a divergent Laurent coefficient is proven (above its bound and the
+    rounding of its terms) or, undetermined by the bound, decided so exactly; False
+    when none is, or the exact decision says so; None when an undetermined one could not
+    be decided exactly (module notes, steps 4 and 5)."""
+    undetermined = False
+    for m in (-2, -1):
+        v, size = coeff(m)
+        if abs(v) > max(1e3 * EPS * size, bounds[m]):
+            return True
+        undetermined |= abs(v) > 1e3 * EPS * size
+    return exact_verdict() if undetermined else False
+
+
+def _exact_divergence(M, C, K, bk, bc, cd, cv, ca, order=None):
     r"""Whether the channel diverges as :math:`s \to 0`, in rational arithmetic of the
     float entries (module notes, step 5): True or False; None for a model larger than
-    ``EXACT_STATIC_MAX_DOFS`` or with :math:`\det Z(s) \equiv 0`."""
+    ``EXACT_STATIC_MAX_DOFS``, with :math:`\det Z(s) \equiv 0`, or where the exact
+    :math:`\det Z(s)` vanishes at 0 to another ``order`` than the deflated structure's
+    (:math:`d + 2u`: a stiffness singular to rounding only, so the exact model is not
+    the deflated one, whose question this is)."""
     n = len(M)
     if n > EXACT_STATIC_MAX_DOFS:
         return None
@@ -260,7 +282,7 @@ def _exact_divergence(M, C, K, bk, bc, cd, cv, ca):
                                  + [Fraction(0)]])
 
     D = exact.through_integers([exact.det(Z(s)) for s in range(2 * n + 1)])
-    if not D:
+    if not D or (order is not None and exact.lowest_power(D) != order):
         return None
     N = exact.through_integers([bordered(s) for s in range(2 * n + 3)])
     return bool(N) and exact.lowest_power(N) < exact.lowest_power(D)

@@ -366,6 +366,20 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         floor = 0.0
     h0 = h(np.zeros(1))[0]
     h_raw = h
+    doubt = getattr(h, "static_doubt", None)
+    if np.isfinite(h0) and floor > wmin and doubt is not None and doubt():
+        # a static limit that rests on a divergent coefficient taken as zero (below its
+        # error bound, not decidable exactly: a stiffness singular to rounding only).
+        # Below the floor only zero poles are left, exact zeros of the deflated
+        # structure: |h| growing towards the floor (about 10x per decade for a 1/s term,
+        # 100x for 1/s^2; a finite limit stays flat there), above the rounding of its
+        # own terms (noise along a free drift grows like 1/w too), is that divergence
+        # (a 1/s pitch rate of 1.04e-4 against a bound of 1.35e-4 gave 2.32 "at" the floor)
+        g_floor, g_decade = np.abs(h_raw(np.array([floor, 10 * floor])))
+        terms = getattr(h, "terms", None)
+        seen = terms is not None and g_floor > 1e3 * TERMS_NOISE_RTOL * terms(floor)
+        if seen and g_floor > 1e3 * abs(h0) and g_floor >= 5 * g_decade:
+            h0 = complex(np.inf)
     if not np.isfinite(h0):
         # an infinite limit (a free drift excited): |h| grows like 1/w or 1/w^2 below
         # the floor, it does not stay at its limit; positive frequencies are solved
@@ -374,7 +388,7 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
     def h(w):
         w = np.asarray(w, float)
         out_ = h_raw(np.maximum(w, floor))
-        return np.where(w < floor, h0, out_)
+        return np.where((w < floor) | (w == 0.0), h0, out_)
 
     level = np.where(np.abs(p) <= zero_level, zero_level, delta)
     S = samples(p[None], wmin, wmax, width[None], level[None])[0]

@@ -240,12 +240,15 @@ def mck_exact(m, i):
     dd, dv = m.Dd[i][0, 0], m.Dv[i][0, 0]
     limit = []
 
+    doubt = []
+
     def static(h_first_order):
         """h(0): the exact limit of the deflated structure when K is singular, a refined
         solve of K x = b_k when it is regular (the first-order matrix's static solve or
         its small-frequency ladder lost 6e-12 of a creeping strut's static compliance)."""
         if not limit:
-            v = None if not singular_k else static_limit(M, C, K, bk, bc, cd, cv, ca, dd)
+            v = None if not singular_k else static_limit(M, C, K, bk, bc, cd, cv, ca, dd,
+                                                         doubt=doubt)
             if v is None and not singular_k:
                 v = _refined_static(K, bk, cd, dd)
             limit.append(h_first_order(np.zeros(1))[0] if v is None else v)
@@ -280,6 +283,7 @@ def mck_exact(m, i):
             return last[0]
 
         h.terms = terms
+        h.static_doubt = lambda: h(np.zeros(1)) is not None and any(doubt)
         h.singular_k = singular_k
         h.undamped = undamped
         h.accurate = accurate

@@ -800,7 +800,8 @@ def _pdiv(p, q):
 
 
 def _fraction_det(A):
-    """Determinant of a square matrix of Fractions (exact Gaussian elimination)."""
+    """Determinant of a square matrix of Fractions (exact Gaussian elimination; the test
+    side's own, not ``halfcar_isd._base.exact.det``, which it checks)."""
     from fractions import Fraction as F
 
     A = [list(row) for row in A]

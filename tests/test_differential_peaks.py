@@ -2085,6 +2085,27 @@ def test_drift_below_the_static_bound_is_decided_exactly(c):
         assert peak0 >= exact_static_limit(mck.select("zr_f", "zs")) * (1 - 1e-9)
 
 
+@pytest.mark.filterwarnings("ignore:the body is not statically supported")
+def test_direct_search_values_its_candidates_where_solves_amplify_rounding():
+    """Found by a survey with another seed (``harness_peaks.py --seed 7``): the rear strut
+    is a bare ``Inerter(20)``, so the body drifts freely at the rear; solves of Z(w) near
+    1e-8 rad/s amplify rounding along that drift (1e65 where the FRF is 0.5). The direct
+    search's best candidate was such a value; its exact-residual re-solve gave 0.5 at
+    8.9e-9 rad/s, which was returned, while the FRF rises to 0.50100 at omega_max
+    (exact rational values). A candidate whose value is not attained at all now sends
+    every candidate to the exact-residual solves, and the largest is the peak."""
+    model = hc.HalfCar(hc.HalfCarParams(),
+                       hc.Damper(3e5) | hc.Spring(0.0) | hc.Damper(0.0)
+                       | ((hc.Inerter(1.0) | hc.Spring(1e4) | hc.Spring(1e4)) + hc.Spring(10.0)
+                          + hc.Spring(1e4) + hc.Spring(10.0)),
+                       hc.Inerter(20.0))
+    mck = model.matrices()
+    peak, w = hc.frf_peak(model, "zr_f", "zs", omega_max=1.0)
+    ex = [exact_frf(mck, "zr_f", "zs", x) for x in (1e-8, 1e-4, 0.5, 1.0)]
+    assert all(a < b for a, b in itertools.pairwise(ex))        # rising to omega_max
+    assert w == 1.0 and abs(peak - ex[-1]) <= 1e-12 * peak
+
+
 def test_slow_well_conditioned_pole_is_not_a_free_drift():
     """Issue 16 (found by the harness under OPENBLAS_CORETYPE=Prescott and Sandybridge,
     fails on every kernel): a symmetric half car whose Maxwell strut nodes creep at

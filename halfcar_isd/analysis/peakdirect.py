@@ -366,20 +366,8 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         floor = 0.0
     h0 = h(np.zeros(1))[0]
     h_raw = h
-    doubt = getattr(h, "static_doubt", None)
-    if np.isfinite(h0) and floor > wmin and doubt is not None and doubt():
-        # a static limit that rests on a divergent coefficient taken as zero (below its
-        # error bound, not decidable exactly: a stiffness singular to rounding only).
-        # Below the floor only zero poles are left, exact zeros of the deflated
-        # structure: |h| growing towards the floor (about 10x per decade for a 1/s term,
-        # 100x for 1/s^2; a finite limit stays flat there), above the rounding of its
-        # own terms (noise along a free drift grows like 1/w too), is that divergence
-        # (a 1/s pitch rate of 1.04e-4 against a bound of 1.35e-4 gave 2.32 "at" the floor)
-        g_floor, g_decade = np.abs(h_raw(np.array([floor, 10 * floor])))
-        terms = getattr(h, "terms", None)
-        seen = terms is not None and g_floor > 1e3 * TERMS_NOISE_RTOL * terms(floor)
-        if seen and g_floor > 1e3 * abs(h0) and g_floor >= 5 * g_decade:
-            h0 = complex(np.inf)
+    if np.isfinite(h0) and floor > wmin and _diverges_to_floor(h, h0, floor):
+        h0 = complex(np.inf)
     if not np.isfinite(h0):
         # an infinite limit (a free drift excited): |h| grows like 1/w or 1/w^2 below
         # the floor, it does not stay at its limit; positive frequencies are solved
@@ -419,12 +407,14 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
 
     idx, ilo, ihi = (a[0] for a in candidates(S[None], G[None]))
     best_g, best_w = -np.inf, wmin
+    found = []                          # the refined candidates (g, w)
     for k, klo, khi in zip(idx, ilo, ihi, strict=True):
         if k < 0:
             continue
         gv, wv = _zoom_peak(h, S[klo], S[khi], G[k], S[k])
         if np.isfinite(gv) and noise(gv, wv):
             gv, wv = (G[k], S[k]) if not noise(G[k], S[k]) else (0.0, wv)
+        found.append((gv, wv))
         if gv > best_g:
             best_g, best_w = gv, wv
     if best_g > 0 and noise(best_g, best_w):
@@ -439,12 +429,47 @@ def peak_direct(A, B, C, d, e, p, V, wmin, wmax, out, flat, labels, h=None):
         # the peak (6.7e-5 where exact arithmetic gives 2.0e-5)
         v = accurate(best_w)
         if v is not None and np.isfinite(v):
-            peak = abs(v)
+            if abs(v) < 0.5 * peak:
+                # not attained at all: the solves there amplified rounding (along a free
+                # drift near w = 0: 1e65 where the FRF is 0.5, hiding 0.501 at
+                # omega_max); every candidate is valued by the exact-residual solves
+                peak, best_w = _best_accurate(accurate, found, abs(v), best_w)
+            else:
+                peak = abs(v)
     for g_res, w_res, name in light:
         if g_res > peak:
             peak, best_w = g_res, w_res
             out.light.append((flat, w_res, name))
     out.peak[flat], out.omega[flat] = peak, best_w
+
+
+def _diverges_to_floor(h, h0, floor):
+    """A finite static limit ``h0`` that rests on a divergent coefficient taken as zero
+    (``h.static_doubt``: below its error bound, not decidable exactly, a stiffness
+    singular to rounding only), refuted by solves: below the ``floor`` only zero poles
+    are left, exact zeros of the deflated structure, so ``|h|`` growing towards the floor
+    (about 10x per decade for a 1/s term, 100x for 1/s^2; a finite limit stays flat
+    there), above the rounding of its own terms (noise along a free drift grows like
+    1/w too), is that divergence (a 1/s pitch rate of 1.04e-4 against a bound of
+    1.35e-4 gave 2.32 "at" the floor)."""
+    doubt = getattr(h, "static_doubt", None)
+    if doubt is None or not doubt():
+        return False
+    g_floor, g_decade = np.abs(h(np.array([floor, 10 * floor])))
+    terms = getattr(h, "terms", None)
+    seen = terms is not None and g_floor > 1e3 * TERMS_NOISE_RTOL * terms(floor)
+    return bool(seen and g_floor > 1e3 * abs(h0) and g_floor >= 5 * g_decade)
+
+
+def _best_accurate(accurate, found, v0, w0):
+    """The largest of the candidates ``found`` ``(g, w)`` valued by ``accurate`` (solves
+    with exact residuals), starting from ``(v0, w0)``: ``(peak, omega)``."""
+    peak, omega = v0, w0
+    for _, w in found:
+        v = accurate(w) if w > 0 else None
+        if v is not None and np.isfinite(v) and abs(v) > peak:
+            peak, omega = abs(v), w
+    return peak, omega
 
 
 def _undamped_poles(h, p, V, zero_level, delta, wmin, wmax, out, flat, labels):

@@ -700,6 +700,15 @@ def _names_sensitivity(msgs, rel_err):
     return False
 
 
+def _named_undamped(msgs):
+    """The frequency (rad/s) of the undamped mode a warning names, or None."""
+    for m in msgs:
+        mm = re.search(r"undamped mode at ([-+]?[\d.]+(?:e[-+]?\d+)?) rad/s", m)
+        if mm is not None:
+            return float(mm.group(1))
+    return None
+
+
 def _names_mode(msgs, freqs, rtol=1e-6):
     """A warning names an undamped mode at one of ``freqs`` (rad/s)."""
     for m in msgs:
@@ -1072,6 +1081,13 @@ def judge_values(ref, wmin, wmax, got, exc, msgs, grid=False, atol_scale=None):
                     re.search(r"undamped mode at 0 rad|not statically supported|unsupported"
                               r"|static response .* infinite", m, re.I) for m in msgs)):
                 return Verdict(True)
+            named = _named_undamped(msgs)
+            if named is not None and 0 < named and _ref_mck(ref).ndof <= 16 and (
+                    exact_undamped_count(_ref_mck(ref), named * (1 - 1e-6),
+                                         named * (1 + 1e-6))):
+                # both sides say inf; the package names another mode, which exact
+                # arithmetic confirms undamped (a mode the reference did not list)
+                return Verdict(True, "inf naming another undamped mode (exact arithmetic)")
             if any(_CAUSE.search(m) for m in msgs):
                 return Verdict(False, "inf with a warning naming another mode",
                                f"ref: {ref.reason}; warnings: {msgs}")
@@ -2123,6 +2139,22 @@ def test_slow_well_conditioned_pole_is_not_a_free_drift():
     # from w = 0 the static value is the peak, and it is exact too
     peak, w = hc.frf_peak(car, "F_s", "zs", omega_max=1.0)
     assert w == 0.0 and abs(peak - exact_frf(car.matrices(), "F_s", "zs", 0.0)) <= 1e-12 * peak
+
+
+def test_judge_accepts_inf_naming_another_exactly_undamped_mode():
+    """Found by the survey with seed 7: a car on bare ``Spring(10)`` struts has two
+    undamped body modes in [0, 1] rad/s; both sides say inf, the package's warning names
+    the one at 0.410 rad/s, the reference lists only 0.497. The judge accepts a named
+    mode that exact arithmetic confirms undamped, and no other."""
+    car = hc.HalfCar(hc.HalfCarParams(lr=0.3173, lf=0.4652, ms=100.0, js=14.76),
+                     hc.Spring(10.0), hc.Spring(10.0))
+    ref = reference_peak(car.matrices(), "zr_f", "zu_f", 0.0, 1.0)
+    got, exc, msgs = call_frf_peak(car, "zr_f", "zu_f", 0.0, 1.0)
+    assert ref.status == "inf" and got[0] == math.inf
+    v = judge_values(ref, 0.0, 1.0, got, exc, msgs)
+    assert v.ok and v.cls == "inf naming another undamped mode (exact arithmetic)", v
+    wrong = [m.replace("at 0.410125 rad/s", "at 0.3 rad/s") for m in msgs]
+    assert not judge_values(ref, 0.0, 1.0, got, exc, wrong).ok
 
 
 def test_disagreements_are_adjudicated_by_exact_arithmetic():

@@ -2064,6 +2064,24 @@ def test_floating_body_creep_terms_below_rounding_reach_the_static_limit():
 
 
 @pytest.mark.filterwarnings("ignore:the body is not statically supported")
+def test_state_space_zero_pole_below_rounding_stays_noise():
+    """The counterpart of the test above on ``model.system()``: the block
+    interconnection of a car with a bare ``Damper(1)`` rear strut has a rounding-level
+    eigenvalue (3.9e-14) that the channel sees with a residue of 3.8e-15, far below its
+    rounding level. Counted as a dropped term it sent the point to the direct search,
+    whose static value of the given matrices made the peak inf; without a second-order
+    model to decide its effect exactly, such a zero pole is noise, and the peak is the
+    model's (found by the survey with seed 7; exact rational values of the model)."""
+    car = hc.HalfCar(hc.HalfCarParams(lr=0.8343, ms=100.0, lf=0.8343, js=69.61),
+                     hc.Spring(200.0), hc.Damper(1.0))
+    peak, w = hc.frf_peak(car.system(), "zr_f", "defl_r", omega_max=1.0)
+    ref, w_ref = hc.frf_peak(car, "zr_f", "defl_r", omega_max=1.0)
+    exact = exact_frf(car.matrices(), "zr_f", "defl_r", 1.0)
+    assert w == pytest.approx(1.0, rel=1e-12) and w_ref == pytest.approx(1.0, rel=1e-12)
+    assert abs(peak - exact) <= 1e-9 * exact and abs(ref - exact) <= 1e-9 * exact
+
+
+@pytest.mark.filterwarnings("ignore:the body is not statically supported")
 @pytest.mark.parametrize("c", [7e6, 7.467e6])
 def test_drift_below_the_static_bound_is_decided_exactly(c):
     """Found by the 3000-case survey, unconfirmed until the exact static limit of the

@@ -133,7 +133,7 @@ def _eig_batch(A):
     return p, V, Vi
 
 
-def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
+def classify(A, B, C, p, V, Vi, kap, wmin, wmax, zero_terms=True):
     r"""Residues and the pole classes of a batch of diagonalised channels.
 
     The rounding level of eigenvalue :math:`p_i` is :math:`\delta_i = 10\,n\,\epsilon
@@ -162,7 +162,11 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     :math:`\delta_i`, reaches that over :math:`d_i - \delta_i`, :math:`d_i` its least
     distance from :math:`i[\omega_{min}, \omega_{max}]`: unbounded from :math:`\omega = 0`
     (a body floating on a damper creeps on zero poles whose terms carry the
-    transmissibility to its static limit).
+    transmissibility to its static limit). Only with ``zero_terms``: the direct search
+    decides a zero pole's effect from the second-order model's exact static structure; a
+    state-space model has none, and there a zero pole with a residue below its rounding
+    level (a rounding-level eigenvalue of a block interconnection, 3.9e-14, seen with a
+    residue of 3.8e-15) is noise, as before.
     """
     ns = p.shape[1]
     delta = rounding_levels(A, kap)
@@ -194,7 +198,7 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax):
     # of 1e-2, whose terms lift the transmissibility from 0.9965 to 1 as w -> 0)
     near = np.abs(1j * np.clip(p.imag, wmin, wmax) - p) - delta
     with np.errstate(all="ignore"):
-        lost = np.where(visible | (osc & inside) | absorbed, 0.0,
+        lost = np.where(visible | (osc & inside) | absorbed | (zero & ~zero_terms), 0.0,
                         (np.abs(r) + rnoise) / np.maximum(
                             np.where(zero | osc, near, np.abs(p.real)), TINY))
     lost = lost.max(axis=1, initial=0.0)
@@ -376,7 +380,8 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
 
         dk, ek = sub(d), sub(e)
         r, und, static, width, delta, lost = classify(
-            *(sub(x) for x in (A, B, C, p, V, Vi, kap)), wmin, wmax)
+            *(sub(x) for x in (A, B, C, p, V, Vi, kap)), wmin, wmax,
+            zero_terms=exact is not None)
         r0 = np.where(und, 0.0, r)
         # a term with a zero residue is no term: move its pole out of the way, so that
         # 0/0 cannot arise exactly on it (a free drift at w = 0)

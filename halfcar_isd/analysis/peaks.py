@@ -532,7 +532,7 @@ def _noise_bound(p, V, Vi, B, C, wmin, wmax, delta, kap):
     :math:`q_i - q_l = (p_i - p_l)\,q_i\,q_l`, the channel and its evaluation error obey
 
     .. math:: |h| + 11\,n\,\epsilon \sum_i |r_i||q_i| \le \sum_i a_i |q_i|, \qquad
-              a_i = [i = l(i)]\,|R_i| + rac{|r_i|\,|p_i - p_l|}{d_l}
+              a_i = [i = l(i)]\,|R_i| + \frac{|r_i|\,|p_i - p_l|}{d_l}
               + 11\,n\,\epsilon\,|r_i|,
 
     :math:`d_l` the least :math:`|i\omega - p_l|` on the interval; the state response

@@ -173,7 +173,7 @@ def lqr_gain(plant: RelativePlant, weights: Mapping[str, float], what: str = "LQ
     Raises
     ------
     ValueError
-        Singular :math:`	ilde R`, no stabilising solution (with its cause), or a
+        Singular :math:`\tilde R`, no stabilising solution (with its cause), or a
         Riccati equation that floating point cannot solve.
     """
     import scipy.linalg

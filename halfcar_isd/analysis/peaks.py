@@ -196,7 +196,7 @@ def classify(A, B, C, p, V, Vi, kap, wmin, wmax, zero_terms=True):
     # distance from the interval less delta, unbounded where the interval comes within
     # delta (a body floating on a damper: creep poles at 4e-5 rad/s with a rounding level
     # of 1e-2, whose terms lift the transmissibility from 0.9965 to 1 as w -> 0)
-    near = np.abs(1j * np.clip(p.imag, wmin, wmax) - p) - delta
+    near = _interval_distance(p, wmin, wmax) - delta
     with np.errstate(all="ignore"):
         lost = np.where(visible | (osc & inside) | absorbed | (zero & ~zero_terms), 0.0,
                         (np.abs(r) + rnoise) / np.maximum(
@@ -249,15 +249,9 @@ def _merge_repeated(p, r, rnoise, delta, kap):
     lead = repeated_clusters(p, delta, kap, leads=True)
     if lead is None:                               # no pole is close to another one
         return r, rnoise, np.zeros(p.shape, bool), None
-    N, n = p.shape
-    at = (np.arange(N)[:, None] * n + lead).ravel()    # sums onto each cluster's lead
-
-    def summed(x):
-        return np.bincount(at, x.ravel(), minlength=N * n).reshape(N, n)
-
-    rsum = summed(r.real) + 1j * summed(r.imag)
-    nsum = summed(rnoise + EPS * np.abs(r))
-    first = lead == np.arange(n)                    # each cluster's first pole
+    rsum = _onto_leads(r.real, lead) + 1j * _onto_leads(r.imag, lead)
+    nsum = _onto_leads(rnoise + EPS * np.abs(r), lead)
+    first = lead == np.arange(p.shape[1])           # each cluster's first pole
     return np.where(first, rsum, 0.0), np.where(first, nsum, rnoise), ~first, lead
 
 
@@ -294,13 +288,24 @@ def _merge_moved(p, r, lead, absorbed, skip, wmin, wmax):
     """
     lp = np.take_along_axis(p, lead, axis=1)
     use = absorbed & ~np.take_along_axis(skip, lead, axis=1) & ~skip
-
-    def dist(z):
-        return np.abs(1j * np.clip(z.imag, wmin, wmax) - z)
-
     with np.errstate(all="ignore"):
-        moved = np.abs(r) * np.abs(p - lp) / (dist(p) * dist(lp))
+        moved = np.abs(r) * np.abs(p - lp) / (_interval_distance(p, wmin, wmax)
+                                                * _interval_distance(lp, wmin, wmax))
     return np.where(use, moved, 0.0).sum(axis=1)
+
+
+def _interval_distance(z, wmin, wmax):
+    r"""Least :math:`|i\omega - z|` over :math:`\omega_{min} \le \omega \le
+    \omega_{max}`: :math:`|i\,\mathrm{clip}(\mathrm{Im}\,z) - z|`, elementwise."""
+    return np.abs(1j * np.clip(z.imag, wmin, wmax) - z)
+
+
+def _onto_leads(x, lead):
+    """Real ``x`` (N, n) summed onto each pole's cluster lead ``lead`` (N, n): (N, n),
+    zero where a pole leads no cluster."""
+    N, n = x.shape
+    at = (np.arange(N)[:, None] * n + lead).ravel()
+    return np.bincount(at, x.ravel(), minlength=N * n).reshape(N, n)
 
 
 def repeated_clusters(p, delta, kap, leads=False):
@@ -458,19 +463,24 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
 
 def _silent(quiet, k, p, V, Vi, B, C, kap, width, delta, wmin, wmax):
     """Mask over the rows ``k`` of the batch: the candidates ``quiet`` (positions in
-    ``k``; ``width``, ``delta`` are over ``k``) whose channel :func:`rounding_noise`
-    proves rounding noise."""
+    ``k``; ``width``, ``delta`` are over ``k``) whose channel :func:`_noise_bound` or,
+    where it does not decide, :func:`rounding_noise` proves rounding noise."""
     silent = np.zeros(len(k), bool)
     if quiet.size:
         kq = k[quiet]
-        noise = rounding_noise(p[kq], V[kq], Vi[kq], B[kq], C[kq],
-                               samples(p[kq], wmin, wmax, width[quiet], delta[quiet]),
-                               delta[quiet], kap[kq])
+        # the frequency-free bound first; the rows it leaves open get the sampled test
+        noise = _noise_bound(p[kq], V[kq], Vi[kq], B[kq], C[kq], wmin, wmax,
+                             delta[quiet], kap[kq])
+        rest = np.flatnonzero(~noise)
+        if rest.size:
+            kr, qr = kq[rest], quiet[rest]
+            noise[rest] = rounding_noise(p[kr], V[kr], Vi[kr], B[kr], C[kr],
+                                         samples(p[kr], wmin, wmax, width[qr], delta[qr]))
         silent[quiet[noise]] = True
     return silent
 
 
-def rounding_noise(p, V, Vi, B, C, S, delta=None, kap=None):
+def rounding_noise(p, V, Vi, B, C, S):
     r"""Rows whose channel is rounding noise at every frequency of ``S`` (N, K): bool (N,).
 
     The direct search's own test of noise, applied to the modal values: at each
@@ -483,19 +493,9 @@ def rounding_noise(p, V, Vi, B, C, S, delta=None, kap=None):
     value is rounding of the terms summed into it (an exactly decoupled channel: the
     front road seen at the rear wheel of a symmetric car, where a merged repeated pole's
     residues cancel to rounding), and the direct search reports a zero peak.
-
-    With the poles' rounding levels ``delta`` and condition numbers ``kap``, a bound
-    that holds on the whole interval of ``S`` decides first (:func:`_noise_bound`);
-    the rows it leaves open get the test above.
+    (:func:`_silent` tries the frequency-free :func:`_noise_bound` first.)
     """
     n = p.shape[1]
-    if delta is not None:
-        noise = _noise_bound(p, V, Vi, B, C, S[:, 0].min(), S[:, -1].max(), delta, kap)
-        rest = np.flatnonzero(~noise)
-        if rest.size:
-            noise[rest] = rounding_noise(p[rest], V[rest], Vi[rest], B[rest], C[rest],
-                                         S[rest])
-        return noise
     with np.errstate(all="ignore"):
         q = np.empty(S.shape + (n,), complex)                         # (N, K, n)
         q.real = -p.real[:, None, :]
@@ -551,11 +551,9 @@ def _noise_bound(p, V, Vi, B, C, wmin, wmax, delta, kap):
     lead = repeated_clusters(p, delta, kap, leads=True)
     if lead is None:
         lead = np.broadcast_to(np.arange(n), (N, n))
-    at = (np.arange(N)[:, None] * n + lead).ravel()
-    R = np.abs(np.bincount(at, r.real.ravel(), minlength=N * n)
-               + 1j * np.bincount(at, r.imag.ravel(), minlength=N * n)).reshape(N, n)
+    R = np.abs(_onto_leads(r.real, lead) + 1j * _onto_leads(r.imag, lead))
     pl = np.take_along_axis(p, lead, axis=1)
-    dl = np.abs(1j * np.clip(pl.imag, wmin, wmax) - pl)
+    dl = _interval_distance(pl, wmin, wmax)
     ar = np.abs(r)
     with np.errstate(all="ignore"):
         a = (np.where(lead == np.arange(n), R, 0.0) + ar * np.abs(p - pl) / dl

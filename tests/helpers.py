@@ -1,5 +1,7 @@
 """Shared test utilities."""
 
+from fractions import Fraction
+
 import numpy as np
 
 
@@ -53,3 +55,40 @@ def assert_sets_close(got, ref, rtol=1e-9, atol=0.0):
     :func:`match_sets`."""
     a, b = match_sets(got, ref)
     np.testing.assert_allclose(a, b, rtol=rtol, atol=atol)
+
+
+def fraction_det(rows):
+    """Exact determinant of a square matrix of Fractions (Gaussian elimination; the test
+    side's own, not ``halfcar_isd._base.exact.det``, which it checks)."""
+    a = [list(r) for r in rows]
+    n, det = len(a), Fraction(1)
+    for c in range(n):
+        piv = next((i for i in range(c, n) if a[i][c] != 0), None)
+        if piv is None:
+            return Fraction(0)
+        if piv != c:
+            a[c], a[piv], det = a[piv], a[c], -det
+        det *= a[c][c]
+        for i in range(c + 1, n):
+            f = a[i][c] / a[c][c]
+            if f:
+                a[i] = [x - f * y for x, y in zip(a[i], a[c], strict=True)]
+    return det
+
+
+def poly_through_integers(values):
+    """Coefficients (lowest power first, ``len(values)`` of them, not trimmed) of the
+    polynomial taking ``values[k]`` at ``s = k``: Newton divided differences, exact."""
+    n = len(values)
+    coef = [Fraction(v) for v in values]
+    for j in range(1, n):
+        for i in range(n - 1, j - 1, -1):
+            coef[i] = (coef[i] - coef[i - 1]) / j
+    out, basis = [Fraction(0)] * n, [Fraction(1)]
+    for j in range(n):
+        for k, b in enumerate(basis):
+            out[k] += coef[j] * b
+        basis = [Fraction(0)] + basis                   # basis * (s - j)
+        for k in range(len(basis) - 1):
+            basis[k] -= j * basis[k + 1]
+    return out

@@ -12,6 +12,7 @@ import control as ct
 import mpmath
 import numpy as np
 import pytest
+from helpers import fraction_det, poly_through_integers
 
 import halfcar_isd as hc
 import halfcar_isd.control as hcc
@@ -37,44 +38,6 @@ def half():
 # ------------------------------------------------------------ exact helpers (tests) ----
 
 
-def _det(rows):
-    """Exact determinant (Fraction Gaussian elimination)."""
-    a = [list(r) for r in rows]
-    n, det = len(a), Fraction(1)
-    for k in range(n):
-        p = next((i for i in range(k, n) if a[i][k] != 0), None)
-        if p is None:
-            return Fraction(0)
-        if p != k:
-            a[k], a[p] = a[p], a[k]
-            det = -det
-        det *= a[k][k]
-        for i in range(k + 1, n):
-            f = a[i][k] / a[k][k]
-            for j in range(k, n):
-                a[i][j] -= f * a[k][j]
-    return det
-
-
-def _interpolate(values):
-    """Coefficients (lowest power first) of the polynomial through (k, values[k])."""
-    n = len(values)
-    coeffs = [Fraction(0)] * n
-    for k, yk in enumerate(values):
-        basis, denom = [Fraction(1)], Fraction(1)
-        for j in range(n):
-            if j != k:
-                basis = [Fraction(0)] + basis                   # times s
-                for i in range(len(basis) - 1):
-                    basis[i] -= j * basis[i + 1]
-                denom *= k - j
-        for i, c in enumerate(basis):
-            coeffs[i] += yk * c / denom
-    while coeffs and coeffs[-1] == 0:
-        coeffs.pop()
-    return coeffs
-
-
 def _zero_polynomial(model, outputs, actuators):
     r"""Exact polynomial whose roots are the finite transmission zeros of the square
     channel ``outputs`` (displacement rows) / ``actuators``: the bordered determinant
@@ -91,8 +54,11 @@ def _zero_polynomial(model, outputs, actuators):
                  for j in range(n)] + [Fraction(F[i, k]) for k in range(m)]
                 for i in range(n)]
         rows += [[Fraction(P[i, j]) for j in range(n)] + [Fraction(0)] * m for i in range(m)]
-        vals.append(_det(rows))
-    return _interpolate(vals)
+        vals.append(fraction_det(rows))
+    coeffs = poly_through_integers(vals)
+    while coeffs and coeffs[-1] == 0:
+        coeffs.pop()
+    return coeffs
 
 
 def _divides(p, d):

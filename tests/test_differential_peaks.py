@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 import scipy.linalg
+from helpers import fraction_det, poly_through_integers
 from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
@@ -808,48 +809,6 @@ def _pdiv(p, q):
     return r
 
 
-def _fraction_det(A):
-    """Determinant of a square matrix of Fractions (exact Gaussian elimination; the test
-    side's own, not ``halfcar_isd._base.exact.det``, which it checks)."""
-    from fractions import Fraction as F
-
-    A = [list(row) for row in A]
-    n, d = len(A), F(1)
-    for c in range(n):
-        piv = next((i for i in range(c, n) if A[i][c] != 0), None)
-        if piv is None:
-            return F(0)
-        if piv != c:
-            A[c], A[piv], d = A[piv], A[c], -d
-        d *= A[c][c]
-        for i in range(c + 1, n):
-            f = A[i][c] / A[c][c]
-            if f:
-                A[i] = [x - f * y for x, y in zip(A[i], A[c], strict=True)]
-    return d
-
-
-def _exact_poly(fn, deg):
-    """Monomial coefficients of the polynomial of degree <= ``deg`` whose values at the
-    integers 0..deg are ``fn(s)`` (Fractions): Newton divided differences, exact."""
-    from fractions import Fraction as F
-
-    xs = [F(k) for k in range(deg + 1)]
-    coef = [fn(x) for x in xs]
-    for j in range(1, deg + 1):
-        for i in range(deg, j - 1, -1):
-            coef[i] = (coef[i] - coef[i - 1]) / (xs[i] - xs[i - j])
-    P = [F(0)] * (deg + 1)
-    basis = [F(1)]
-    for j in range(deg + 1):
-        for k, b in enumerate(basis):
-            P[k] += coef[j] * b
-        basis = [F(0)] + basis                       # basis * (s - xs[j])
-        for k in range(len(basis) - 1):
-            basis[k] -= xs[j] * basis[k + 1]
-    return P
-
-
 def exact_static_limit(mck):
     """:math:`\\lim_{s \\to 0} H(s)` of a one-channel MCK, exactly (independent of the
     package's deflation): ``H = N/D`` with ``D = det Z(s)`` and ``N = -det [[Z, f], [r, 0]]
@@ -872,11 +831,11 @@ def exact_static_limit(mck):
 
     def bordered(sv):
         rows = [z + [bk[i] + sv * bc[i]] for i, z in enumerate(Z(sv))]
-        return _fraction_det(rows + [[cd[j] + sv * cv[j] + sv * sv * ca[j]
-                                      for j in range(n)] + [F(0)]])
+        return fraction_det(rows + [[cd[j] + sv * cv[j] + sv * sv * ca[j]
+                                     for j in range(n)] + [F(0)]])
 
-    D = _exact_poly(lambda sv: _fraction_det(Z(sv)), 2 * n)
-    Bd = _exact_poly(bordered, 2 * n + 2)
+    D = poly_through_integers([fraction_det(Z(F(s))) for s in range(2 * n + 1)])
+    Bd = poly_through_integers([bordered(F(s)) for s in range(2 * n + 3)])
     N = [-b for b in Bd]
     for k, c in enumerate(D):                          # + (dd + s dv) D
         N[k] += dd * c
@@ -901,9 +860,9 @@ def exact_undamped_count(mck, lo, hi):
     M, C, K = ([[F(float(v)) for v in row] for row in np.asarray(X, float)]
                for X in (mck.M, mck.C, mck.K))
 
-    D = _exact_poly(lambda sv: _fraction_det(
-        [[K[i][j] + sv * C[i][j] + sv * sv * M[i][j] for j in range(n)] for i in range(n)]),
-        2 * n)
+    D = poly_through_integers([fraction_det(
+        [[K[i][j] + s * C[i][j] + s * s * M[i][j] for j in range(n)] for i in range(n)])
+        for s in map(F, range(2 * n + 1))])
     E = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 0]
     O_ = [c * (-1) ** (k // 2) for k, c in enumerate(D) if k % 2 == 1]
     for poly in (E, O_):

@@ -80,8 +80,12 @@ representable small frequency says nothing about the exact limit.
    (Damper(3000) | (Inerter(50) + Spring(10)))``: :math:`h_{-1} = 1.04 \cdot 10^{-4}`
    against a bound of :math:`1.35 \cdot 10^{-4}` (a 10 N/m spring beside a 7e6 N s/m
    damper: the null space of :math:`K` is turned by up to 3e-5), where the pitch rate
-   diverges like :math:`1.04 \cdot 10^{-4}/\omega`. Larger models keep the answer of the
-   bound (no divergence).
+   diverges like :math:`1.04 \cdot 10^{-4}/\omega`. That is the deflated structure's
+   answer only where the float model's :math:`\det Z(s)` vanishes at 0 to the same
+   order (:math:`d + 2u`); a model whose stiffness is singular to rounding only, or one
+   larger than ``EXACT_STATIC_MAX_DOFS``, stays undetermined: the limit returns
+   :math:`h_0` and reports its doubt (``doubt``), which the direct search's solves
+   towards :math:`\omega = 0` can refute.
 """
 
 from __future__ import annotations
@@ -257,7 +261,7 @@ def _divergence(coeff, bounds, exact_verdict):
     return exact_verdict() if undetermined else False
 
 
-def _exact_divergence(M, C, K, bk, bc, cd, cv, ca, order=None):
+def _exact_divergence(M, C, K, bk, bc, cd, cv, ca, order):
     r"""Whether the channel diverges as :math:`s \to 0`, in rational arithmetic of the
     float entries (module notes, step 5): True or False; None for a model larger than
     ``EXACT_STATIC_MAX_DOFS``, with :math:`\det Z(s) \equiv 0`, or where the exact
@@ -282,7 +286,7 @@ def _exact_divergence(M, C, K, bk, bc, cd, cv, ca, order=None):
                                  + [Fraction(0)]])
 
     D = exact.through_integers([exact.det(Z(s)) for s in range(2 * n + 1)])
-    if not D or (order is not None and exact.lowest_power(D) != order):
+    if not D or exact.lowest_power(D) != order:
         return None
     N = exact.through_integers([bordered(s) for s in range(2 * n + 3)])
     return bool(N) and exact.lowest_power(N) < exact.lowest_power(D)

@@ -283,7 +283,13 @@ def mck_exact(m, i):
             return last[0]
 
         h.terms = terms
-        h.static_doubt = lambda: h(np.zeros(1)) is not None and any(doubt)
+        def static_doubt():
+            """Whether h(0) rests on a divergent coefficient taken as zero (see
+            :func:`~halfcar_isd.analysis.lowfreq.static_limit`'s ``doubt``)."""
+            static(h_first_order)
+            return any(doubt)
+
+        h.static_doubt = static_doubt
         h.singular_k = singular_k
         h.undamped = undamped
         h.accurate = accurate

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["abs2", "balance", "eig_conditions"]
+__all__ = ["abs2", "balance", "batch_rows", "eig_conditions"]
 
 
 def balance(A):
@@ -62,3 +62,11 @@ def eig_conditions(V, Vi):
     v2 = abs2(V).sum(axis=-2)
     u2 = abs2(Vi).sum(axis=-1)
     return np.sqrt(v2 * u2), np.sqrt(v2.sum(axis=-1) * u2.sum(axis=-1))
+
+
+def batch_rows(idx, n):
+    """A function taking the rows ``idx`` (an index array) of a batch of ``n``: the batch
+    itself, not a copy, where ``idx`` covers all of it (the usual case)."""
+    if idx.size == n:
+        return lambda x: x
+    return lambda x: x[idx]

@@ -54,7 +54,7 @@ import warnings
 
 import numpy as np
 
-from .._base.linalg import abs2, balance, eig_conditions
+from .._base.linalg import abs2, balance, batch_rows, eig_conditions
 from .._base.tolerances import (
     EPS,
     FIRST_ORDER_DOUBT_RTOL,
@@ -378,11 +378,7 @@ def _peaks_state_raw(A, B, C, D, E, wmin, wmax, out, flat, labels=None, exact=No
     ok = np.isfinite(cond) & (cond < PEAK_COND_MAX)
     if ok.any():
         k = np.flatnonzero(ok)
-
-        def sub(x):
-            """The rows ``k`` of a batch array (the whole array, not a copy, for all)."""
-            return x if k.size == N else x[k]
-
+        sub = batch_rows(k, N)
         dk, ek = sub(d), sub(e)
         r, und, static, width, delta, lost = classify(
             *(sub(x) for x in (A, B, C, p, V, Vi, kap)), wmin, wmax,

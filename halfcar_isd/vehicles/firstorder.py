@@ -50,6 +50,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._base.linalg import batch_rows
 from .._base.tolerances import (
     CONDENSE_RESIDUAL_RTOL,
     DRIFT_SV_EPS,
@@ -114,13 +115,6 @@ def _groups(keys):
     inv = np.asarray(inv).reshape(-1)
     return [(tuple(int(v) for v in uniq[g]), np.flatnonzero(inv == g))
             for g in range(len(uniq))]
-
-
-def _rows(idx, n):
-    """Takes the rows ``idx`` of a batch of ``n``: the batch itself (no copy) for all."""
-    if idx.size == n:
-        return lambda x: x
-    return lambda x: x[idx]
 
 
 def _definite(X):
@@ -191,7 +185,7 @@ def first_order(mck: MCK) -> list[FirstOrder]:
         nm = _null_count(mu, _scale(M))
     out = []
     for (m0,), idx in _groups(nm[:, None]):
-        rows = _rows(idx, N)
+        rows = batch_rows(idx, N)
         sub = {k: rows(v) for k, v in f.items()}
         if m0 == 0:
             out += _regular_or_drift(idx, rows(M), rows(C), rows(K), sub)
@@ -273,7 +267,7 @@ def _assemble_groups(idx, T, nr, nd, na, M, C, K, f):
         nq, Q = _drift(Ko, Cd)
     out = []
     for (q0,), g in _groups(nq[:, None]):
-        rows = _rows(g, len(idx))
+        rows = batch_rows(g, len(idx))
         P = Q[g][..., q0:] if q0 else None
         A, B, Cm, D, E = _state(nr, nd, rows(Mo), rows(Co), rows(Ko), rows(Bko), rows(Bco),
                                 rows(Cd), rows(Cv), rows(Ca), rows(Dd), rows(Dv), P)
